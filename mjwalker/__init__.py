@@ -1,0 +1,20 @@
+"""mjwalker: teach a two-legged robot to walk with tabular reinforcement learning, in MuJoCo."""
+
+from mjwalker.errors import MjwalkerError
+from mjwalker.solvers import gait_cycle, policy_iteration, q_learning, rollout
+from mjwalker.table import MOVES, REWARDS, TRANS, Environment, Move, Pose
+
+__all__ = [
+    "MOVES",
+    "REWARDS",
+    "TRANS",
+    "Environment",
+    "MjwalkerError",
+    "Move",
+    "Pose",
+    "gait_cycle",
+    "policy_iteration",
+    "q_learning",
+    "rollout",
+]
+__version__ = "0.1.0"

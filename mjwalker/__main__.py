@@ -1,0 +1,5 @@
+import sys
+
+from mjwalker.cli import main
+
+sys.exit(main())

@@ -1,0 +1,139 @@
+"""The lab's cartoon.py and animate.py, done again: stick figures of the abstract robot.
+
+``figure(state)`` is a text stick figure for the terminal, ``strip(states)`` a row of them, and
+``save_strip(states, path)`` draws the same row as a PNG with matplotlib. The robot faces right
+(+x): a forward foot is drawn right of the hip. ``R`` marks the right foot and ``L`` the left.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+from mjwalker import table, validate
+from mjwalker.files import atomic_path
+
+_WIDTH = 9
+_HIP = 4  # column of the hip in the text figure
+_TORSO = "[==>]"  # the arrow shows the way the robot faces
+_GROUND = "=" * _WIDTH
+
+
+def _leg_cells(pose: table.Pose) -> tuple[list[tuple[int, int, str]], tuple[int, int]]:
+    """The (row, column, char) cells of one leg's line, and the cell of its foot."""
+    side = 1 if pose.forward else -1
+    stroke = "\\" if pose.forward else "/"
+    thigh = (1, _HIP + side, stroke)
+    if pose.up:  # knee bent, foot tucked under the knee and off the ground
+        return [thigh], (2, _HIP + side)
+    return [thigh, (2, _HIP + 2 * side, stroke)], (3, _HIP + 3 * side)
+
+
+def figure(state: int) -> list[str]:
+    """A 5-line text stick figure of ``state``, ``_WIDTH`` characters wide."""
+    poses = table.decode(state)
+    canvas = [[" "] * _WIDTH for _ in range(4)]
+    start = _HIP - len(_TORSO) // 2
+    canvas[0][start : start + len(_TORSO)] = _TORSO
+    feet: dict[tuple[int, int], str] = {}
+    for name, pose in zip(table.LEG_NAMES, poses, strict=True):
+        lines, foot = _leg_cells(pose)
+        for row, column, char in lines:
+            canvas[row][column] = char
+        feet[foot] = feet.get(foot, "") + name[0].upper()
+    for (row, column), letters in feet.items():
+        if len(letters) == 2 and column < _HIP:
+            column -= 1  # two feet in one place: write "RL", growing away from the hip
+        canvas[row][column : column + len(letters)] = letters
+    return ["".join(row) for row in canvas] + [_GROUND]
+
+
+def describe(state: int) -> str:
+    right, left = table.decode(state)
+    return f"state {state}: right {right.label}, left {left.label}"
+
+
+def strip(states: Sequence[int], actions: Sequence[int] | None = None, per_row: int = 8) -> str:
+    """Text stick figures of a state sequence side by side, each captioned with its state and the
+    move the next action makes (when ``actions`` is given)."""
+    states = [validate.state(s) for s in states]
+    blocks = []
+    for start in range(0, len(states), per_row):
+        chunk = range(start, min(start + per_row, len(states)))
+        rows = [" ".join(figure(states[i])[line] for i in chunk) for line in range(5)]
+        rows.append(" ".join(f"s={states[i]:<{_WIDTH - 2}}" for i in chunk))
+        if actions is not None:
+            captions = []
+            for i in chunk:
+                caption = (
+                    f"a{actions[i]} {_short(states[i], actions[i])}" if i < len(actions) else ""
+                )
+                captions.append(f"{caption:<{_WIDTH}}")
+            rows.append(" ".join(captions))
+        blocks.append("\n".join(row.rstrip() for row in rows))
+    return "\n\n".join(blocks)
+
+
+_SHORT_MOVES = {
+    table.Move.FORWARD_PUSH: "push",
+    table.Move.BACKWARD_PUSH: "back!",
+    table.Move.FALL: "fall!",
+    table.Move.SLIDE: "slide",
+    table.Move.LIFT: "lift",
+    table.Move.LOWER: "lower",
+    table.Move.SWING: "swing",
+}
+
+
+def _short(state: int, action: int) -> str:
+    return _SHORT_MOVES[table.classify(state, action)]
+
+
+# Drawing geometry for the PNG strip, in leg lengths: a leg at angle `th` from the vertical with
+# its knee bent by `a` has its hip joint at `th + a` and its knee at `-2a` (see mjwalker.sim).
+_LEG_ANGLE = 0.35  # rad, |th| of back and forward poses
+_BEND = {False: 0.15, True: 0.8}  # rad, knee bend `a` of a down and an up leg
+_COLOURS = {"right": "#d62728", "left": "#1f77b4"}
+
+
+def _leg_points(pose: table.Pose, hip_z: float) -> list[tuple[float, float]]:
+    th = _LEG_ANGLE if pose.forward else -_LEG_ANGLE
+    bend = _BEND[pose.up]
+    knee = (0.5 * math.sin(th + bend), hip_z - 0.5 * math.cos(th + bend))
+    foot = (knee[0] + 0.5 * math.sin(th - bend), knee[1] - 0.5 * math.cos(th - bend))
+    return [(0.0, hip_z), knee, foot]
+
+
+def save_strip(
+    states: Sequence[int], path: str | Path, actions: Sequence[int] | None = None
+) -> Path:
+    """Draw the state sequence as a row of stick figures and write it as a PNG (atomically)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Rectangle
+
+    states = [validate.state(s) for s in states]
+    fig = Figure(figsize=(1.3 * len(states), 2.2), dpi=100)
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(1, len(states), squeeze=False)[0]
+    for i, (ax, state) in enumerate(zip(axes, states, strict=True)):
+        poses = table.decode(state)
+        stance = [p for p in poses if not p.up] or list(poses)  # both up: resting on bent legs
+        hip_z = max(-_leg_points(p, 0.0)[-1][1] for p in stance)
+        ax.axhline(0.0, color="0.3", linewidth=2)
+        ax.add_patch(Rectangle((-0.25, hip_z), 0.5, 0.18, color="0.55"))
+        for name, pose in zip(table.LEG_NAMES, poses, strict=True):
+            xs, zs = zip(*_leg_points(pose, hip_z), strict=True)
+            ax.plot(xs, zs, "-o", color=_COLOURS[name], linewidth=3, markersize=3, label=name)
+        title = f"s={state}"
+        if actions is not None and i < len(actions):
+            title += f"\na{actions[i]} {_short(state, actions[i])}"
+        ax.set_title(title, fontsize=9)
+        ax.set(xlim=(-0.8, 0.8), ylim=(-0.05, 1.35), aspect="equal")
+        ax.axis("off")
+    axes[0].legend(loc="upper left", fontsize=6, frameon=False)
+    fig.tight_layout()
+    with atomic_path(path) as temporary:
+        fig.savefig(temporary, format="png")
+    return Path(path)

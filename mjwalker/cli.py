@@ -1,0 +1,307 @@
+"""The ``mjwalker`` command line: ``solve``, ``learn`` and ``demo``.
+
+Every command prints a human report by default and JSON with ``--json``. Bad input ends the command
+with exit code 2 and one line on stderr naming the problem and the fix.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mjwalker import cartoon, files, solvers, table, validate
+from mjwalker.errors import MjwalkerError
+
+EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line (usage stays available through --help)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _number(kind: Callable[[str], Any], check: Callable[[Any], Any]) -> Callable[[str], Any]:
+    """An argparse type that parses with ``kind`` and validates with the shared validation layer."""
+
+    def parse(text: str) -> Any:
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a {kind.__name__}: {text!r}") from None
+        try:
+            return check(value)
+        except MjwalkerError as error:
+            raise argparse.ArgumentTypeError(str(error)) from None
+
+    return parse
+
+
+def _add_reward(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--reward",
+        default=table.DEFAULT_REWARD,
+        metavar="PRESET|FILE",
+        help=f"reward preset ({', '.join(table.REWARDS)}) or a .json/.csv file of 16 rows of 4 "
+        f"numbers (default: {table.DEFAULT_REWARD})",
+    )
+
+
+def _add_gamma(parser: argparse.ArgumentParser, default: float = 0.9) -> None:
+    parser.add_argument(
+        "--gamma",
+        type=_number(float, validate.gamma),
+        default=default,
+        help=f"discount factor in (0, 1) (default: {default})",
+    )
+
+
+def _add_json(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="print JSON instead of a report")
+
+
+def _emit(args: argparse.Namespace, payload: dict[str, Any], report: Callable[[], str]) -> None:
+    print(json.dumps(payload, indent=2) if args.json else report())
+
+
+def _policy_table(policy: Sequence[int], value: Sequence[float] | None = None) -> str:
+    lines = [
+        "state  right          left           action  move"
+        + ("           value" if value is not None else "")
+    ]
+    for state, action in enumerate(policy):
+        right, left = table.decode(state)
+        line = (
+            f"{state:>5}  {right.label:<13}  {left.label:<13}  {action:>6}  "
+            f"{table.classify(state, action).value:<13}"
+        )
+        if value is not None:
+            line += f"  {value[state]:>6.3f}"
+        lines.append(line)
+    return "\n".join(lines)
+
+
+def _gait_report(gait: solvers.Gait) -> str:
+    return (
+        f"gait cycle ({len(gait.cycle)} steps, {gait.reward_per_step:.3f} reward/step): "
+        + " -> ".join(map(str, gait.cycle))
+        + "\n"
+        + cartoon.strip(gait.cycle + gait.cycle[:1], gait.actions)
+    )
+
+
+def cmd_solve(args: argparse.Namespace) -> int:
+    rew = table.rewards(args.reward)
+    policy, value = solvers.policy_iteration(table.TRANS, rew, args.gamma)
+    gait = solvers.gait_cycle(policy, table.TRANS, args.start, rew)
+    payload = {
+        "policy": policy.tolist(),
+        "value": value.tolist(),
+        "gamma": args.gamma,
+        "reward": str(args.reward),
+        "cycle": gait.cycle,
+        "cycle_actions": gait.actions,
+        "reward_per_step": gait.reward_per_step,
+    }
+    _emit(
+        args,
+        payload,
+        lambda: (
+            f"policy iteration, reward {args.reward}, gamma {args.gamma}\n"
+            f"{_policy_table(policy, value)}\n\n{_gait_report(gait)}"
+        ),
+    )
+    return 0
+
+
+def _progress(total: int, description: str, enabled: bool) -> Any:
+    from tqdm import tqdm
+
+    # disable=None: tqdm draws only on a terminal, so pipes and CI logs stay clean.
+    return tqdm(
+        total=total,
+        desc=description,
+        unit="step",
+        disable=None if enabled else True,
+        file=sys.stderr,
+        leave=False,
+    )
+
+
+def cmd_learn(args: argparse.Namespace) -> int:
+    rew = table.rewards(args.reward)
+    env = table.Environment(args.start, rew)
+    started = time.perf_counter()
+    with _progress(args.steps, "Q-learning", args.steps >= 100_000) as bar:
+        result = solvers.q_learning(
+            env,
+            args.steps,
+            eta=args.eta,
+            gamma=args.gamma,
+            epsilon=args.epsilon,
+            seed=args.seed,
+            on_progress=bar.update,
+        )
+    wall_s = time.perf_counter() - started
+    optimal_policy, optimal_value = solvers.policy_iteration(table.TRANS, rew, args.gamma)
+    learned_value = solvers.evaluate(result.policy, table.TRANS, rew, args.gamma)
+    gait = solvers.gait_cycle(result.policy, table.TRANS, args.start, rew)
+    optimal_gait = solvers.gait_cycle(optimal_policy, table.TRANS, args.start, rew)
+    payload = {
+        "env": args.env,
+        "steps": result.steps,
+        "policy": result.policy.tolist(),
+        "Q": result.Q.tolist(),
+        "eta": args.eta,
+        "gamma": args.gamma,
+        "epsilon": args.epsilon,
+        "seed": args.seed,
+        "cycle": gait.cycle,
+        "reward_per_step": gait.reward_per_step,
+        "optimal_reward_per_step": optimal_gait.reward_per_step,
+        "value_gap": float(np.max(optimal_value - learned_value)),
+        "wall_s": wall_s,
+    }
+    if args.out:
+        files.write_policy(
+            args.out,
+            result.policy,
+            result.Q,
+            env=args.env,
+            steps=result.steps,
+            gamma=args.gamma,
+            reward=str(args.reward),
+        )
+
+    def report() -> str:
+        verdict = (
+            "optimal"
+            if payload["value_gap"] < 1e-6
+            else f"short of optimal by up to {payload['value_gap']:.3f} in value"
+        )
+        lines = [
+            f"Q-learning on the {args.env}: {result.steps} steps in {wall_s:.2f} s "
+            f"(eta {args.eta}, gamma {args.gamma}, epsilon {args.epsilon}, seed {args.seed})",
+            _policy_table(result.policy, learned_value),
+            "",
+            _gait_report(gait),
+            "",
+            f"policy iteration's gait: {optimal_gait.reward_per_step:.3f} reward/step; "
+            f"the learned policy is {verdict}",
+        ]
+        if args.out:
+            lines.append(f"wrote {args.out}")
+        return "\n".join(lines)
+
+    _emit(args, payload, report)
+    return 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    out_dir = Path(args.out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rew = table.rewards(table.DEFAULT_REWARD)
+    policy, _ = solvers.policy_iteration(table.TRANS, rew, 0.9)
+    gait = solvers.gait_cycle(policy, table.TRANS, 0, rew)
+    print("1. Policy iteration on the abstract table (reward 'walk', gamma 0.9):")
+    print(_gait_report(gait))
+    started = time.perf_counter()
+    result = solvers.q_learning(table.Environment(0, rew), 10_000, seed=0)
+    learned = solvers.gait_cycle(result.policy, table.TRANS, 0, rew)
+    print(
+        f"\n2. Q-learning on the table, 10000 steps, seed 0 "
+        f"({time.perf_counter() - started:.2f} s): "
+        f"gait of {len(learned.cycle)} steps at {learned.reward_per_step:.3f} reward/step "
+        f"(policy iteration: {gait.reward_per_step:.3f})"
+    )
+    policy_path = out_dir / "policy.json"
+    files.write_policy(policy_path, result.policy, result.Q, env="table", steps=result.steps)
+    strip_path = cartoon.save_strip(gait.cycle + gait.cycle[:1], out_dir / "gait.png", gait.actions)
+    print(f"\nwrote {policy_path} (learned policy and Q table)")
+    print(f"wrote {strip_path} (cartoon strip of the gait)")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="mjwalker", description="Teach a two-legged robot to walk with tabular RL."
+    )
+    commands = parser.add_subparsers(
+        dest="command", required=True, metavar="COMMAND", parser_class=_Parser
+    )
+
+    solve = commands.add_parser("solve", help="policy iteration on the abstract table")
+    _add_reward(solve)
+    _add_gamma(solve)
+    solve.add_argument(
+        "--start",
+        type=_number(int, validate.state),
+        default=0,
+        help="start state of the shown gait (default: 0)",
+    )
+    _add_json(solve)
+    solve.set_defaults(run=cmd_solve)
+
+    learn = commands.add_parser("learn", help="Q-learning through the lab's go() interface")
+    learn.add_argument("--env", choices=["table"], default="table", help="what to learn against")
+    _add_reward(learn)
+    learn.add_argument(
+        "--steps",
+        type=_number(int, validate.steps),
+        default=10_000,
+        help="actions to take (default: 10000)",
+    )
+    learn.add_argument(
+        "--eta",
+        type=_number(float, validate.eta),
+        default=0.5,
+        help="learning rate in (0, 1] (default: 0.5)",
+    )
+    _add_gamma(learn)
+    learn.add_argument(
+        "--epsilon",
+        type=_number(float, validate.epsilon),
+        default=0.3,
+        help="exploration rate in [0, 1] (default: 0.3)",
+    )
+    learn.add_argument(
+        "--seed",
+        type=_number(int, validate.seed),
+        default=None,
+        help="random seed (default: fresh entropy)",
+    )
+    learn.add_argument(
+        "--start", type=_number(int, validate.state), default=0, help="start state (default: 0)"
+    )
+    learn.add_argument("--out", metavar="FILE", help="save the policy and Q table as JSON")
+    _add_json(learn)
+    learn.set_defaults(run=cmd_learn)
+
+    demo = commands.add_parser("demo", help="the whole story in under a minute")
+    demo.add_argument(
+        "--out-dir", default="mjwalker-out", help="where to write (default: mjwalker-out)"
+    )
+    demo.set_defaults(run=cmd_demo)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except MjwalkerError as error:
+        print(f"mjwalker {args.command}: error: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"mjwalker {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED

@@ -1,0 +1,212 @@
+"""Tabular solvers: policy iteration (the lab's eq. 4) and Q-learning (eq. 6, epsilon-greedy).
+
+Both work on any number of states and actions; Q-learning sees its environment only through
+``env.state`` and ``env.go(a) -> (state, reward)``, so the abstract table and the MuJoCo sim are
+interchangeable.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import NamedTuple, Protocol
+
+import numpy as np
+
+from mjwalker import validate
+
+# Action values closer than this to the best one count as ties, broken towards the lowest action,
+# so that rounding noise never decides between actions that are equally good.
+TIE_TOLERANCE = 1e-9
+
+
+class SupportsGo(Protocol):
+    """Anything with the lab's interface: the abstract table or the MuJoCo sim."""
+
+    state: int
+
+    def go(self, a: int) -> tuple[int, float]: ...
+
+
+class Solution(NamedTuple):
+    policy: np.ndarray  # (n_states,) int: the action to take in each state
+    value: np.ndarray  # (n_states,) float: discounted return of following the policy
+
+
+def _tables(trans: object, rew: object) -> tuple[np.ndarray, np.ndarray]:
+    trans = np.asarray(trans, dtype=np.int64)
+    if trans.ndim != 2:
+        raise validate.InvalidArgumentError(
+            "trans must be a matrix: one row of next states per state"
+        )
+    rew = validate.matrix(rew, "reward matrix", trans.shape)
+    if trans.min() < 0 or trans.max() >= trans.shape[0]:
+        raise validate.InvalidArgumentError(f"trans must hold states in 0..{trans.shape[0] - 1}")
+    return trans, rew
+
+
+def greedy(q: np.ndarray) -> np.ndarray:
+    """The best action in each row of ``q``, ties (within TIE_TOLERANCE) going to the lowest."""
+    return np.argmax(q >= q.max(axis=1, keepdims=True) - TIE_TOLERANCE, axis=1)
+
+
+def policy_iteration(
+    trans: object, rew: object, gamma: float, *, tol: float = 1e-10, max_iterations: int = 100_000
+) -> Solution:
+    """The lab's policy iteration, eq. (4): improve the policy and back up the values together.
+
+    ``pi_k(s) = argmax_a [r(s,a) + gamma V_k(delta(s,a))]`` then
+    ``V_{k+1}(s) = r(s, pi_k(s)) + gamma V_k(delta(s, pi_k(s)))``, starting from ``V_0 = 0``.
+
+    Stopping rule: the policy is unchanged from the previous sweep and no value moved by more than
+    ``tol``; the values are then within ``tol * gamma / (1 - gamma)`` of the policy's true values.
+    """
+    trans, rew = _tables(trans, rew)
+    gamma = validate.gamma(gamma)
+    states = np.arange(trans.shape[0])
+    value = np.zeros(trans.shape[0])
+    policy = np.full(trans.shape[0], -1)
+    for _ in range(max_iterations):
+        improved = greedy(rew + gamma * value[trans])
+        backed_up = rew[states, improved] + gamma * value[trans[states, improved]]
+        settled = np.array_equal(improved, policy) and np.max(np.abs(backed_up - value)) <= tol
+        policy, value = improved, backed_up
+        if settled:
+            return Solution(policy, value)
+    raise RuntimeError(f"policy iteration did not converge in {max_iterations} sweeps")
+
+
+def evaluate(policy: Sequence[int], trans: object, rew: object, gamma: float) -> np.ndarray:
+    """The exact discounted value of a deterministic policy: solves ``(I - gamma P) V = r``."""
+    trans, rew = _tables(trans, rew)
+    gamma = validate.gamma(gamma)
+    policy = validate.policy(policy, trans.shape[0], trans.shape[1])
+    states = np.arange(trans.shape[0])
+    step = np.zeros((trans.shape[0], trans.shape[0]))
+    step[states, trans[states, policy]] = 1.0
+    return np.linalg.solve(np.eye(trans.shape[0]) - gamma * step, rew[states, policy])
+
+
+@dataclass(frozen=True)
+class QLearningResult:
+    Q: np.ndarray  # (n_states, n_actions) learned action values
+    states: np.ndarray  # (steps + 1,) visited states, starting with the environment's start state
+    actions: np.ndarray  # (steps,) actions taken
+    rewards: np.ndarray  # (steps,) rewards received
+    explored: np.ndarray  # (steps,) bool: the action was a random (epsilon) one
+
+    @property
+    def policy(self) -> np.ndarray:
+        return greedy(self.Q)
+
+    @property
+    def steps(self) -> int:
+        return len(self.actions)
+
+    def reward_rate(self, window: int = 100) -> np.ndarray:
+        """Reward per step, averaged over the last ``window`` steps (a learning curve)."""
+        window = validate.positive_int(window, "window")
+        totals = np.cumsum(np.concatenate([[0.0], self.rewards]))
+        counts = np.minimum(np.arange(1, self.steps + 1), window)
+        return (totals[1:] - totals[np.maximum(np.arange(1, self.steps + 1) - window, 0)]) / counts
+
+
+def q_learning(
+    env: SupportsGo,
+    steps: int = 10_000,
+    *,
+    eta: float = 0.5,
+    gamma: float = 0.9,
+    epsilon: float = 0.3,
+    seed: int | None = None,
+    q0: float = 0.0,
+    n_states: int | None = None,
+    n_actions: int | None = None,
+    on_progress: Callable[[int], None] | None = None,
+    progress_every: int = 1000,
+) -> QLearningResult:
+    """Q-learning with an epsilon-greedy policy, the lab's eq. (6), for ``steps`` actions.
+
+    Each step picks a random action with probability ``epsilon`` and otherwise the greedy one (ties
+    broken at random), then updates ``Q(s,a) += eta [r + gamma max_a' Q(s',a') - Q(s,a)]``. The
+    table sizes come from ``env.n_states``/``env.n_actions`` unless given. All randomness comes
+    from ``numpy.random.default_rng(seed)``. ``on_progress(k)`` is called after every
+    ``progress_every`` steps with the number of steps done since its last call.
+    """
+    steps = validate.steps(steps)
+    eta, gamma, epsilon = validate.eta(eta), validate.gamma(gamma), validate.epsilon(epsilon)
+    q0 = validate.real(q0, "q0", -1e12, 1e12)
+    n_states = validate.positive_int(n_states or getattr(env, "n_states", 16), "n_states")
+    n_actions = validate.positive_int(n_actions or getattr(env, "n_actions", 4), "n_actions")
+    rng = np.random.default_rng(validate.seed(seed))
+
+    # Draw all randomness up front; the loop then works on plain Python numbers, which is several
+    # times faster than indexing numpy arrays one element at a time.
+    explored = rng.random(steps) < epsilon
+    random_actions = rng.integers(n_actions, size=steps).tolist()
+    tie_breaks = rng.random(steps).tolist()
+    explore = explored.tolist()
+    q = [[q0] * n_actions for _ in range(n_states)]
+    state = validate.state(env.state, n_states)
+    states, actions, rewards = [state], [], []
+    for t in range(steps):
+        row = q[state]
+        if explore[t]:
+            action = random_actions[t]
+        else:
+            best = max(row)
+            ties = [a for a in range(n_actions) if row[a] == best]
+            action = ties[int(tie_breaks[t] * len(ties))]
+        next_state, reward = env.go(action)
+        row[action] += eta * (reward + gamma * max(q[next_state]) - row[action])
+        state = next_state
+        states.append(state)
+        actions.append(action)
+        rewards.append(reward)
+        if on_progress is not None and (t + 1) % progress_every == 0:
+            on_progress(progress_every)
+    if on_progress is not None and steps % progress_every:
+        on_progress(steps % progress_every)
+    return QLearningResult(
+        Q=np.array(q),
+        states=np.array(states),
+        actions=np.array(actions),
+        rewards=np.array(rewards, dtype=float),
+        explored=explored,
+    )
+
+
+class Gait(NamedTuple):
+    prefix: list[int]  # states visited before the cycle starts
+    cycle: list[int]  # the states of the cycle the policy settles into, in order
+    actions: list[int]  # the action taken in each cycle state
+    reward_per_step: float  # mean reward over one cycle (nan when no reward matrix was given)
+
+
+def rollout(policy: Sequence[int], trans: object, start: int, steps: int) -> list[int]:
+    """The ``steps + 1`` states visited by following ``policy`` on ``trans`` from ``start``."""
+    trans = np.asarray(trans, dtype=np.int64)
+    policy = validate.policy(policy, trans.shape[0], trans.shape[1])
+    state = validate.state(start, trans.shape[0])
+    states = [state]
+    for _ in range(validate.integer(steps, "steps", 0)):
+        state = int(trans[state, policy[state]])
+        states.append(state)
+    return states
+
+
+def gait_cycle(policy: Sequence[int], trans: object, start: int = 0, rew: object = None) -> Gait:
+    """The cycle a deterministic policy settles into from ``start``, and its reward per step."""
+    trans = np.asarray(trans, dtype=np.int64)
+    policy = validate.policy(policy, trans.shape[0], trans.shape[1])
+    states = rollout(policy, trans, start, trans.shape[0])
+    first_repeat = next(i for i, s in enumerate(states) if s in states[:i])
+    cycle_start = states.index(states[first_repeat])
+    cycle = states[cycle_start:first_repeat]
+    actions = [int(policy[s]) for s in cycle]
+    if rew is None:
+        rate = float("nan")
+    else:
+        rew = validate.matrix(rew, "reward matrix", trans.shape)
+        rate = float(np.mean([rew[s, a] for s, a in zip(cycle, actions, strict=True)]))
+    return Gait(states[:cycle_start], cycle, actions, rate)

@@ -1,0 +1,130 @@
+"""The one validation layer: every public entry point checks its inputs with these functions.
+
+Each check returns the value in its canonical type (``int``, ``float``, ``numpy`` array) or raises
+:class:`~mjwalker.errors.InvalidArgumentError` with a message that names the value and the fix.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Sequence
+
+import numpy as np
+
+from mjwalker.errors import InvalidArgumentError
+
+
+def _describe(value: object) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def integer(value: object, name: str, low: int, high: int | None = None) -> int:
+    """An integer in ``[low, high]`` (``high=None``: no upper bound). Rejects bools and floats."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral):
+        raise InvalidArgumentError(
+            f"{name} must be an integer, got {_describe(value)} ({type(value).__name__})"
+        )
+    number = int(value)
+    if number < low or (high is not None and number > high):
+        bounds = f"{low}..{high}" if high is not None else f">= {low}"
+        raise InvalidArgumentError(f"{name} must be in {bounds}, got {number}")
+    return number
+
+
+def real(
+    value: object,
+    name: str,
+    low: float,
+    high: float,
+    *,
+    low_open: bool = False,
+    high_open: bool = False,
+    hint: str = "",
+) -> float:
+    """A finite real number in an interval; ``low_open``/``high_open`` exclude the ends."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        raise InvalidArgumentError(
+            f"{name} must be a number, got {_describe(value)} ({type(value).__name__})"
+        )
+    number = float(value)
+    inside = (
+        math.isfinite(number)
+        and (number > low if low_open else number >= low)
+        and (number < high if high_open else number <= high)
+    )
+    if not inside:
+        interval = f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
+        raise InvalidArgumentError(f"{name} must be in {interval}, got {number!r}{hint}")
+    return number
+
+
+def action(value: object, n_actions: int = 4) -> int:
+    return integer(value, "action", 0, n_actions - 1)
+
+
+def state(value: object, n_states: int = 16) -> int:
+    return integer(value, "state", 0, n_states - 1)
+
+
+def gamma(value: object) -> float:
+    return real(value, "gamma", 0.0, 1.0, low_open=True, high_open=True, hint=" (try 0.9)")
+
+
+def eta(value: object) -> float:
+    return real(value, "eta", 0.0, 1.0, low_open=True, hint=" (try 0.1)")
+
+
+def epsilon(value: object) -> float:
+    return real(value, "epsilon", 0.0, 1.0, hint=" (try 0.1)")
+
+
+def steps(value: object) -> int:
+    return integer(value, "steps", 1)
+
+
+def seed(value: object) -> int | None:
+    return None if value is None else integer(value, "seed", 0)
+
+
+def positive_int(value: object, name: str) -> int:
+    return integer(value, name, 1)
+
+
+def duration(value: object, name: str, high: float = 1e6) -> float:
+    """A positive, finite time in seconds."""
+    return real(value, name, 0.0, high, low_open=True)
+
+
+def matrix(values: object, name: str, shape: tuple[int, int]) -> np.ndarray:
+    """A finite float matrix of exactly ``shape`` (e.g. a 16x4 reward matrix)."""
+    try:
+        array = np.array(values)
+    except (TypeError, ValueError):
+        array = None  # ragged rows
+    if array is None or array.dtype.kind not in "iuf":  # no strings, bools or nested objects
+        raise InvalidArgumentError(f"{name} must be {shape[0]} rows of {shape[1]} numbers")
+    array = array.astype(float)
+    if array.shape != shape:
+        raise InvalidArgumentError(
+            f"{name} must have shape {shape[0]}x{shape[1]}, got "
+            f"{'x'.join(map(str, array.shape)) or 'a scalar'}"
+        )
+    if not np.all(np.isfinite(array)):
+        row, col = np.argwhere(~np.isfinite(array))[0]
+        raise InvalidArgumentError(
+            f"{name} must hold finite numbers, got {array[row, col]} at row {row}, column {col}"
+        )
+    return array
+
+
+def policy(values: object, n_states: int = 16, n_actions: int = 4) -> np.ndarray:
+    """A policy: one action in ``0..n_actions-1`` for each of ``n_states`` states."""
+    if isinstance(values, str | bytes) or not isinstance(values, Sequence | np.ndarray):
+        raise InvalidArgumentError(f"policy must be a list of {n_states} actions")
+    if len(values) != n_states:
+        raise InvalidArgumentError(
+            f"policy must list {n_states} actions (one per state), got {len(values)}"
+        )
+    return np.array([action(a, n_actions) for a in values], dtype=np.int64)
