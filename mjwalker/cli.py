@@ -1,4 +1,4 @@
-"""The ``mjwalker`` command line: ``solve``, ``learn`` and ``demo``.
+"""The ``mjwalker`` command line: ``solve``, ``learn``, ``check``, ``walk`` and ``demo``.
 
 Every command prints a human report by default and JSON with ``--json``. Bad input ends the command
 with exit code 2 and one line on stderr naming the problem and the fix.
@@ -62,6 +62,17 @@ def _add_gamma(parser: argparse.ArgumentParser, default: float = 0.9) -> None:
         type=_number(float, validate.gamma),
         default=default,
         help=f"discount factor in (0, 1) (default: {default})",
+    )
+
+
+def _add_action_time(parser: argparse.ArgumentParser) -> None:
+    from mjwalker.sim import DEFAULT_ACTION_TIME
+
+    parser.add_argument(
+        "--action-time",
+        type=_number(float, validate.duration_arg("action_time")),
+        default=DEFAULT_ACTION_TIME,
+        help=f"sim seconds per action (default: {DEFAULT_ACTION_TIME})",
     )
 
 
@@ -206,6 +217,80 @@ def cmd_learn(args: argparse.Namespace) -> int:
     return 0
 
 
+def _policy_from(args: argparse.Namespace) -> tuple[np.ndarray, str]:
+    """The policy a command runs: read from ``--policy FILE`` or solved from ``--reward``."""
+    if args.policy:
+        return files.read_policy(args.policy), f"policy {args.policy}"
+    policy, _ = solvers.policy_iteration(table.TRANS, table.rewards(args.reward), 0.9)
+    return policy, f"policy iteration on reward {args.reward}"
+
+
+def _make_sim(args: argparse.Namespace) -> Any:
+    from mjwalker.sim import WalkerSim
+
+    return WalkerSim(action_time=args.action_time)
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from mjwalker import trials
+
+    sim = _make_sim(args)
+    rows = trials.check(sim)
+    agree = sum(row.sim == row.expected for row in rows)
+    payload = {
+        "agree": agree,
+        "total": len(rows),
+        "action_time": sim.action_time,
+        "rows": [row.__dict__ for row in rows],
+    }
+
+    def report() -> str:
+        lines = [
+            f"sim vs table, every (state, action) from rest, action_time {sim.action_time} s",
+            "state  action  move           expected  sim      dx  fell",
+        ]
+        for row in rows:
+            mark = "" if row.sim == row.expected else "  <- differs"
+            lines.append(
+                f"{row.state:>5}  {row.action:>6}  {row.move:<13}  {row.expected:>8}  "
+                f"{row.sim:>3}  {row.dx:+.3f}  {'yes' if row.fell else 'no':>4}{mark}"
+            )
+        lines.append(f"{agree}/{len(rows)} transitions agree with the table")
+        return "\n".join(lines)
+
+    _emit(args, payload, report)
+    return 0
+
+
+def cmd_walk(args: argparse.Namespace) -> int:
+    from mjwalker import trials
+
+    policy, source = _policy_from(args)
+    sim = _make_sim(args)
+    walked = trials.walk(
+        sim, policy, trials.transitions_for(policy, args.start, args.cycles), args.start
+    )
+    payload = {
+        key: value
+        for key, value in walked.summary().items()
+        if key not in ("states", "actions", "dx")
+    }
+    payload.update(policy=policy.tolist(), source=source, action_time=sim.action_time)
+    _emit(
+        args,
+        payload,
+        lambda: (
+            f"{source}, walked in the sim for {walked.transitions} actions "
+            f"from state {args.start}\n"
+            f"{walked.agree}/{walked.transitions} transitions agree with the table, "
+            f"{walked.falls} falls\n"
+            f"{walked.distance:.2f} m in {walked.sim_time:.2f} s of sim time: "
+            f"{walked.speed:.3f} m/s, {walked.distance_per_push:.3f} m per forward push"
+        ),
+    )
+    return 0
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     out_dir = Path(args.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -222,6 +307,24 @@ def cmd_demo(args: argparse.Namespace) -> int:
         f"({time.perf_counter() - started:.2f} s): "
         f"gait of {len(learned.cycle)} steps at {learned.reward_per_step:.3f} reward/step "
         f"(policy iteration: {gait.reward_per_step:.3f})"
+    )
+    from mjwalker import trials
+    from mjwalker.sim import WalkerSim
+
+    walker = WalkerSim()
+    rows = trials.check(walker)
+    agree = sum(row.sim == row.expected for row in rows)
+    pushes = [row.dx for row in rows if row.move == table.Move.FORWARD_PUSH.value]
+    print(
+        f"\n3. The MuJoCo body, every (state, action) from rest: {agree}/{len(rows)} agree with "
+        f"the table; forward pushes move the torso {min(pushes):.2f} m"
+    )
+    walked = trials.walk(walker, policy, trials.transitions_for(policy, 1, 20), 1)
+    print(
+        f"\n4. The policy-iteration gait walked in physics for {walked.transitions} actions: "
+        f"{walked.agree}/{walked.transitions} agree, {walked.falls} falls, "
+        f"{walked.distance:.2f} m at {walked.speed:.3f} m/s "
+        f"({walked.distance_per_push:.3f} m per forward push)"
     )
     policy_path = out_dir / "policy.json"
     files.write_policy(policy_path, result.policy, result.Q, env="table", steps=result.steps)
@@ -285,6 +388,33 @@ def build_parser() -> argparse.ArgumentParser:
     learn.add_argument("--out", metavar="FILE", help="save the policy and Q table as JSON")
     _add_json(learn)
     learn.set_defaults(run=cmd_learn)
+
+    check = commands.add_parser("check", help="every (state, action) in the sim vs the table")
+    _add_action_time(check)
+    _add_json(check)
+    check.set_defaults(run=cmd_check)
+
+    walk = commands.add_parser("walk", help="run a policy in the sim, continuously")
+    source = walk.add_mutually_exclusive_group()
+    source.add_argument(
+        "--reward",
+        default=table.DEFAULT_REWARD,
+        metavar="PRESET|FILE",
+        help="solve this reward on the table and walk its policy (default: walk)",
+    )
+    source.add_argument("--policy", metavar="FILE", help="a policy JSON (from learn --out)")
+    walk.add_argument(
+        "--cycles",
+        type=_number(int, validate.positive_int_arg("cycles")),
+        default=20,
+        help="gait cycles to walk (default: 20)",
+    )
+    walk.add_argument(
+        "--start", type=_number(int, validate.state), default=1, help="start state (default: 1)"
+    )
+    _add_action_time(walk)
+    _add_json(walk)
+    walk.set_defaults(run=cmd_walk)
 
     demo = commands.add_parser("demo", help="the whole story in under a minute")
     demo.add_argument(

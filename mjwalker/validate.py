@@ -128,3 +128,13 @@ def policy(values: object, n_states: int = 16, n_actions: int = 4) -> np.ndarray
             f"policy must list {n_states} actions (one per state), got {len(values)}"
         )
     return np.array([action(a, n_actions) for a in values], dtype=np.int64)
+
+
+def positive_int_arg(name: str):
+    """``positive_int`` bound to a name, for argument parsers."""
+    return lambda value: positive_int(value, name)
+
+
+def duration_arg(name: str, high: float = 10.0):
+    """``duration`` bound to a name, for argument parsers."""
+    return lambda value: duration(value, name, high)

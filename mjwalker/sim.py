@@ -1,0 +1,343 @@
+"""The MuJoCo body under the abstract robot: poses as joint targets, discretisation, ``WalkerSim``.
+
+Pose layer
+    A leg's pose is set as a *leg angle* ``th`` (hip-to-foot line from the vertical, positive
+    forward) and a *knee bend* ``a``: with thigh and shin both ``LINK_LENGTH`` long, the joint
+    targets ``hip = th + a`` and ``knee = -2a`` put the foot on that line, ``2 L cos(a)`` from the
+    hip. Back/forward poses have ``th = -/+ LEG_ANGLE``. An up leg has ``a = UP_BEND``; a down leg
+    bends just enough to keep the hip at its height at ``th = +-LEG_ANGLE`` (``DOWN_BEND``), so the
+    torso glides level through a stroke instead of vaulting over a stiff leg.
+
+Actions
+    An action changes one leg's pose. Its joint targets are eased in along that path (a cosine
+    ramp in ``EASE_CHUNKS`` control updates over ``EASE_FRACTION`` of ``action_time``), then held
+    for the rest of ``action_time`` before the state is read back. Jumping the targets instead makes
+    strokes slip.
+
+Discretisation
+    ``discretise(qpos_joints)`` maps any joint configuration to one of the 16 states: a leg is
+    *forward* when ``th > 0`` and *up* when ``a > UP_THRESHOLD``. The torso's height and the floor
+    contacts say whether the body is standing or down (``fallen``); they do not change the state:
+    with both legs up the body rests on its bent legs (a crouch), which is the table's both-up
+    state, reported as fallen.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from mjwalker import table, validate
+from mjwalker.errors import ModelNotFoundError, PhysicsError
+
+LINK_LENGTH = 0.25  # m, thigh and shin alike (models/walker.xml)
+FOOT_RADIUS = 0.03  # m
+LEG_ANGLE = 0.35  # rad, |th| of the back and forward poses
+DOWN_BEND = 0.15  # rad, knee bend a of a down leg at th = +-LEG_ANGLE
+UP_BEND = 0.8  # rad, knee bend a of an up leg: the foot rises about 0.13 m
+UP_THRESHOLD = 0.55  # rad, a leg bent more than this is up (a down leg bends at most 0.37 rad)
+STAND_HEIGHT = 2 * LINK_LENGTH * math.cos(DOWN_BEND) * math.cos(LEG_ANGLE)  # m, hip over floor
+FALL_HEIGHT = 0.42  # m, torso origin (hip) height below which the body is down; standing: 0.49
+EASE_FRACTION = 0.8  # of action_time spent easing targets in; the rest holds them
+EASE_CHUNKS = 12  # control updates while easing
+DEFAULT_ACTION_TIME = 0.25  # s of sim time per action
+SETTLE_TIME = 0.3  # s the body rests after being put into a state by reset()
+DEFAULT_FALL_PENALTY = 0.3  # subtracted from the reward (in m of displacement) when the body falls
+ARENA = (-40.0, 95.0)  # m, torso x outside this (or z outside 0..2 m) counts as a physics fault
+
+LEGS = table.LEG_NAMES
+SAVED_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+def model_dir() -> Path:
+    """The folder with ``scene.xml`` and ``walker.xml``: the installed package's copy, or the
+    top-level ``models/`` of a source checkout."""
+    try:
+        from importlib.resources import files
+
+        installed = Path(str(files("mjwalker.models")))
+        if (installed / "scene.xml").is_file():
+            return installed
+    except ModuleNotFoundError:
+        pass
+    source = Path(__file__).resolve().parent.parent / "models"
+    if (source / "scene.xml").is_file():
+        return source
+    raise ModelNotFoundError(
+        "cannot find models/scene.xml: reinstall mjwalker (pip install .) or run from its checkout"
+    )
+
+
+def load_model(path: str | Path | None = None) -> mujoco.MjModel:
+    path = Path(path) if path is not None else model_dir() / "scene.xml"
+    if not path.is_file():
+        raise ModelNotFoundError(f"{path}: model file not found; pass an existing MJCF file")
+    return mujoco.MjModel.from_xml_path(str(path))
+
+
+def down_bend(leg_angle: float) -> float:
+    """The knee bend that keeps a down leg's hip at STAND_HEIGHT at this leg angle."""
+    return math.acos(STAND_HEIGHT / (2 * LINK_LENGTH * math.cos(leg_angle)))
+
+
+def joint_targets(leg_angle: float, up: float) -> tuple[float, float]:
+    """``(hip, knee)`` targets for a leg angle and an up-ness between 0 (down) and 1 (up)."""
+    bend = down_bend(leg_angle) + up * (UP_BEND - down_bend(leg_angle))
+    return leg_angle + bend, -2.0 * bend
+
+
+def pose_geometry(pose: int) -> tuple[float, float]:
+    pose = table.Pose(pose)
+    return (LEG_ANGLE if pose.forward else -LEG_ANGLE), float(pose.up)
+
+
+def pose_targets(pose: int) -> tuple[float, float]:
+    return joint_targets(*pose_geometry(pose))
+
+
+@cache
+def ease_schedule(start_pose: int, end_pose: int, chunks: int = EASE_CHUNKS) -> np.ndarray:
+    """``(chunks, 2)`` hip/knee targets easing a leg from one pose to another (cosine ramp)."""
+    (th0, up0), (th1, up1) = pose_geometry(start_pose), pose_geometry(end_pose)
+    weights = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, chunks + 1) / chunks)
+    schedule = np.array(
+        [joint_targets(th0 + (th1 - th0) * w, up0 + (up1 - up0) * w) for w in weights]
+    )
+    schedule.setflags(write=False)
+    return schedule
+
+
+def leg_pose(hip: float, knee: float) -> table.Pose:
+    bend = -knee / 2.0
+    leg_angle = hip - bend
+    up = bend > UP_THRESHOLD
+    if leg_angle > 0:
+        return table.Pose.UP_FORWARD if up else table.Pose.DOWN_FORWARD
+    return table.Pose.UP_BACK if up else table.Pose.DOWN_BACK
+
+
+def discretise(joint_angles: np.ndarray | list[float]) -> int:
+    """The table state of ``[right_hip, right_knee, left_hip, left_knee]`` joint angles (rad)."""
+    angles = np.asarray(joint_angles, dtype=float).reshape(-1, 2)
+    return table.encode([leg_pose(hip, knee) for hip, knee in angles])
+
+
+class Body:
+    """Named measurements of the biped on MuJoCo's MjModel/MjData (ids looked up once)."""
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData):
+        self.model, self.data = model, data
+        joint = lambda name: model.joint(name)  # noqa: E731
+        self._rootx = joint("rootx").qposadr[0]
+        self._rootz = joint("rootz").qposadr[0]
+        self._leg_qpos = np.array(
+            [joint(f"{leg}_{part}").qposadr[0] for leg in LEGS for part in ("hip", "knee")]
+        )
+        self._leg_ctrl = np.array(
+            [model.actuator(f"{leg}_{part}").id for leg in LEGS for part in ("hip", "knee")]
+        )
+        self._torso_origin = model.body("torso").pos.copy()
+        self._floor = model.geom("floor").id
+        self._torso_geom = model.geom("torso").id
+        self._feet = np.array([model.geom(f"{leg}_foot").id for leg in LEGS])
+
+    # The torso is read from qpos, not xpos: after mj_step, xpos still holds the previous step.
+    def torso_x(self) -> float:
+        """Forward position of the torso origin (the hips), m."""
+        return float(self.data.qpos[self._rootx] + self._torso_origin[0])
+
+    def torso_z(self) -> float:
+        """Height of the torso origin (the hips) above the floor, m."""
+        return float(self.data.qpos[self._rootz] + self._torso_origin[2])
+
+    def joint_angles(self) -> np.ndarray:
+        """``[right_hip, right_knee, left_hip, left_knee]``, rad."""
+        return self.data.qpos[self._leg_qpos].copy()
+
+    def set_joint_targets(self, leg: int, targets: np.ndarray | tuple[float, float]) -> None:
+        self.data.ctrl[self._leg_ctrl[2 * leg : 2 * leg + 2]] = targets
+
+    def foot_heights(self) -> np.ndarray:
+        """Height of the bottom of each foot over the floor (right, left), m."""
+        return self.data.geom_xpos[self._feet, 2] - FOOT_RADIUS
+
+    def floor_contacts(self) -> tuple[list[bool], bool]:
+        """Which feet (right, left) and whether the torso touch the floor."""
+        feet, torso = [False, False], False
+        for contact in self.data.contact[: self.data.ncon]:
+            geoms = set(contact.geom)
+            if self._floor not in geoms:
+                continue
+            torso |= self._torso_geom in geoms
+            for leg, foot in enumerate(self._feet):
+                feet[leg] |= int(foot) in geoms
+        return feet, torso
+
+    def put_in_pose(self, poses: list[table.Pose]) -> None:
+        """Set the joints and their targets to ``poses`` and lower the body onto the floor."""
+        targets = np.concatenate([pose_targets(pose) for pose in poses])
+        self.data.qpos[self._leg_qpos] = targets
+        self.data.ctrl[self._leg_ctrl] = targets
+        self.data.qpos[self._rootx] = 0.0
+        self.data.qpos[self._rootz] = 0.0
+        mujoco.mj_kinematics(self.model, self.data)
+        self.data.qpos[self._rootz] = -float(self.foot_heights().min())
+
+    def shift_x_to_zero(self) -> None:
+        self.data.qpos[self._rootx] -= self.torso_x()
+
+
+@dataclass(frozen=True)
+class Transition:
+    """What one action did in the sim (``WalkerSim.info`` holds it as a dict)."""
+
+    state: int
+    action: int
+    next_state: int
+    expected: int  # the table's next state
+    dx: float  # m, forward torso displacement
+    x: float  # m, torso x after the action
+    torso_z: float  # m
+    fell: bool  # the body went from standing to down during this action
+    fallen: bool  # the body is down after it (torso low or touching the floor)
+    foot_contacts: tuple[bool, bool]  # right, left
+    torso_contact: bool
+    reward: float
+
+
+class WalkerSim:
+    """The MuJoCo biped with the lab's interface: ``state`` and ``go(a) -> (state, reward)``.
+
+    ``reward`` is the forward torso displacement in metres, minus ``fall_penalty`` when the action
+    takes the body from standing to down. ``info`` describes the last transition. Same inputs give
+    bit-identical results.
+
+    Args:
+        state: start state (0..15) that ``reset()`` returns to by default.
+        action_time: sim seconds per action (default 0.25).
+        fall_penalty: reward subtracted for a fall (default 0.3).
+        model_path: an MJCF scene to load instead of the packaged ``models/scene.xml``.
+    """
+
+    n_states = table.N_STATES
+    n_actions = table.N_ACTIONS
+
+    def __init__(
+        self,
+        state: int = 0,
+        *,
+        action_time: float = DEFAULT_ACTION_TIME,
+        fall_penalty: float = DEFAULT_FALL_PENALTY,
+        model_path: str | Path | None = None,
+    ):
+        self.start_state = validate.state(state)
+        self.action_time = validate.duration(action_time, "action_time", high=10.0)
+        self.fall_penalty = validate.real(fall_penalty, "fall_penalty", 0.0, 1e6)
+        self.model = load_model(model_path)
+        self.data = mujoco.MjData(self.model)
+        self.body = Body(self.model, self.data)
+        self.n_substeps = max(EASE_CHUNKS + 1, round(self.action_time / self.model.opt.timestep))
+        self._ease_substeps = round(EASE_FRACTION * self.n_substeps) // EASE_CHUNKS
+        self._hold_substeps = self.n_substeps - EASE_CHUNKS * self._ease_substeps
+        self._rested: dict[int, np.ndarray] = {}
+        self.info: dict = {}
+        self.reset()
+
+    # -- state -----------------------------------------------------------------------------------
+
+    @property
+    def state(self) -> int:
+        return table.encode(self._poses)
+
+    def reset(self, state: int | None = None) -> int:
+        """Put the body into ``state`` (default: the start state), at rest on the floor at x = 0."""
+        state = self.start_state if state is None else validate.state(state)
+        if state not in self._rested:
+            self._rested[state] = self._rest_in(state)
+        mujoco.mj_resetData(self.model, self.data)
+        mujoco.mj_setState(self.model, self.data, self._rested[state], SAVED_STATE)
+        mujoco.mj_forward(self.model, self.data)
+        self._poses = list(table.decode(state))
+        self._fallen = self._is_down()
+        self.info = {}
+        return state
+
+    def _rest_in(self, state: int) -> np.ndarray:
+        mujoco.mj_resetData(self.model, self.data)
+        self.body.put_in_pose(list(table.decode(state)))
+        mujoco.mj_step(self.model, self.data, round(SETTLE_TIME / self.model.opt.timestep))
+        self.body.shift_x_to_zero()
+        self.data.time = 0.0
+        mujoco.mj_forward(self.model, self.data)
+        saved = np.empty(mujoco.mj_stateSize(self.model, SAVED_STATE))
+        mujoco.mj_getState(self.model, self.data, saved, SAVED_STATE)
+        return saved
+
+    def _is_down(self) -> bool:
+        _, torso_contact = self.body.floor_contacts()
+        return self.body.torso_z() < FALL_HEIGHT or torso_contact
+
+    # -- acting ----------------------------------------------------------------------------------
+
+    def go(self, a: int) -> tuple[int, float]:
+        a = validate.action(a)
+        state = self.state
+        leg, toggles_back_forward = divmod(a, 2)
+        pose = self._poses[leg]
+        new_pose = (
+            table.toggle_back_forward(pose) if toggles_back_forward else table.toggle_up_down(pose)
+        )
+        x_before = self.body.torso_x()
+        for targets in ease_schedule(pose, new_pose):
+            self.body.set_joint_targets(leg, targets)
+            mujoco.mj_step(self.model, self.data, self._ease_substeps)
+        mujoco.mj_step(self.model, self.data, self._hold_substeps)
+        self._check_physics()
+
+        self._poses[leg] = new_pose
+        next_state = discretise(self.body.joint_angles())
+        x = self.body.torso_x()
+        feet, torso_contact = self.body.floor_contacts()
+        fallen = self.body.torso_z() < FALL_HEIGHT or torso_contact
+        fell = fallen and not self._fallen
+        self._fallen = fallen
+        reward = (x - x_before) - (self.fall_penalty if fell else 0.0)
+        self.info = Transition(
+            state=state,
+            action=a,
+            next_state=next_state,
+            expected=table.TRANS[state][a],
+            dx=x - x_before,
+            x=x,
+            torso_z=self.body.torso_z(),
+            fell=fell,
+            fallen=fallen,
+            foot_contacts=(feet[0], feet[1]),
+            torso_contact=torso_contact,
+            reward=reward,
+        ).__dict__
+        # The commanded poses follow the sim's reading, so a mismatch shows and is not hidden.
+        self._poses = list(table.decode(next_state))
+        return next_state, reward
+
+    def _check_physics(self) -> None:
+        warnings = [w for w in self.data.warning if w.number]
+        if (
+            warnings
+            or not np.all(np.isfinite(self.data.qpos))
+            or not np.all(np.isfinite(self.data.qvel))
+        ):
+            raise PhysicsError(
+                "the simulation went unstable (MuJoCo warnings or NaN in the state): "
+                "use a shorter timestep or gentler gains in the model"
+            )
+        x, z = self.body.torso_x(), self.body.torso_z()
+        if not (ARENA[0] < x < ARENA[1] and 0.0 < z < 2.0):
+            raise PhysicsError(
+                f"the torso left the arena (x={x:.2f} m, z={z:.2f} m): reset() the sim"
+            )

@@ -1,0 +1,85 @@
+<!--
+  mjwalker biped: a torso on a planar root (slide x, slide z, no pitch) and two legs, each a hip
+  pitch hinge and a knee hinge driven by position actuators. Lengths in metres, masses in kg,
+  angles in radians. Hinge axes point along -y, so a positive hip angle swings the leg forward
+  (+x, the way the robot faces) and a negative knee angle folds the shin back, as a human knee does.
+
+  The leg poses of mjwalker.table are set as "leg angle + knee bend": with thigh and shin of equal
+  length L, hip = th + a and knee = -2a put the foot on the line at angle th from the vertical, at
+  distance 2 L cos(a) from the hip (mjwalker/sim.py has the numbers).
+-->
+<mujoco model="mjwalker biped">
+  <compiler angle="radian" autolimits="true"/>
+
+  <option timestep="0.002" integrator="implicitfast"/>
+
+  <default>
+    <default class="walker">
+      <geom contype="0" conaffinity="0" group="2" rgba="0.7 0.5 0.3 1"/>
+      <joint damping="0.5" armature="0.01"/>
+      <position kp="600" kv="10" forcerange="-150 150"/>
+      <default class="hip">
+        <joint range="-1.5 1.5"/>
+        <position ctrlrange="-1.5 1.5"/>
+      </default>
+      <default class="knee">
+        <joint range="-2.4 0.1"/>
+        <position ctrlrange="-2.4 0.1"/>
+      </default>
+      <default class="thigh">
+        <geom type="capsule" size="0.03" fromto="0 0 0 0 0 -0.25" mass="0.15"/>
+      </default>
+      <default class="shin">
+        <geom type="capsule" size="0.025" fromto="0 0 0 0 0 -0.25" mass="0.1"/>
+      </default>
+      <default class="foot">
+        <!-- Only feet (and the torso) touch the floor. Light legs under a heavy torso keep the
+             reaction of a swinging leg small; high friction keeps strokes from slipping. -->
+        <geom type="sphere" size="0.03" pos="0 0 -0.25" mass="0.05" contype="1" conaffinity="1"
+              condim="3" friction="2 0.02 0.002" group="2"/>
+      </default>
+    </default>
+  </default>
+
+  <worldbody>
+    <body name="torso" pos="0 0 0.5" childclass="walker">
+      <joint name="rootx" type="slide" axis="1 0 0" damping="0" armature="0"/>
+      <joint name="rootz" type="slide" axis="0 0 1" damping="0" armature="0"/>
+      <geom name="torso" type="box" size="0.15 0.12 0.05" pos="0 0 0.05" mass="4"
+            contype="1" conaffinity="1" rgba="0.3 0.4 0.6 1"/>
+      <geom name="nose" type="sphere" size="0.03" pos="0.16 0 0.05" mass="0" rgba="0.9 0.9 0.9 1"/>
+      <!-- The tracking camera lives in the torso: MJCF cameras track the body they are in. -->
+      <camera name="side" pos="0 -2.2 0.1" xyaxes="1 0 0 0 0 1" mode="trackcom"/>
+      <body name="right_thigh" pos="0 -0.08 0">
+        <joint name="right_hip" class="hip" axis="0 -1 0"/>
+        <geom name="right_thigh" class="thigh" rgba="0.85 0.3 0.25 1"/>
+        <body name="right_shin" pos="0 0 -0.25">
+          <joint name="right_knee" class="knee" axis="0 -1 0"/>
+          <geom name="right_shin" class="shin" rgba="0.85 0.3 0.25 1"/>
+          <geom name="right_foot" class="foot" rgba="0.5 0.15 0.1 1"/>
+        </body>
+      </body>
+      <body name="left_thigh" pos="0 0.08 0">
+        <joint name="left_hip" class="hip" axis="0 -1 0"/>
+        <geom name="left_thigh" class="thigh" rgba="0.25 0.45 0.85 1"/>
+        <body name="left_shin" pos="0 0 -0.25">
+          <joint name="left_knee" class="knee" axis="0 -1 0"/>
+          <geom name="left_shin" class="shin" rgba="0.25 0.45 0.85 1"/>
+          <geom name="left_foot" class="foot" rgba="0.1 0.2 0.5 1"/>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+
+  <actuator>
+    <position name="right_hip" class="hip" joint="right_hip"/>
+    <position name="right_knee" class="knee" joint="right_knee"/>
+    <position name="left_hip" class="hip" joint="left_hip"/>
+    <position name="left_knee" class="knee" joint="left_knee"/>
+  </actuator>
+
+  <keyframe>
+    <!-- state 3 of mjwalker.table: right leg down & forward, left leg down & back, on the floor -->
+    <key name="home" qpos="0 -0.0056 0.5 -0.3 -0.2 -0.3" ctrl="0.5 -0.3 -0.2 -0.3"/>
+  </keyframe>
+</mujoco>
