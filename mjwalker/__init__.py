@@ -1,6 +1,7 @@
 """mjwalker: teach a two-legged robot to walk with tabular reinforcement learning, in MuJoCo."""
 
 from mjwalker.errors import MjwalkerError
+from mjwalker.registration import register_envs
 from mjwalker.solvers import gait_cycle, policy_iteration, q_learning, rollout
 from mjwalker.table import MOVES, REWARDS, TRANS, Environment, Move, Pose
 
@@ -15,6 +16,9 @@ __all__ = [
     "gait_cycle",
     "policy_iteration",
     "q_learning",
+    "register_envs",
     "rollout",
 ]
+
+register_envs()
 __version__ = "0.1.0"

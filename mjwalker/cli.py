@@ -291,6 +291,34 @@ def cmd_walk(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_video(args: argparse.Namespace) -> int:
+    from mjwalker import render
+
+    policy, source = _policy_from(args)
+    with _progress(round(args.seconds * args.fps), "rendering", True) as bar:
+        recorded = render.record_walk(
+            policy,
+            args.out,
+            seconds=args.seconds,
+            width=args.width,
+            height=args.height,
+            fps=args.fps,
+            camera=args.camera,
+            on_frame=lambda: bar.update(1),
+        )
+    _emit(
+        args,
+        recorded,
+        lambda: (
+            f"{source}: wrote {recorded['path']} "
+            f"({recorded['frames']} frames at {recorded['fps']} fps, "
+            f"{recorded['width']}x{recorded['height']}; the robot walked "
+            f"{recorded['distance']:.2f} m in {recorded['transitions']} actions)"
+        ),
+    )
+    return 0
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     out_dir = Path(args.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -328,9 +356,18 @@ def cmd_demo(args: argparse.Namespace) -> int:
     )
     policy_path = out_dir / "policy.json"
     files.write_policy(policy_path, result.policy, result.Q, env="table", steps=result.steps)
+    from mjwalker import render
+
+    video_path = out_dir / "walk.mp4"
+    recorded = render.record_walk(policy, video_path, seconds=4.0, width=480, height=360)
+    print(
+        f"\n5. Filmed 4 s of the gait offscreen: {recorded['frames']} frames, "
+        f"{recorded['distance']:.2f} m walked"
+    )
     strip_path = cartoon.save_strip(gait.cycle + gait.cycle[:1], out_dir / "gait.png", gait.actions)
     print(f"\nwrote {policy_path} (learned policy and Q table)")
     print(f"wrote {strip_path} (cartoon strip of the gait)")
+    print(f"wrote {video_path} (video of the gait walking in MuJoCo)")
     return 0
 
 
@@ -416,6 +453,35 @@ def build_parser() -> argparse.ArgumentParser:
     _add_json(walk)
     walk.set_defaults(run=cmd_walk)
 
+    video = commands.add_parser("video", help="render a gait offscreen to MP4 or GIF")
+    source = video.add_mutually_exclusive_group()
+    source.add_argument(
+        "--reward",
+        default=table.DEFAULT_REWARD,
+        metavar="PRESET|FILE",
+        help="solve this reward on the table and film its policy (default: walk)",
+    )
+    source.add_argument("--policy", metavar="FILE", help="a policy JSON (from learn --out)")
+    video.add_argument(
+        "--seconds",
+        type=_number(float, validate.duration_arg("seconds", 3600)),
+        default=10.0,
+        help="sim seconds to film (default: 10)",
+    )
+    video.add_argument(
+        "--out", default="walk.mp4", help="output file, .mp4 or .gif (default: walk.mp4)"
+    )
+    for name, default in (("width", 640), ("height", 480), ("fps", 30)):
+        video.add_argument(
+            f"--{name}",
+            type=_number(int, validate.positive_int_arg(name)),
+            default=default,
+            help=f"(default: {default})",
+        )
+    video.add_argument("--camera", default="side", help="camera name (default: side)")
+    _add_json(video)
+    video.set_defaults(run=cmd_video)
+
     demo = commands.add_parser("demo", help="the whole story in under a minute")
     demo.add_argument(
         "--out-dir", default="mjwalker-out", help="where to write (default: mjwalker-out)"
@@ -425,6 +491,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    from mjwalker.render import use_egl_by_default
+
+    use_egl_by_default()  # before anything imports mujoco
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

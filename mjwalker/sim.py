@@ -25,6 +25,7 @@ Discretisation
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -51,6 +52,7 @@ DEFAULT_FALL_PENALTY = 0.3  # subtracted from the reward (in m of displacement) 
 ARENA = (-40.0, 95.0)  # m, torso x outside this (or z outside 0..2 m) counts as a physics fault
 
 LEGS = table.LEG_NAMES
+STANDING_STATES = [s for s in range(table.N_STATES) if not all(p.up for p in table.decode(s))]
 SAVED_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
 
@@ -245,6 +247,7 @@ class WalkerSim:
         self._ease_substeps = round(EASE_FRACTION * self.n_substeps) // EASE_CHUNKS
         self._hold_substeps = self.n_substeps - EASE_CHUNKS * self._ease_substeps
         self._rested: dict[int, np.ndarray] = {}
+        self._observer: Callable[[], None] | None = None
         self.info: dict = {}
         self.reset()
 
@@ -254,9 +257,19 @@ class WalkerSim:
     def state(self) -> int:
         return table.encode(self._poses)
 
-    def reset(self, state: int | None = None) -> int:
-        """Put the body into ``state`` (default: the start state), at rest on the floor at x = 0."""
-        state = self.start_state if state is None else validate.state(state)
+    def reset(self, state: int | str | None = None, seed: int | None = None) -> int:
+        """Put the body into ``state``, at rest on the floor at x = 0, and return the state.
+
+        ``state=None`` means the start state. The sim itself is deterministic; ``seed`` only
+        reseeds ``np_random``, which ``state="random"`` draws a standing start state from.
+        """
+        if seed is not None or not hasattr(self, "np_random"):
+            self.np_random = np.random.default_rng(validate.seed(seed))
+        if state is None:
+            state = self.start_state
+        elif isinstance(state, str) and state == "random":
+            state = int(self.np_random.choice(STANDING_STATES))
+        state = validate.state(state)
         if state not in self._rested:
             self._rested[state] = self._rest_in(state)
         mujoco.mj_resetData(self.model, self.data)
@@ -295,8 +308,8 @@ class WalkerSim:
         x_before = self.body.torso_x()
         for targets in ease_schedule(pose, new_pose):
             self.body.set_joint_targets(leg, targets)
-            mujoco.mj_step(self.model, self.data, self._ease_substeps)
-        mujoco.mj_step(self.model, self.data, self._hold_substeps)
+            self._advance(self._ease_substeps)
+        self._advance(self._hold_substeps)
         self._check_physics()
 
         self._poses[leg] = new_pose
@@ -324,6 +337,28 @@ class WalkerSim:
         # The commanded poses follow the sim's reading, so a mismatch shows and is not hidden.
         self._poses = list(table.decode(next_state))
         return next_state, reward
+
+    def watch(self, observer: Callable[[], None] | None, period: float = 1 / 30) -> None:
+        """Call ``observer()`` every ``period`` seconds of sim time while acting (e.g. to record
+        video frames); ``None`` stops watching."""
+        self._observer = observer
+        self._observer_steps = max(
+            1, round(validate.duration(period, "period") / self.model.opt.timestep)
+        )
+        self._steps_to_observation = 0
+
+    def _advance(self, n_steps: int) -> None:
+        if self._observer is None:
+            mujoco.mj_step(self.model, self.data, n_steps)
+            return
+        while n_steps > 0:
+            if self._steps_to_observation == 0:
+                self._observer()
+                self._steps_to_observation = self._observer_steps
+            chunk = min(n_steps, self._steps_to_observation)
+            mujoco.mj_step(self.model, self.data, chunk)
+            n_steps -= chunk
+            self._steps_to_observation -= chunk
 
     def _check_physics(self) -> None:
         warnings = [w for w in self.data.warning if w.number]

@@ -49,7 +49,7 @@
             contype="1" conaffinity="1" rgba="0.3 0.4 0.6 1"/>
       <geom name="nose" type="sphere" size="0.03" pos="0.16 0 0.05" mass="0" rgba="0.9 0.9 0.9 1"/>
       <!-- The tracking camera lives in the torso: MJCF cameras track the body they are in. -->
-      <camera name="side" pos="0 -2.2 0.1" xyaxes="1 0 0 0 0 1" mode="trackcom"/>
+      <camera name="side" pos="0 -1.6 0.05" xyaxes="1 0 0 0 0.1 1" mode="trackcom"/>
       <body name="right_thigh" pos="0 -0.08 0">
         <joint name="right_hip" class="hip" axis="0 -1 0"/>
         <geom name="right_thigh" class="thigh" rgba="0.85 0.3 0.25 1"/>

@@ -1,0 +1,229 @@
+"""The MuJoCo biped in dm_control style: a ``Physics`` with named measurements, the ``Walk`` task
+and ``load()``, which returns a ``dm_env.Environment``.
+
+One environment step is one abstract action, done as :meth:`mjwalker.sim.WalkerSim.go` does it:
+the moving leg's joint targets are eased in over ``sim.EASE_CHUNKS`` control updates, then held
+for the rest of the action time. dm_control's ``control.Environment`` steps the physics a fixed
+number of substeps with one control per step, so an action does not fit it; ``Environment`` here
+keeps its contract (``Task`` hooks, reset on the step after the last, discount 0 on termination
+and 1 at the time limit) and lets ``Walk.before_step`` drive the physics through the action.
+"""
+
+from __future__ import annotations
+
+import collections
+
+import dm_env
+import numpy as np
+from dm_control import mujoco
+from dm_control.suite import base
+from dm_env import specs
+
+from mjwalker import sim, table, validate
+from mjwalker.envs import check_start_state, start_state
+
+DEFAULT_TIME_LIMIT = 50  # actions per episode
+
+
+class Physics(mujoco.Physics):
+    """The biped's physics with the measurements of :class:`mjwalker.sim.Body` by name."""
+
+    legacy_step = False  # plain mj_step, as WalkerSim steps
+
+    def _reload_from_data(self, data) -> None:
+        super()._reload_from_data(data)
+        self.body = sim.Body(self.model.ptr, self.data.ptr)
+
+    def torso_x(self) -> float:
+        return self.body.torso_x()
+
+    def torso_height(self) -> float:
+        """Height of the torso origin (the hips) above the floor, m."""
+        return self.body.torso_z()
+
+    def joint_angles(self) -> np.ndarray:
+        """``[right_hip, right_knee, left_hip, left_knee]``, rad."""
+        return self.body.joint_angles()
+
+    def foot_heights(self) -> np.ndarray:
+        """Height of the bottom of each foot (right, left) over the floor, m."""
+        return self.body.foot_heights()
+
+    def state(self) -> int:
+        """The joint angles read as a table state (:func:`mjwalker.sim.discretise`)."""
+        return sim.discretise(self.joint_angles())
+
+    def fallen(self) -> bool:
+        """Whether the body is down: the torso low or touching the floor."""
+        _, torso_contact = self.body.floor_contacts()
+        return self.torso_height() < sim.FALL_HEIGHT or torso_contact
+
+    def rest_in(self, state: int) -> None:
+        """Put the body into ``state`` and let it settle on the floor, at x = 0 and time 0."""
+        self.body.put_in_pose(list(table.decode(state)))
+        self.step(round(sim.SETTLE_TIME / self.timestep()))
+        self.body.shift_x_to_zero()
+        self.data.time = 0.0
+
+
+def _action(action: object) -> int:
+    """An action from a Python or NumPy integer or a 0-d integer array (a DiscreteArray value)."""
+    if isinstance(action, np.ndarray) and action.shape == ():
+        action = action.item()
+    return validate.action(action)
+
+
+class Walk(base.Task):
+    """Walk forward by the abstract robot's actions.
+
+    - Action: ``DiscreteArray(4)``: 0 right up/down, 1 right back/forward, 2 left up/down,
+      3 left back/forward (as in :mod:`mjwalker.table`).
+    - Observation: ``state`` (int32, the table state of the joint angles), ``torso_x`` (m),
+      ``torso_height`` (m) and ``joint_angles`` (4 floats, rad).
+    - Reward: the torso's forward displacement during the action (m), minus ``fall_penalty``
+      when the action takes the body from standing to down.
+    - Termination (discount 0): the body falls, when ``terminate_on_fall``.
+    - Start: the body at rest at x = 0 in ``start_state`` (0..15, or "random": a standing state
+      drawn with the task's ``random``).
+    """
+
+    def __init__(
+        self,
+        start_state: int | str = 0,
+        action_time: float = sim.DEFAULT_ACTION_TIME,
+        fall_penalty: float = sim.DEFAULT_FALL_PENALTY,
+        terminate_on_fall: bool = True,
+        random: int | np.random.RandomState | None = None,
+    ):
+        super().__init__(random=random)
+        self.start_state = check_start_state(start_state)
+        self.action_time = validate.duration(action_time, "action_time", high=10.0)
+        self.fall_penalty = validate.real(fall_penalty, "fall_penalty", 0.0, 1e6)
+        self.terminate_on_fall = bool(terminate_on_fall)
+        self._x_before = 0.0
+        self._was_down = self._fell = False
+
+    def initialize_episode(self, physics: Physics) -> None:
+        physics.rest_in(start_state(self.start_state, self.random))
+        self._note_start(physics)
+        super().initialize_episode(physics)
+
+    def _note_start(self, physics: Physics) -> None:
+        self._x_before, self._was_down = physics.torso_x(), physics.fallen()
+
+    def before_step(self, action: object, physics: Physics) -> None:
+        """Do the whole action: ease the moving leg's targets in, then hold them."""
+        action = _action(action)
+        state = physics.state()
+        leg = action // 2
+        start, end = table.decode(state)[leg], table.decode(table.TRANS[state][action])[leg]
+        ease_substeps, hold_substeps = self.substeps(physics)
+        self._note_start(physics)
+        for targets in sim.ease_schedule(start, end):
+            physics.body.set_joint_targets(leg, targets)
+            physics.step(ease_substeps)
+        physics.step(hold_substeps)
+
+    def substeps(self, physics: Physics) -> tuple[int, int]:
+        """Physics steps per easing chunk and for the hold at the end, as WalkerSim takes them."""
+        n_substeps = max(sim.EASE_CHUNKS + 1, round(self.action_time / physics.timestep()))
+        ease_substeps = round(sim.EASE_FRACTION * n_substeps) // sim.EASE_CHUNKS
+        return ease_substeps, n_substeps - sim.EASE_CHUNKS * ease_substeps
+
+    def after_step(self, physics: Physics) -> None:
+        self._fell = physics.fallen() and not self._was_down
+        super().after_step(physics)
+
+    def action_spec(self, physics: Physics) -> specs.DiscreteArray:
+        return specs.DiscreteArray(table.N_ACTIONS, name="action")
+
+    def observation_spec(self, physics: Physics) -> collections.OrderedDict:
+        return collections.OrderedDict(
+            state=specs.BoundedArray((), np.int32, 0, table.N_STATES - 1, name="state"),
+            torso_x=specs.Array((), np.float64, name="torso_x"),
+            torso_height=specs.Array((), np.float64, name="torso_height"),
+            joint_angles=specs.Array((4,), np.float64, name="joint_angles"),
+        )
+
+    def get_observation(self, physics: Physics) -> collections.OrderedDict:
+        return collections.OrderedDict(
+            state=np.array(physics.state(), dtype=np.int32),
+            torso_x=np.array(physics.torso_x()),
+            torso_height=np.array(physics.torso_height()),
+            joint_angles=physics.joint_angles(),
+        )
+
+    def get_reward(self, physics: Physics) -> float:
+        penalty = self.fall_penalty if self._fell else 0.0
+        return physics.torso_x() - self._x_before - penalty
+
+    def get_termination(self, physics: Physics) -> float | None:
+        return 0.0 if self.terminate_on_fall and self._fell else None
+
+
+class Environment(dm_env.Environment):
+    """A ``dm_env.Environment`` of a physics and a task whose ``before_step`` does a whole action.
+
+    ``step()`` calls the task's ``before_step``, ``after_step``, ``get_reward``,
+    ``get_observation`` and ``get_termination``; an episode ends on termination (discount 0)
+    or after ``time_limit`` steps (discount 1), and the step after its last starts a new one.
+    """
+
+    def __init__(self, physics: Physics, task: Walk, time_limit: int = DEFAULT_TIME_LIMIT):
+        self._physics, self._task = physics, task
+        self.time_limit = validate.positive_int(time_limit, "time_limit")
+        self._steps = 0
+        self._reset_next_step = True
+
+    @property
+    def physics(self) -> Physics:
+        return self._physics
+
+    @property
+    def task(self) -> Walk:
+        return self._task
+
+    def reset(self) -> dm_env.TimeStep:
+        self._reset_next_step = False
+        self._steps = 0
+        with self._physics.reset_context():
+            self._task.initialize_episode(self._physics)
+        return dm_env.restart(self._task.get_observation(self._physics))
+
+    def step(self, action: object) -> dm_env.TimeStep:
+        if self._reset_next_step:
+            return self.reset()
+        self._task.before_step(action, self._physics)
+        self._task.after_step(self._physics)
+        reward = self._task.get_reward(self._physics)
+        observation = self._task.get_observation(self._physics)
+        self._steps += 1
+        if self._task.get_termination(self._physics) is not None:
+            timestep = dm_env.termination(reward, observation)
+        elif self._steps >= self.time_limit:
+            timestep = dm_env.truncation(reward, observation)
+        else:
+            timestep = dm_env.transition(reward, observation)
+        self._reset_next_step = timestep.last()
+        return timestep
+
+    def action_spec(self) -> specs.DiscreteArray:
+        return self._task.action_spec(self._physics)
+
+    def observation_spec(self) -> collections.OrderedDict:
+        return self._task.observation_spec(self._physics)
+
+    def control_timestep(self) -> float:
+        """Simulated seconds per step (one action)."""
+        ease_substeps, hold_substeps = self._task.substeps(self._physics)
+        return self._physics.timestep() * (sim.EASE_CHUNKS * ease_substeps + hold_substeps)
+
+
+def load(
+    seed: int | None = None, time_limit: int = DEFAULT_TIME_LIMIT, **task_kwargs
+) -> Environment:
+    """The walk environment: ``Walk(**task_kwargs)`` seeded with ``seed``, ``time_limit``
+    actions per episode."""
+    physics = Physics.from_xml_path(str(sim.model_dir() / "scene.xml"))
+    task = Walk(random=validate.seed(seed), **task_kwargs)
+    return Environment(physics, task, time_limit)

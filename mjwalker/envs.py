@@ -1,0 +1,339 @@
+"""Gymnasium environments of the biped: the abstract table and the MuJoCo body under it.
+
+``WalkerTableEnv`` is a toy-text environment (like FrozenLake) built on :mod:`mjwalker.table`;
+``WalkerSimEnv`` wraps :class:`mjwalker.sim.WalkerSim`. Both have ``Discrete(16)`` observations and
+``Discrete(4)`` actions, so tabular agents run on either. ``register_envs()`` registers them as
+``mjwalker/WalkerTable-v0`` and ``mjwalker/WalkerSim-v0``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from mjwalker import cartoon, sim, table, validate
+from mjwalker.errors import InvalidArgumentError, RenderError
+from mjwalker.registration import SIM_ID, TABLE_ID, register_envs  # noqa: F401
+
+# States with a leg on the floor; in the others (5, 6, 9, 10) both legs are up and the body is down.
+STANDING_STATES = tuple(
+    s for s in range(table.N_STATES) if not all(pose.up for pose in table.decode(s))
+)
+LEAN_OFF_FLAGS = (
+    mujoco.mjtRndFlag.mjRND_SHADOW,
+    mujoco.mjtRndFlag.mjRND_REFLECTION,
+    mujoco.mjtRndFlag.mjRND_SKYBOX,
+    mujoco.mjtRndFlag.mjRND_FOG,
+    mujoco.mjtRndFlag.mjRND_HAZE,
+)
+
+
+def start_state(spec: object, rng: np.random.Generator | np.random.RandomState) -> int:
+    """``spec`` as a state, or a standing state drawn with ``rng`` when ``spec`` is "random"."""
+    if isinstance(spec, str) and spec == "random":
+        return int(rng.choice(STANDING_STATES))
+    return validate.state(spec)
+
+
+def check_start_state(spec: object) -> int | str:
+    """``spec`` checked as a start state: 0..15 or "random"."""
+    return spec if isinstance(spec, str) and spec == "random" else validate.state(spec)
+
+
+def _check_render_mode(render_mode: str | None, modes: list[str]) -> str | None:
+    if render_mode is not None and render_mode not in modes:
+        raise InvalidArgumentError(
+            f"render_mode must be None or one of {', '.join(modes)}, got {render_mode!r}"
+        )
+    return render_mode
+
+
+def _warn_no_render_mode(env: gym.Env) -> None:
+    env_id = env.spec.id if env.spec is not None else "..."
+    gym.logger.warn(
+        "render() needs a render mode: pass one at creation, "
+        f'e.g. gym.make("{env_id}", render_mode="rgb_array")'
+    )
+
+
+# -- the abstract table ------------------------------------------------------------------------
+
+
+def draw_state(state: int, size: tuple[int, int] = (240, 240)) -> np.ndarray:
+    """The stick figure of ``state`` (as in :func:`mjwalker.cartoon.save_strip`), ``(H, W, 3)``
+    uint8, drawn with matplotlib's Agg backend."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Rectangle
+
+    poses = table.decode(state)
+    dpi = 80
+    fig = Figure(figsize=(size[1] / dpi, size[0] / dpi), dpi=dpi)
+    canvas = FigureCanvasAgg(fig)
+    ax = fig.add_axes((0.0, 0.0, 1.0, 0.88))
+    stance = [pose for pose in poses if not pose.up] or list(poses)  # both up: on bent legs
+    hip_z = max(-cartoon._leg_points(pose, 0.0)[-1][1] for pose in stance)
+    ax.axhline(0.0, color="0.3", linewidth=2)
+    ax.add_patch(Rectangle((-0.25, hip_z), 0.5, 0.18, color="0.55"))
+    for name, pose in zip(table.LEG_NAMES, poses, strict=True):
+        xs, zs = zip(*cartoon._leg_points(pose, hip_z), strict=True)
+        ax.plot(xs, zs, "-o", color=cartoon._COLOURS[name], linewidth=3, markersize=4)
+    ax.set(xlim=(-0.8, 0.8), ylim=(-0.05, 1.35), aspect="equal")
+    ax.axis("off")
+    fig.suptitle(cartoon.describe(state), fontsize=8)
+    canvas.draw()
+    return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+
+
+class WalkerTableEnv(gym.Env):
+    """The lab's abstract walking robot as a deterministic toy-text environment.
+
+    ## Description
+    A two-legged robot whose legs are each in one of four poses (down&back, up&back, up&forward,
+    down&forward). An action changes one leg's pose; the transition table ``mjwalker.table.TRANS``
+    says where each action leads and a reward matrix (``mjwalker.table.REWARDS``) what it earns.
+    The robot walks by pushing the only down leg back and swinging the other one forward.
+
+    ## Action Space
+    ``Discrete(4)``:
+
+    - 0: right leg up/down
+    - 1: right leg back/forward
+    - 2: left leg up/down
+    - 3: left leg back/forward
+
+    ## Observation Space
+    ``Discrete(16)``: the state ``right + 4 * left`` of the two leg poses, each coded
+    0 down&back, 1 up&back, 2 up&forward, 3 down&forward.
+
+    ## Starting State
+    ``start_state`` (default 0: both legs down and back), or ``options={"state": s}`` in
+    ``reset()``.
+
+    ## Rewards
+    The reward matrix's entry for the state and action. The default ``"walk"`` preset gives
+    +1 for a forward push, -1 for a fall, a backward push or a foot slide, and 0 otherwise;
+    ``"minimal"`` leaves slides unpunished.
+
+    ## Episode End
+    - Termination: never (the table has no terminal state).
+    - Truncation (the TimeLimit wrapper of the registration): 100 steps.
+
+    ## Information
+    ``step()`` returns ``{"move": m, "prob": 1.0}``, with ``m`` the action's
+    ``mjwalker.table.Move`` value ("forward push", "fall", ...); ``reset()`` returns
+    ``{"prob": 1.0}``. ``P[s][a] == [(1.0, next_state, reward, False)]`` as in toy-text
+    environments.
+
+    ## Arguments
+    ```python
+    gym.make("mjwalker/WalkerTable-v0", render_mode=None, rew="walk", start_state=0)
+    ```
+    - ``render_mode``: None, "ansi" (the text stick figure and a caption) or "rgb_array" (the
+      stick figure as an ``(H, W, 3)`` uint8 image).
+    - ``rew``: a reward preset name ("walk", "minimal"), a JSON/CSV reward file, or a 16x4 matrix.
+    - ``start_state``: the state ``reset()`` starts in, 0..15.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["ansi", "rgb_array"], "render_fps": 4}
+
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        rew: str | Path | object = table.DEFAULT_REWARD,
+        start_state: int = 0,
+    ):
+        self.render_mode = _check_render_mode(render_mode, self.metadata["render_modes"])
+        self.start_state = validate.state(start_state)
+        rewards = table.rewards(rew)
+        self.P = {
+            s: {
+                a: [(1.0, table.TRANS[s][a], float(rewards[s, a]), False)]
+                for a in range(table.N_ACTIONS)
+            }
+            for s in range(table.N_STATES)
+        }
+        self.observation_space = spaces.Discrete(table.N_STATES)
+        self.action_space = spaces.Discrete(table.N_ACTIONS)
+        self.s = self.start_state
+        self.last_action: int | None = None
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[int, dict[str, Any]]:
+        super().reset(seed=seed)
+        self.s = validate.state((options or {}).get("state", self.start_state))
+        self.last_action = None
+        return self.s, {"prob": 1.0}
+
+    def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
+        action = validate.action(action)
+        prob, next_state, reward, terminated = self.P[self.s][action][0]
+        move = table.classify(self.s, action).value
+        self.s, self.last_action = next_state, action
+        return next_state, reward, terminated, False, {"move": move, "prob": prob}
+
+    def render(self) -> str | np.ndarray | None:
+        if self.render_mode == "ansi":
+            return self._render_text()
+        if self.render_mode == "rgb_array":
+            return draw_state(self.s)
+        _warn_no_render_mode(self)
+        return None
+
+    def _render_text(self) -> str:
+        caption = cartoon.describe(self.s)
+        if self.last_action is not None:
+            caption += f" (after action {self.last_action})"
+        return "\n".join([*cartoon.figure(self.s), caption]) + "\n"
+
+
+# -- the MuJoCo body ---------------------------------------------------------------------------
+
+
+def lean_renderer(model: mujoco.MjModel, width: int, height: int) -> mujoco.Renderer:
+    """An offscreen renderer without multisampling, shadows, reflections, skybox, fog or haze.
+
+    Sets ``model.vis.quality.offsamples = 0`` (the offscreen buffer is made with it). Raises
+    :class:`~mjwalker.errors.RenderError` when no OpenGL context can be created.
+    """
+    model.vis.quality.offsamples = 0
+    try:
+        renderer = mujoco.Renderer(model, height, width)
+    except Exception as error:  # each GL backend fails in its own way
+        raise RenderError(
+            f"cannot render offscreen ({error}): set MUJOCO_GL=egl (or osmesa) before mujoco "
+            "is imported"
+        ) from error
+    for flag in LEAN_OFF_FLAGS:
+        renderer.scene.flags[flag] = False
+    return renderer
+
+
+class WalkerSimEnv(gym.Env):
+    """The MuJoCo biped driven by the abstract robot's actions (:class:`mjwalker.sim.WalkerSim`).
+
+    ## Description
+    A planar two-legged body (torso on a slide-x/slide-z root, hip and knee hinges on each leg)
+    on a long floor. Each action moves one leg to its next pose, easing the joint targets in
+    over ``action_time`` seconds of simulation; the body then walks, slides or falls as physics
+    has it.
+
+    ## Action Space
+    ``Discrete(4)``, as in ``mjwalker/WalkerTable-v0``: 0 right up/down, 1 right back/forward,
+    2 left up/down, 3 left back/forward.
+
+    ## Observation Space
+    ``Discrete(16)``: the joint angles after the action read back as a table state
+    (``mjwalker.sim.discretise``): ``right + 4 * left``, poses coded 0 down&back, 1 up&back,
+    2 up&forward, 3 down&forward.
+
+    ## Starting State
+    The body at rest on the floor at x = 0 in ``start_state`` (default 0), or in
+    ``options={"state": s}`` of ``reset()``. ``"random"`` (either way) draws a standing state
+    (a leg down: not 5, 6, 9 or 10) with the environment's ``np_random``.
+
+    ## Rewards
+    The forward displacement of the torso in metres during the action, minus ``fall_penalty``
+    when the action takes the body from standing to down (torso low or touching the floor).
+
+    ## Episode End
+    - Termination: the body falls (when ``terminate_on_fall``).
+    - Truncation (the TimeLimit wrapper of the registration): 200 steps.
+
+    ## Information
+    ``step()`` returns ``x_position`` (torso x, m), ``dx`` (m), ``torso_z`` (hip height, m),
+    ``fell`` (the body went down during this action), ``fallen`` (it is down now),
+    ``expected_state`` (the table's next state), ``reward_forward`` (``dx``) and ``reward_fall``
+    (``-fall_penalty`` on a fall, else 0.0). ``reset()`` returns ``x_position`` and ``torso_z``.
+
+    ## Arguments
+    ```python
+    gym.make("mjwalker/WalkerSim-v0", render_mode=None, action_time=0.25, fall_penalty=0.3,
+             terminate_on_fall=True, start_state=0, width=640, height=480, camera="side")
+    ```
+    - ``render_mode``: None or "rgb_array" (an ``(height, width, 3)`` uint8 frame; needs an
+      OpenGL context, e.g. ``MUJOCO_GL=egl``). The other arguments are the ``WalkerSim`` ones.
+    - ``action_time``: simulated seconds per action.
+    - ``fall_penalty``: subtracted from the reward when the body falls.
+    - ``terminate_on_fall``: end the episode when the body falls.
+    - ``start_state``: 0..15 or "random".
+    - ``width``, ``height``: frame size in pixels, at most the model's offscreen size (1280x720).
+    - ``camera``: a camera of the model: "side" tracks the torso, "overview" is fixed.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["rgb_array"],
+        "render_fps": round(1 / sim.DEFAULT_ACTION_TIME),
+    }
+
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        action_time: float = sim.DEFAULT_ACTION_TIME,
+        fall_penalty: float = sim.DEFAULT_FALL_PENALTY,
+        terminate_on_fall: bool = True,
+        start_state: int | str = 0,
+        width: int = 640,
+        height: int = 480,
+        camera: str = "side",
+    ):
+        self.render_mode = _check_render_mode(render_mode, self.metadata["render_modes"])
+        self.start_state = check_start_state(start_state)
+        self.sim = sim.WalkerSim(action_time=action_time, fall_penalty=fall_penalty)
+        self.terminate_on_fall = bool(terminate_on_fall)
+        model = self.sim.model
+        self.width = validate.integer(width, "width", 1, model.vis.global_.offwidth)
+        self.height = validate.integer(height, "height", 1, model.vis.global_.offheight)
+        cameras = [model.camera(i).name for i in range(model.ncam)]
+        if camera not in cameras:
+            raise InvalidArgumentError(
+                f"camera must be one of {', '.join(cameras)}, got {camera!r}"
+            )
+        self.camera = camera
+        self.observation_space = spaces.Discrete(table.N_STATES)
+        self.action_space = spaces.Discrete(table.N_ACTIONS)
+        self._renderer = (
+            lean_renderer(model, self.width, self.height) if render_mode == "rgb_array" else None
+        )
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[int, dict[str, Any]]:
+        super().reset(seed=seed)
+        spec = (options or {}).get("state", self.start_state)
+        state = self.sim.reset(start_state(spec, self.np_random))
+        body = self.sim.body
+        return state, {"x_position": body.torso_x(), "torso_z": body.torso_z()}
+
+    def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
+        state, reward = self.sim.go(action)
+        moved = self.sim.info
+        info = {
+            "x_position": moved["x"],
+            "dx": moved["dx"],
+            "torso_z": moved["torso_z"],
+            "fell": moved["fell"],
+            "fallen": moved["fallen"],
+            "expected_state": moved["expected"],
+            "reward_forward": moved["dx"],
+            "reward_fall": -self.sim.fall_penalty if moved["fell"] else 0.0,
+        }
+        return state, reward, self.terminate_on_fall and moved["fell"], False, info
+
+    def render(self) -> np.ndarray | None:
+        if self._renderer is None:
+            _warn_no_render_mode(self)
+            return None
+        self._renderer.update_scene(self.sim.data, camera=self.camera)
+        return self._renderer.render()
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

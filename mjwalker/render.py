@@ -1,0 +1,166 @@
+"""Offscreen rendering and video of the MuJoCo walker.
+
+Rendering needs an OpenGL backend chosen before ``mujoco`` is first imported; mjwalker's CLI picks
+``MUJOCO_GL=egl`` (Mesa's EGL works without a display) unless you set another. The lean settings
+skip what costs most on a CPU renderer (shadows, reflections, multisampling, skybox, fog, haze)
+and keep the picture clear.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import warnings
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from mjwalker import validate
+from mjwalker.errors import InvalidArgumentError, RenderError
+
+DEFAULT_CAMERA = "side"
+GL_HELP = (
+    "install Debian's libegl1 and libgl1-mesa-dri and set MUJOCO_GL=egl "
+    "(or MUJOCO_GL=osmesa with libosmesa6) before mjwalker imports mujoco"
+)
+
+
+def use_egl_by_default() -> None:
+    """Choose Mesa's EGL for offscreen rendering unless the user chose a backend already."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+def renderer(model, width: int = 640, height: int = 480, *, lean: bool = True):
+    """A ``mujoco.Renderer``; ``lean`` turns off the effects that cost most on a CPU."""
+    import mujoco
+
+    width, height = validate.positive_int(width, "width"), validate.positive_int(height, "height")
+    if lean:
+        model.vis.quality.offsamples = 0  # multisampling is fixed when the GL context is made
+    if width > model.vis.global_.offwidth or height > model.vis.global_.offheight:
+        raise InvalidArgumentError(
+            f"{width}x{height} is larger than the model's offscreen buffer "
+            f"{model.vis.global_.offwidth}x{model.vis.global_.offheight}: pick a smaller size"
+        )
+    try:
+        with warnings.catch_warnings():  # GLFW warns on its way to failing without a display
+            warnings.simplefilter("ignore")
+            made = mujoco.Renderer(model, height, width)
+    except Exception as error:  # each GL backend fails in its own way
+        backend = os.environ.get("MUJOCO_GL", "(unset)")
+        raise RenderError(
+            f"cannot create an OpenGL context with MUJOCO_GL={backend} ({type(error).__name__}): "
+            + GL_HELP
+        ) from None
+    if lean:
+        flags = mujoco.mjtRndFlag
+        for flag in (flags.mjRND_SHADOW, flags.mjRND_REFLECTION, flags.mjRND_SKYBOX,
+                     flags.mjRND_FOG, flags.mjRND_HAZE):  # fmt: skip
+            made.scene.flags[flag] = False
+    return made
+
+
+def check_camera(model, camera: str | int) -> str | int:
+    import mujoco
+
+    if isinstance(camera, str) and mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:
+        names = [model.camera(i).name for i in range(model.ncam)]
+        raise InvalidArgumentError(f"unknown camera {camera!r}: use one of {', '.join(names)}")
+    return camera
+
+
+def record_walk(
+    policy: Sequence[int],
+    path: str | Path,
+    *,
+    seconds: float = 10.0,
+    width: int = 640,
+    height: int = 480,
+    fps: int = 30,
+    camera: str = DEFAULT_CAMERA,
+    start: int = 1,
+    on_frame: Callable[[], None] | None = None,
+) -> dict:
+    """Walk ``policy`` in the sim for ``seconds`` of sim time and write it as MP4 (or GIF).
+
+    The file appears only when complete: an error or Ctrl-C leaves no partial video.
+    Returns what was recorded: ``frames``, ``distance`` (m), ``transitions``, ``path``.
+    """
+    import imageio.v2 as imageio
+
+    from mjwalker.files import atomic_path
+    from mjwalker.sim import WalkerSim
+
+    policy = validate.policy(policy)
+    seconds = validate.duration(seconds, "seconds", high=3600.0)
+    fps = validate.integer(fps, "fps", 1, 240)
+    path = Path(path)
+    if path.suffix.lower() not in (".mp4", ".gif"):
+        raise InvalidArgumentError(f"{path}: video names must end in .mp4 or .gif")
+    walker = WalkerSim(start)
+    check_camera(walker.model, camera)
+    frames_wanted = round(seconds * fps)
+    with renderer(walker.model, width, height) as screen, atomic_path(path) as temporary:
+        if path.suffix.lower() == ".gif":
+            writer = imageio.get_writer(temporary, format="GIF", duration=1000 / fps, loop=0)
+        else:
+            writer = Mp4Writer(temporary, width, height, fps)
+        frames = 0
+
+        def grab() -> None:
+            nonlocal frames
+            if frames < frames_wanted:
+                screen.update_scene(walker.data, camera=camera)
+                writer.append_data(screen.render())
+                frames += 1
+                if on_frame is not None:
+                    on_frame()
+
+        with writer:
+            walker.watch(grab, 1.0 / fps)
+            x0, transitions = walker.body.torso_x(), 0
+            while frames < frames_wanted:
+                walker.go(int(policy[walker.state]))
+                transitions += 1
+            walker.watch(None)
+    return {
+        "path": str(path),
+        "frames": frames,
+        "fps": fps,
+        "width": width,
+        "height": height,
+        "distance": walker.body.torso_x() - x0,
+        "transitions": transitions,
+    }
+
+
+class Mp4Writer:
+    """H.264 MP4 through the ffmpeg that imageio-ffmpeg ships, fed raw RGB frames on a pipe."""
+
+    def __init__(self, path: Path, width: int, height: int, fps: int):
+        import imageio_ffmpeg
+
+        command = [
+            imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-loglevel", "error",
+            "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}", "-r", str(fps),
+            "-i", "-", "-an", "-c:v", "libx264", "-pix_fmt", "yuv420p", "-crf", "23",
+            "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",  # yuv420p wants even sizes
+            "-f", "mp4", str(path),
+        ]  # fmt: skip
+        self._process = subprocess.Popen(command, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+
+    def append_data(self, frame: np.ndarray) -> None:
+        self._process.stdin.write(np.ascontiguousarray(frame, dtype=np.uint8).tobytes())
+
+    def __enter__(self) -> Mp4Writer:
+        return self
+
+    def __exit__(self, error_type, error, traceback) -> None:
+        with self._process:
+            self._process.stdin.close()
+            if error_type is not None:
+                self._process.kill()
+            message = self._process.stderr.read().decode(errors="replace").strip()
+        if error_type is None and self._process.returncode:
+            raise RenderError(f"ffmpeg could not write the video: {message.splitlines()[-1:]}")

@@ -1,0 +1,78 @@
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported, as in tests/test_envs.py
+
+import dm_env
+import numpy as np
+import pytest
+from absl.testing import absltest
+from dm_env import test_utils
+
+import mjwalker.dm
+import mjwalker.envs
+from mjwalker import sim, solvers, table
+from mjwalker.errors import InvalidArgumentError
+
+WALK = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
+
+
+class WalkEnvironmentTest(test_utils.EnvironmentTestMixin, absltest.TestCase):
+    def make_object_under_test(self):
+        return mjwalker.dm.load(seed=0)
+
+    def make_action_sequence(self):
+        for _ in range(mjwalker.dm.DEFAULT_TIME_LIMIT):  # the walk: ends at the time limit
+            yield np.int32(WALK[self.environment.physics.state()])
+        yield from (0, 2, 0)  # the reset step ignores its action; then lift both legs: a fall
+
+
+def run_episode(env, policy):
+    timestep, steps = env.reset(), []
+    while not timestep.last():
+        timestep = env.step(policy[int(timestep.observation["state"])])
+        steps.append(timestep)
+    return steps
+
+
+def test_walk_policy_walks_to_the_time_limit_like_walker_sim():
+    steps = run_episode(mjwalker.dm.load(seed=0), WALK)
+    assert len(steps) == mjwalker.dm.DEFAULT_TIME_LIMIT
+    assert steps[-1].step_type is dm_env.StepType.LAST and steps[-1].discount == 1.0
+    assert sum(step.reward for step in steps) > 0
+    walker = sim.WalkerSim()
+    assert [step.reward for step in steps] == [walker.go(WALK[walker.state])[1] for _ in steps]
+
+
+def test_a_fall_terminates_with_the_penalty():
+    env = mjwalker.dm.load(start_state=4, fall_penalty=0.5)
+    env.reset()
+    timestep = env.step(0)
+    assert timestep.last() and timestep.discount == 0.0
+    assert timestep.reward < -0.4
+    assert int(timestep.observation["state"]) == 5
+
+
+def test_random_start_is_seeded_and_standing():
+    starts = [
+        int(mjwalker.dm.load(seed=seed, start_state="random").reset().observation["state"])
+        for seed in (3, 3, 4)
+    ]
+    assert starts[0] == starts[1]
+    assert set(starts) <= set(mjwalker.envs.STANDING_STATES)
+
+
+def test_physics_measurements():
+    physics = mjwalker.dm.load().physics
+    physics.rest_in(3)
+    assert physics.state() == 3
+    assert physics.torso_height() > sim.FALL_HEIGHT
+    assert physics.joint_angles().shape == (4,) and physics.foot_heights().shape == (2,)
+    assert not physics.fallen()
+
+
+@pytest.mark.parametrize("action", [4, 1.5, np.array([0, 1]), "2"])
+def test_bad_actions_raise(action):
+    env = mjwalker.dm.load()
+    env.reset()
+    with pytest.raises(InvalidArgumentError):
+        env.step(action)

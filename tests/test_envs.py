@@ -1,0 +1,133 @@
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported, for offscreen rendering
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import mjwalker.envs
+from mjwalker import solvers, table
+from mjwalker.errors import InvalidArgumentError
+
+mjwalker.envs.register_envs()
+WALK = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
+
+
+@pytest.fixture
+def sim_env():
+    env = gym.make(mjwalker.envs.SIM_ID)
+    yield env
+    env.close()
+
+
+@pytest.mark.parametrize("env_id", [mjwalker.envs.TABLE_ID, mjwalker.envs.SIM_ID])
+def test_check_env(env_id):
+    env = gym.make(env_id)
+    check_env(env.unwrapped)
+    env.close()
+
+
+def test_register_envs_is_idempotent():
+    mjwalker.envs.register_envs()
+    assert gym.spec(mjwalker.envs.TABLE_ID).max_episode_steps == 100
+    assert gym.spec(mjwalker.envs.SIM_ID).max_episode_steps == 200
+
+
+def test_table_p_is_the_transition_and_reward_tables():
+    env = gym.make(mjwalker.envs.TABLE_ID).unwrapped
+    for s in range(table.N_STATES):
+        for a in range(table.N_ACTIONS):
+            assert env.P[s][a] == [(1.0, table.TRANS[s][a], table.REWARDS["walk"][s, a], False)]
+
+
+def test_table_step_follows_p_and_reports_the_move():
+    env = gym.make(mjwalker.envs.TABLE_ID, rew="minimal")
+    assert env.reset(options={"state": 4}) == (4, {"prob": 1.0})
+    state, reward, terminated, truncated, info = env.step(0)
+    assert (state, reward, terminated, truncated) == (5, -1.0, False, False)
+    assert info == {"move": "fall", "prob": 1.0}
+
+
+def test_table_ansi_render_shows_the_figure():
+    env = gym.make(mjwalker.envs.TABLE_ID, render_mode="ansi")
+    env.reset(options={"state": 3})
+    text = env.render()
+    assert "[==>]" in text
+    assert "state 3: right down&forward, left down&back" in text
+
+
+def test_table_rgb_render_is_an_image():
+    env = gym.make(mjwalker.envs.TABLE_ID, render_mode="rgb_array")
+    env.reset()
+    image = env.render()
+    assert image.ndim == 3 and image.shape[2] == 3 and image.dtype == np.uint8
+    assert image.min() < image.max()
+
+
+def test_walk_policy_walks_in_the_sim(sim_env):
+    state, info = sim_env.reset(seed=0)
+    xs, total = [info["x_position"]], 0.0
+    for _ in range(40):
+        state, reward, terminated, truncated, info = sim_env.step(WALK[state])
+        assert not (terminated or truncated)
+        xs.append(info["x_position"])
+        total += reward
+    assert total > 0
+    assert xs[-1] > xs[len(xs) // 2] > xs[0]
+    assert info["reward_forward"] == info["dx"] and info["reward_fall"] == 0.0
+
+
+def test_a_fall_terminates(sim_env):
+    sim_env.reset(options={"state": 4})
+    _, reward, terminated, _, info = sim_env.step(0)
+    assert terminated and info["fell"] and info["fallen"]
+    assert info["expected_state"] == 5
+    assert info["reward_fall"] == -0.3
+    assert reward == pytest.approx(info["dx"] - 0.3)
+
+
+def test_random_start_states_stand(sim_env):
+    starts = {sim_env.reset(seed=seed, options={"state": "random"})[0] for seed in range(20)}
+    assert starts <= set(mjwalker.envs.STANDING_STATES) and len(starts) > 3
+    assert (
+        sim_env.reset(seed=7, options={"state": "random"})[0]
+        == sim_env.reset(seed=7, options={"state": "random"})[0]
+    )
+
+
+@pytest.mark.parametrize("action", [4, -1, 1.0, "0", True])
+def test_bad_actions_raise(sim_env, action):
+    sim_env.reset()
+    with pytest.raises(InvalidArgumentError):
+        sim_env.unwrapped.step(action)
+    table_env = gym.make(mjwalker.envs.TABLE_ID).unwrapped
+    with pytest.raises(InvalidArgumentError):
+        table_env.step(action)
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"render_mode": "human"},
+        {"start_state": 16},
+        {"width": 0},
+        {"height": 10_000},
+        {"camera": "top"},
+        {"fall_penalty": float("nan")},
+    ],
+)
+def test_bad_sim_arguments_raise(kwargs):
+    with pytest.raises(InvalidArgumentError):
+        mjwalker.envs.WalkerSimEnv(**kwargs)
+
+
+def test_sim_rgb_render():
+    env = gym.make(mjwalker.envs.SIM_ID, render_mode="rgb_array", width=160, height=120)
+    env.reset()
+    env.step(2)
+    image = env.render()
+    env.close()
+    assert image.shape == (120, 160, 3) and image.dtype == np.uint8
+    assert image.min() < image.max()

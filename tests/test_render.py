@@ -1,0 +1,106 @@
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported
+
+import subprocess
+import sys
+
+import imageio.v2 as imageio
+import imageio_ffmpeg
+import numpy as np
+import pytest
+
+from mjwalker import render, sim, solvers, table
+from mjwalker.errors import InvalidArgumentError, InvalidFileError
+
+WALK_POLICY = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
+
+
+@pytest.fixture(scope="module")
+def video(tmp_path_factory):
+    path = tmp_path_factory.mktemp("video") / "walk.mp4"
+    recorded = render.record_walk(WALK_POLICY, path, seconds=2.0, width=320, height=240, fps=15)
+    return path, recorded
+
+
+def read_frames(path, width, height):
+    if path.suffix == ".gif":
+        return np.stack(imageio.mimread(path))
+    decoded = subprocess.run(
+        [imageio_ffmpeg.get_ffmpeg_exe(), "-loglevel", "error", "-i", str(path),
+         "-f", "rawvideo", "-pix_fmt", "rgb24", "-"], capture_output=True, check=True,
+    ).stdout  # fmt: skip
+    return np.frombuffer(decoded, np.uint8).reshape(-1, height, width, 3)
+
+
+def is_leg_red(frame):
+    r, g, b = (frame[..., i].astype(int) for i in range(3))
+    return (r > 150) & (g < 120) & (b < 120)
+
+
+def is_leg_blue(frame):
+    r, b = frame[..., 0].astype(int), frame[..., 2].astype(int)
+    return (b > 150) & (r < 120)
+
+
+def test_robot_stays_in_view_of_the_tracking_camera(video):
+    frames = read_frames(video[0], 320, 240)
+    for frame in frames[::5]:
+        legs = is_leg_red(frame) | is_leg_blue(frame)  # the near leg may hide the far one
+        assert legs.sum() > 100
+        columns = np.nonzero(legs.any(axis=0))[0]
+        assert 0.2 * frame.shape[1] < columns.mean() < 0.8 * frame.shape[1]
+
+
+def test_gif_output(tmp_path):
+    path = tmp_path / "walk.gif"
+    render.record_walk(WALK_POLICY, path, seconds=0.5, width=160, height=120, fps=10)
+    frames = read_frames(path, 160, 120)
+    assert frames.shape[:3] == (5, 120, 160)
+
+
+def test_lean_renderer_draws_the_robot():
+    walker = sim.WalkerSim(1)
+    with render.renderer(walker.model, 320, 240) as screen:
+        screen.update_scene(walker.data, camera="side")
+        image = screen.render()
+    assert image.shape == (240, 320, 3) and image.dtype == np.uint8
+    assert is_leg_red(image).sum() > 50 and is_leg_blue(image).sum() > 50
+
+
+def test_bad_video_requests_are_clear_errors(tmp_path):
+    with pytest.raises(InvalidArgumentError, match=r"\.mp4 or \.gif"):
+        render.record_walk(WALK_POLICY, tmp_path / "walk.avi", seconds=1)
+    with pytest.raises(InvalidArgumentError, match="unknown camera 'top'"):
+        render.record_walk(WALK_POLICY, tmp_path / "walk.mp4", seconds=1, camera="top")
+    with pytest.raises(InvalidArgumentError, match="width"):
+        render.record_walk(WALK_POLICY, tmp_path / "walk.mp4", seconds=1, width=0)
+    with pytest.raises(InvalidFileError, match="does not exist"):
+        render.record_walk(WALK_POLICY, tmp_path / "no" / "walk.mp4", seconds=1)
+    assert list(tmp_path.iterdir()) == []  # nothing half-written
+
+
+def test_failed_video_leaves_no_partial_file(tmp_path, monkeypatch):
+    def broken_go(self, a):
+        raise KeyboardInterrupt
+
+    path = tmp_path / "walk.mp4"
+    monkeypatch.setattr(sim.WalkerSim, "go", broken_go)
+    with pytest.raises(KeyboardInterrupt):
+        render.record_walk(WALK_POLICY, path, seconds=1, width=160, height=120)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_no_gl_backend_is_one_clear_line(tmp_path):
+    env = dict(os.environ, MUJOCO_GL="glfw", DISPLAY="")
+    result = subprocess.run(
+        [sys.executable, "-m", "mjwalker", "video", "--seconds", "0.2", "--out",
+         str(tmp_path / "x.mp4")], capture_output=True, text=True, env=env, check=False,
+    )  # fmt: skip
+    assert result.returncode == 2
+    assert (
+        result.stderr.count("\n") == 1
+        and "libegl1" in result.stderr
+        and "MUJOCO_GL" in result.stderr
+    )
+    assert list(tmp_path.iterdir()) == []
