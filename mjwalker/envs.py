@@ -12,25 +12,15 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 import gymnasium as gym
-import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mjwalker import cartoon, sim, table, validate
-from mjwalker.errors import InvalidArgumentError, RenderError
+from mjwalker import cartoon, render, sim, table, validate
+from mjwalker.errors import InvalidArgumentError
 from mjwalker.registration import SIM_ID, TABLE_ID, register_envs  # noqa: F401
 
 # States with a leg on the floor; in the others (5, 6, 9, 10) both legs are up and the body is down.
-STANDING_STATES = tuple(
-    s for s in range(table.N_STATES) if not all(pose.up for pose in table.decode(s))
-)
-LEAN_OFF_FLAGS = (
-    mujoco.mjtRndFlag.mjRND_SHADOW,
-    mujoco.mjtRndFlag.mjRND_REFLECTION,
-    mujoco.mjtRndFlag.mjRND_SKYBOX,
-    mujoco.mjtRndFlag.mjRND_FOG,
-    mujoco.mjtRndFlag.mjRND_HAZE,
-)
+STANDING_STATES = tuple(sim.STANDING_STATES)
 
 
 def start_state(spec: object, rng: np.random.Generator | np.random.RandomState) -> int:
@@ -196,25 +186,6 @@ class WalkerTableEnv(gym.Env):
 # -- the MuJoCo body ---------------------------------------------------------------------------
 
 
-def lean_renderer(model: mujoco.MjModel, width: int, height: int) -> mujoco.Renderer:
-    """An offscreen renderer without multisampling, shadows, reflections, skybox, fog or haze.
-
-    Sets ``model.vis.quality.offsamples = 0`` (the offscreen buffer is made with it). Raises
-    :class:`~mjwalker.errors.RenderError` when no OpenGL context can be created.
-    """
-    model.vis.quality.offsamples = 0
-    try:
-        renderer = mujoco.Renderer(model, height, width)
-    except Exception as error:  # each GL backend fails in its own way
-        raise RenderError(
-            f"cannot render offscreen ({error}): set MUJOCO_GL=egl (or osmesa) before mujoco "
-            "is imported"
-        ) from error
-    for flag in LEAN_OFF_FLAGS:
-        renderer.scene.flags[flag] = False
-    return renderer
-
-
 class WalkerSimEnv(gym.Env):
     """The MuJoCo biped driven by the abstract robot's actions (:class:`mjwalker.sim.WalkerSim`).
 
@@ -299,7 +270,7 @@ class WalkerSimEnv(gym.Env):
         self.observation_space = spaces.Discrete(table.N_STATES)
         self.action_space = spaces.Discrete(table.N_ACTIONS)
         self._renderer = (
-            lean_renderer(model, self.width, self.height) if render_mode == "rgb_array" else None
+            render.renderer(model, self.width, self.height) if render_mode == "rgb_array" else None
         )
 
     def reset(

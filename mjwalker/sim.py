@@ -57,19 +57,15 @@ SAVED_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
 
 def model_dir() -> Path:
-    """The folder with ``scene.xml`` and ``walker.xml``: the installed package's copy, or the
-    top-level ``models/`` of a source checkout."""
-    try:
-        from importlib.resources import files
+    """The folder with ``scene.xml`` and ``walker.xml``: ``mjwalker/models`` in an installed
+    package, or the top-level ``models/`` of a source checkout (and an editable install)."""
+    from importlib.resources import files
 
-        installed = Path(str(files("mjwalker.models")))
-        if (installed / "scene.xml").is_file():
-            return installed
-    except ModuleNotFoundError:
-        pass
+    installed = Path(str(files("mjwalker").joinpath("models")))
     source = Path(__file__).resolve().parent.parent / "models"
-    if (source / "scene.xml").is_file():
-        return source
+    for folder in (installed, source):
+        if (folder / "scene.xml").is_file():
+            return folder
     raise ModelNotFoundError(
         "cannot find models/scene.xml: reinstall mjwalker (pip install .) or run from its checkout"
     )

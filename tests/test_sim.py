@@ -1,6 +1,7 @@
 import subprocess
 import sys
 import zipfile
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -182,7 +183,7 @@ def test_bad_settings_are_rejected():
 def test_models_ship_inside_the_wheel(tmp_path):
     subprocess.run(
         [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q",
-         "-w", str(tmp_path), str(sim.Path(sim.__file__).parent.parent)],
+         "-w", str(tmp_path), str(Path(__file__).resolve().parent.parent)],
         check=True, capture_output=True,
     )  # fmt: skip
     (wheel,) = tmp_path.glob("mjwalker-*.whl")
