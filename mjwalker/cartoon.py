@@ -11,6 +11,8 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 from mjwalker import table, validate
 from mjwalker.files import atomic_path
 
@@ -105,35 +107,57 @@ def _leg_points(pose: table.Pose, hip_z: float) -> list[tuple[float, float]]:
     return [(0.0, hip_z), knee, foot]
 
 
+def draw(ax, state: int, title: str | None = None) -> None:
+    """Draw the stick figure of ``state`` on matplotlib axes ``ax``."""
+    from matplotlib.patches import Rectangle
+
+    poses = table.decode(validate.state(state))
+    stance = [p for p in poses if not p.up] or list(poses)  # both up: resting on bent legs
+    hip_z = max(-_leg_points(p, 0.0)[-1][1] for p in stance)
+    ax.axhline(0.0, color="0.3", linewidth=2)
+    ax.add_patch(Rectangle((-0.25, hip_z), 0.5, 0.18, color="0.55"))
+    for name, pose in zip(table.LEG_NAMES, poses, strict=True):
+        xs, zs = zip(*_leg_points(pose, hip_z), strict=True)
+        ax.plot(xs, zs, "-o", color=_COLOURS[name], linewidth=3, markersize=3, label=name)
+    if title:
+        ax.set_title(title, fontsize=9)
+    ax.set(xlim=(-0.8, 0.8), ylim=(-0.05, 1.35), aspect="equal")
+    ax.axis("off")
+
+
+def _figure(width_in: float, height_in: float, dpi: int = 100):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width_in, height_in), dpi=dpi)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def image(state: int, width: int = 240, height: int = 240) -> np.ndarray:
+    """The stick figure of ``state`` with its description, as a ``(height, width, 3)`` image."""
+    fig = _figure(width / 80, height / 80, dpi=80)
+    draw(fig.add_axes((0.0, 0.0, 1.0, 0.88)), state)
+    fig.suptitle(describe(state), fontsize=8)
+    fig.canvas.draw()
+    return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+
+
 def save_strip(
     states: Sequence[int], path: str | Path, actions: Sequence[int] | None = None
 ) -> Path:
     """Draw the state sequence as a row of stick figures and write it as a PNG (atomically)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    from matplotlib.patches import Rectangle
-
     states = [validate.state(s) for s in states]
-    fig = Figure(figsize=(1.3 * len(states), 2.2), dpi=100)
-    FigureCanvasAgg(fig)
+    fig = _figure(1.3 * len(states), 2.2)
     axes = fig.subplots(1, len(states), squeeze=False)[0]
     for i, (ax, state) in enumerate(zip(axes, states, strict=True)):
-        poses = table.decode(state)
-        stance = [p for p in poses if not p.up] or list(poses)  # both up: resting on bent legs
-        hip_z = max(-_leg_points(p, 0.0)[-1][1] for p in stance)
-        ax.axhline(0.0, color="0.3", linewidth=2)
-        ax.add_patch(Rectangle((-0.25, hip_z), 0.5, 0.18, color="0.55"))
-        for name, pose in zip(table.LEG_NAMES, poses, strict=True):
-            xs, zs = zip(*_leg_points(pose, hip_z), strict=True)
-            ax.plot(xs, zs, "-o", color=_COLOURS[name], linewidth=3, markersize=3, label=name)
         title = f"s={state}"
         if actions is not None and i < len(actions):
             title += f"\na{actions[i]} {_short(state, actions[i])}"
-        ax.set_title(title, fontsize=9)
-        ax.set(xlim=(-0.8, 0.8), ylim=(-0.05, 1.35), aspect="equal")
-        ax.axis("off")
-    axes[0].legend(loc="upper left", fontsize=6, frameon=False)
-    fig.tight_layout()
+        draw(ax, state, title)
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=2, fontsize=7,
+               frameon=False)  # fmt: skip
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
     with atomic_path(path) as temporary:
         fig.savefig(temporary, format="png")
     return Path(path)

@@ -55,15 +55,11 @@ class Physics(mujoco.Physics):
 
     def fallen(self) -> bool:
         """Whether the body is down: the torso low or touching the floor."""
-        _, torso_contact = self.body.floor_contacts()
-        return self.torso_height() < sim.FALL_HEIGHT or torso_contact
+        return self.body.is_down()
 
     def rest_in(self, state: int) -> None:
         """Put the body into ``state`` and let it settle on the floor, at x = 0 and time 0."""
-        self.body.put_in_pose(list(table.decode(state)))
-        self.step(round(sim.SETTLE_TIME / self.timestep()))
-        self.body.shift_x_to_zero()
-        self.data.time = 0.0
+        self.body.rest_in(list(table.decode(state)))
 
 
 def _action(action: object) -> int:
@@ -117,18 +113,12 @@ class Walk(base.Task):
         state = physics.state()
         leg = action // 2
         start, end = table.decode(state)[leg], table.decode(table.TRANS[state][action])[leg]
-        ease_substeps, hold_substeps = self.substeps(physics)
         self._note_start(physics)
-        for targets in sim.ease_schedule(start, end):
-            physics.body.set_joint_targets(leg, targets)
-            physics.step(ease_substeps)
-        physics.step(hold_substeps)
+        physics.body.move_leg(leg, start, end, self.substeps(physics), physics.step)
 
     def substeps(self, physics: Physics) -> tuple[int, int]:
-        """Physics steps per easing chunk and for the hold at the end, as WalkerSim takes them."""
-        n_substeps = max(sim.EASE_CHUNKS + 1, round(self.action_time / physics.timestep()))
-        ease_substeps = round(sim.EASE_FRACTION * n_substeps) // sim.EASE_CHUNKS
-        return ease_substeps, n_substeps - sim.EASE_CHUNKS * ease_substeps
+        """Physics steps per easing chunk and of the final hold, as WalkerSim takes them."""
+        return sim.action_substeps(self.action_time, physics.timestep())
 
     def after_step(self, physics: Physics) -> None:
         self._fell = physics.fallen() and not self._was_down

@@ -19,14 +19,11 @@ from mjwalker import cartoon, render, sim, table, validate
 from mjwalker.errors import InvalidArgumentError
 from mjwalker.registration import SIM_ID, TABLE_ID, register_envs  # noqa: F401
 
-# States with a leg on the floor; in the others (5, 6, 9, 10) both legs are up and the body is down.
-STANDING_STATES = tuple(sim.STANDING_STATES)
-
 
 def start_state(spec: object, rng: np.random.Generator | np.random.RandomState) -> int:
     """``spec`` as a state, or a standing state drawn with ``rng`` when ``spec`` is "random"."""
     if isinstance(spec, str) and spec == "random":
-        return int(rng.choice(STANDING_STATES))
+        return int(rng.choice(sim.STANDING_STATES))
     return validate.state(spec)
 
 
@@ -52,32 +49,6 @@ def _warn_no_render_mode(env: gym.Env) -> None:
 
 
 # -- the abstract table ------------------------------------------------------------------------
-
-
-def draw_state(state: int, size: tuple[int, int] = (240, 240)) -> np.ndarray:
-    """The stick figure of ``state`` (as in :func:`mjwalker.cartoon.save_strip`), ``(H, W, 3)``
-    uint8, drawn with matplotlib's Agg backend."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    from matplotlib.patches import Rectangle
-
-    poses = table.decode(state)
-    dpi = 80
-    fig = Figure(figsize=(size[1] / dpi, size[0] / dpi), dpi=dpi)
-    canvas = FigureCanvasAgg(fig)
-    ax = fig.add_axes((0.0, 0.0, 1.0, 0.88))
-    stance = [pose for pose in poses if not pose.up] or list(poses)  # both up: on bent legs
-    hip_z = max(-cartoon._leg_points(pose, 0.0)[-1][1] for pose in stance)
-    ax.axhline(0.0, color="0.3", linewidth=2)
-    ax.add_patch(Rectangle((-0.25, hip_z), 0.5, 0.18, color="0.55"))
-    for name, pose in zip(table.LEG_NAMES, poses, strict=True):
-        xs, zs = zip(*cartoon._leg_points(pose, hip_z), strict=True)
-        ax.plot(xs, zs, "-o", color=cartoon._COLOURS[name], linewidth=3, markersize=4)
-    ax.set(xlim=(-0.8, 0.8), ylim=(-0.05, 1.35), aspect="equal")
-    ax.axis("off")
-    fig.suptitle(cartoon.describe(state), fontsize=8)
-    canvas.draw()
-    return np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
 
 class WalkerTableEnv(gym.Env):
@@ -172,7 +143,7 @@ class WalkerTableEnv(gym.Env):
         if self.render_mode == "ansi":
             return self._render_text()
         if self.render_mode == "rgb_array":
-            return draw_state(self.s)
+            return cartoon.image(self.s)
         _warn_no_render_mode(self)
         return None
 

@@ -186,8 +186,44 @@ class Body:
         mujoco.mj_kinematics(self.model, self.data)
         self.data.qpos[self._rootz] = -float(self.foot_heights().min())
 
-    def shift_x_to_zero(self) -> None:
+    def is_down(self) -> bool:
+        """The torso is below FALL_HEIGHT or touching the floor."""
+        _, torso_contact = self.floor_contacts()
+        return self.torso_z() < FALL_HEIGHT or torso_contact
+
+    def rest_in(self, poses: list[table.Pose]) -> None:
+        """Put the body into ``poses`` and let it settle on the floor, then move it to x = 0 and
+        time 0."""
+        self.put_in_pose(poses)
+        mujoco.mj_step(self.model, self.data, round(SETTLE_TIME / self.model.opt.timestep))
         self.data.qpos[self._rootx] -= self.torso_x()
+        self.data.time = 0.0
+        mujoco.mj_forward(self.model, self.data)
+
+    def move_leg(
+        self,
+        leg: int,
+        start_pose: int,
+        end_pose: int,
+        substeps: tuple[int, int],
+        advance: Callable[[int], None],
+    ) -> None:
+        """One action: ease ``leg``'s targets from one pose to the next, then hold them.
+
+        ``substeps`` is (steps per easing chunk, steps of the hold); ``advance(n)`` steps physics.
+        """
+        ease_substeps, hold_substeps = substeps
+        for targets in ease_schedule(start_pose, end_pose):
+            self.set_joint_targets(leg, targets)
+            advance(ease_substeps)
+        advance(hold_substeps)
+
+
+def action_substeps(action_time: float, timestep: float) -> tuple[int, int]:
+    """Physics steps per easing chunk and of the final hold, for ``action_time`` seconds."""
+    n_substeps = max(EASE_CHUNKS + 1, round(action_time / timestep))
+    ease_substeps = round(EASE_FRACTION * n_substeps) // EASE_CHUNKS
+    return ease_substeps, n_substeps - EASE_CHUNKS * ease_substeps
 
 
 @dataclass(frozen=True)
@@ -239,9 +275,8 @@ class WalkerSim:
         self.model = load_model(model_path)
         self.data = mujoco.MjData(self.model)
         self.body = Body(self.model, self.data)
-        self.n_substeps = max(EASE_CHUNKS + 1, round(self.action_time / self.model.opt.timestep))
-        self._ease_substeps = round(EASE_FRACTION * self.n_substeps) // EASE_CHUNKS
-        self._hold_substeps = self.n_substeps - EASE_CHUNKS * self._ease_substeps
+        self._substeps = action_substeps(self.action_time, self.model.opt.timestep)
+        self.n_substeps = EASE_CHUNKS * self._substeps[0] + self._substeps[1]
         self._rested: dict[int, np.ndarray] = {}
         self._observer: Callable[[], None] | None = None
         self.info: dict = {}
@@ -272,24 +307,16 @@ class WalkerSim:
         mujoco.mj_setState(self.model, self.data, self._rested[state], SAVED_STATE)
         mujoco.mj_forward(self.model, self.data)
         self._poses = list(table.decode(state))
-        self._fallen = self._is_down()
+        self._fallen = self.body.is_down()
         self.info = {}
         return state
 
     def _rest_in(self, state: int) -> np.ndarray:
         mujoco.mj_resetData(self.model, self.data)
-        self.body.put_in_pose(list(table.decode(state)))
-        mujoco.mj_step(self.model, self.data, round(SETTLE_TIME / self.model.opt.timestep))
-        self.body.shift_x_to_zero()
-        self.data.time = 0.0
-        mujoco.mj_forward(self.model, self.data)
+        self.body.rest_in(list(table.decode(state)))
         saved = np.empty(mujoco.mj_stateSize(self.model, SAVED_STATE))
         mujoco.mj_getState(self.model, self.data, saved, SAVED_STATE)
         return saved
-
-    def _is_down(self) -> bool:
-        _, torso_contact = self.body.floor_contacts()
-        return self.body.torso_z() < FALL_HEIGHT or torso_contact
 
     # -- acting ----------------------------------------------------------------------------------
 
@@ -302,17 +329,14 @@ class WalkerSim:
             table.toggle_back_forward(pose) if toggles_back_forward else table.toggle_up_down(pose)
         )
         x_before = self.body.torso_x()
-        for targets in ease_schedule(pose, new_pose):
-            self.body.set_joint_targets(leg, targets)
-            self._advance(self._ease_substeps)
-        self._advance(self._hold_substeps)
+        self.body.move_leg(leg, pose, new_pose, self._substeps, self._advance)
         self._check_physics()
 
         self._poses[leg] = new_pose
         next_state = discretise(self.body.joint_angles())
         x = self.body.torso_x()
         feet, torso_contact = self.body.floor_contacts()
-        fallen = self.body.torso_z() < FALL_HEIGHT or torso_contact
+        fallen = self.body.is_down()
         fell = fallen and not self._fallen
         self._fallen = fallen
         reward = (x - x_before) - (self.fall_penalty if fell else 0.0)

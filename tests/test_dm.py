@@ -58,7 +58,7 @@ def test_random_start_is_seeded_and_standing():
         for seed in (3, 3, 4)
     ]
     assert starts[0] == starts[1]
-    assert set(starts) <= set(mjwalker.envs.STANDING_STATES)
+    assert set(starts) <= set(mjwalker.sim.STANDING_STATES)
 
 
 def test_physics_measurements():

@@ -90,7 +90,7 @@ def test_a_fall_terminates(sim_env):
 
 def test_random_start_states_stand(sim_env):
     starts = {sim_env.reset(seed=seed, options={"state": "random"})[0] for seed in range(20)}
-    assert starts <= set(mjwalker.envs.STANDING_STATES) and len(starts) > 3
+    assert starts <= set(mjwalker.sim.STANDING_STATES) and len(starts) > 3
     assert (
         sim_env.reset(seed=7, options={"state": "random"})[0]
         == sim_env.reset(seed=7, options={"state": "random"})[0]
