@@ -76,6 +76,17 @@ def _add_action_time(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_policy_source(parser: argparse.ArgumentParser, verb: str) -> None:
+    source = parser.add_mutually_exclusive_group()
+    source.add_argument(
+        "--reward",
+        default=table.DEFAULT_REWARD,
+        metavar="PRESET|FILE",
+        help=f"solve this reward on the table and {verb} its policy (default: walk)",
+    )
+    source.add_argument("--policy", metavar="FILE", help="a policy JSON (from learn --out)")
+
+
 def _add_json(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print JSON instead of a report")
 
@@ -432,14 +443,7 @@ def build_parser() -> argparse.ArgumentParser:
     check.set_defaults(run=cmd_check)
 
     walk = commands.add_parser("walk", help="run a policy in the sim, continuously")
-    source = walk.add_mutually_exclusive_group()
-    source.add_argument(
-        "--reward",
-        default=table.DEFAULT_REWARD,
-        metavar="PRESET|FILE",
-        help="solve this reward on the table and walk its policy (default: walk)",
-    )
-    source.add_argument("--policy", metavar="FILE", help="a policy JSON (from learn --out)")
+    _add_policy_source(walk, "walk")
     walk.add_argument(
         "--cycles",
         type=_number(int, validate.positive_int_arg("cycles")),
@@ -454,14 +458,7 @@ def build_parser() -> argparse.ArgumentParser:
     walk.set_defaults(run=cmd_walk)
 
     video = commands.add_parser("video", help="render a gait offscreen to MP4 or GIF")
-    source = video.add_mutually_exclusive_group()
-    source.add_argument(
-        "--reward",
-        default=table.DEFAULT_REWARD,
-        metavar="PRESET|FILE",
-        help="solve this reward on the table and film its policy (default: walk)",
-    )
-    source.add_argument("--policy", metavar="FILE", help="a policy JSON (from learn --out)")
+    _add_policy_source(video, "film")
     video.add_argument(
         "--seconds",
         type=_number(float, validate.duration_arg("seconds", 3600)),
