@@ -159,20 +159,12 @@ def _progress(total: int, description: str, enabled: bool) -> Any:
     )
 
 
-def cmd_learn(args: argparse.Namespace) -> int:
+def _learn_table(args: argparse.Namespace) -> int:
     rew = table.rewards(args.reward)
     env = table.Environment(args.start, rew)
     started = time.perf_counter()
     with _progress(args.steps, "Q-learning", args.steps >= 100_000) as bar:
-        result = solvers.q_learning(
-            env,
-            args.steps,
-            eta=args.eta,
-            gamma=args.gamma,
-            epsilon=args.epsilon,
-            seed=args.seed,
-            on_progress=bar.update,
-        )
+        result = _q_learning(env, args, bar)
     wall_s = time.perf_counter() - started
     optimal_policy, optimal_value = solvers.policy_iteration(table.TRANS, rew, args.gamma)
     learned_value = solvers.evaluate(result.policy, table.TRANS, rew, args.gamma)
@@ -226,6 +218,95 @@ def cmd_learn(args: argparse.Namespace) -> int:
 
     _emit(args, payload, report)
     return 0
+
+
+def _q_learning(env: Any, args: argparse.Namespace, bar: Any) -> solvers.QLearningResult:
+    return solvers.q_learning(
+        env, args.steps, eta=args.eta, gamma=args.gamma, epsilon=args.epsilon,
+        epsilon_final=args.epsilon_final, q0=args.q0, seed=args.seed,
+        on_progress=bar.update, progress_every=100 if args.env == "sim" else 1000,
+    )  # fmt: skip
+
+
+SIM_DEFAULTS = {"steps": 3000, "epsilon": 0.1, "q0": 1.0}
+TABLE_DEFAULTS = {"steps": 10_000, "epsilon": 0.3, "q0": 0.0}
+EVALUATION_TRANSITIONS = 80  # continuous sim transitions that measure a gait's speed
+
+
+def _learn_sim(args: argparse.Namespace) -> int:
+    from mjwalker import identify, trials
+    from mjwalker.sim import WalkerSim
+
+    walker = WalkerSim(args.start, action_time=args.action_time)
+    started = time.perf_counter()
+    if args.method == "model":
+        model = identify.identify(walker, gamma=args.gamma)
+        policy, q, transitions = (
+            model.policy,
+            model.rew + args.gamma * model.value[model.trans],
+            model.transitions,
+        )
+    else:
+        with _progress(args.steps, "Q-learning in the sim", True) as bar:
+            result = _q_learning(walker, args, bar)
+        policy, q, transitions = result.policy, result.Q, result.steps
+    wall_s = time.perf_counter() - started
+    table_policy, _ = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9)
+    learned = trials.walk(
+        WalkerSim(action_time=args.action_time), policy, EVALUATION_TRANSITIONS, 1
+    )
+    reference = trials.walk(WalkerSim(action_time=args.action_time), table_policy,
+                            EVALUATION_TRANSITIONS, 1)  # fmt: skip
+    gait = solvers.gait_cycle(policy, table.TRANS, 1)
+    payload = {
+        "env": "sim", "method": args.method, "steps": transitions, "transitions": transitions,
+        "wall_s": wall_s, "policy": policy.tolist(), "Q": np.asarray(q).tolist(),
+        "gamma": args.gamma, "seed": args.seed, "cycle": gait.cycle,
+        "speed": learned.speed, "falls": learned.falls, "table_walk_speed": reference.speed,
+        "speed_ratio": learned.speed / reference.speed,
+    }  # fmt: skip
+    if args.method == "model":
+        payload["differences"] = model.differences()
+    else:
+        payload.update(eta=args.eta, epsilon=args.epsilon, epsilon_final=args.epsilon_final,
+                       q0=args.q0)  # fmt: skip
+    if args.out:
+        files.write_policy(args.out, policy, q, env="sim", method=args.method,
+                           steps=transitions, gamma=args.gamma)  # fmt: skip
+
+    def report() -> str:
+        how = "model identification" if args.method == "model" else "Q-learning"
+        lines = [
+            f"{how} in the sim: {transitions} sim transitions in {wall_s:.2f} s",
+            _policy_table(policy), "", _gait_report(gait), "",
+            f"walked continuously for {EVALUATION_TRANSITIONS} actions from state 1: "
+            f"{learned.speed:.3f} m/s, {learned.falls} falls; the table's walk gait: "
+            f"{reference.speed:.3f} m/s (ratio {payload['speed_ratio']:.2f})",
+        ]  # fmt: skip
+        if args.method == "model":
+            changed = payload["differences"]["transitions"]
+            lines.append(f"identified transitions differing from the table: {len(changed)}")
+            for move, stats in payload["differences"]["rewards_by_move"].items():
+                lines.append(f"  {move:<13} reward {stats['min']:+.3f} .. {stats['max']:+.3f} "
+                             f"(mean {stats['mean']:+.3f})")  # fmt: skip
+        if args.out:
+            lines.append(f"wrote {args.out}")
+        return "\n".join(lines)
+
+    _emit(args, payload, report)
+    return 0
+
+
+def cmd_learn(args: argparse.Namespace) -> int:
+    defaults = SIM_DEFAULTS if args.env == "sim" else TABLE_DEFAULTS
+    for name, value in defaults.items():
+        if getattr(args, name) is None:
+            setattr(args, name, value)
+    if args.env == "sim":
+        return _learn_sim(args)
+    if args.method == "model":
+        raise validate.InvalidArgumentError("--method model learns from the sim: add --env sim")
+    return _learn_table(args)
 
 
 def _policy_from(args: argparse.Namespace) -> tuple[np.ndarray, str]:
@@ -367,6 +448,28 @@ def cmd_demo(args: argparse.Namespace) -> int:
     )
     policy_path = out_dir / "policy.json"
     files.write_policy(policy_path, result.policy, result.Q, env="table", steps=result.steps)
+    from mjwalker import identify
+
+    started = time.perf_counter()
+    model = identify.identify(WalkerSim())
+    identified = trials.walk(WalkerSim(), model.policy, 80, 1)
+    print(
+        f"\n5. Learning in physics by model identification: {model.transitions} sim transitions, "
+        f"{time.perf_counter() - started:.2f} s; its gait walks {identified.speed:.3f} m/s "
+        f"({identified.speed / walked.speed:.0%} of the table gait's speed)"
+    )
+    started = time.perf_counter()
+    learned = solvers.q_learning(WalkerSim(), SIM_DEFAULTS["steps"], epsilon=0.2,
+                                 epsilon_final=0.0, q0=1.0, seed=0)  # fmt: skip
+    q_walk = trials.walk(WalkerSim(), learned.policy, 80, 1)
+    print(
+        f"   Q-learning in the sim, {learned.steps} transitions, seed 0 "
+        f"({time.perf_counter() - started:.1f} s): its gait walks {q_walk.speed:.3f} m/s "
+        f"({q_walk.speed / walked.speed:.0%}), {q_walk.falls} falls"
+    )
+    sim_policy_path = out_dir / "sim_policy.json"
+    files.write_policy(sim_policy_path, learned.policy, learned.Q, env="sim", steps=learned.steps)
+
     from mjwalker import render
 
     video_path = out_dir / "walk.mp4"
@@ -378,6 +481,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     strip_path = cartoon.save_strip(gait.cycle + gait.cycle[:1], out_dir / "gait.png", gait.actions)
     print(f"\nwrote {policy_path} (learned policy and Q table)")
     print(f"wrote {strip_path} (cartoon strip of the gait)")
+    print(f"wrote {sim_policy_path} (policy and Q table learnt in the sim)")
     print(f"wrote {video_path} (video of the gait walking in MuJoCo)")
     return 0
 
@@ -403,13 +507,25 @@ def build_parser() -> argparse.ArgumentParser:
     solve.set_defaults(run=cmd_solve)
 
     learn = commands.add_parser("learn", help="Q-learning through the lab's go() interface")
-    learn.add_argument("--env", choices=["table"], default="table", help="what to learn against")
+    learn.add_argument(
+        "--env",
+        choices=["table", "sim"],
+        default="table",
+        help="learn against the abstract table or the MuJoCo sim (default: table)",
+    )
+    learn.add_argument(
+        "--method",
+        choices=["q", "model"],
+        default="q",
+        help="q: Q-learning; model: identify the sim's tables and solve them "
+        "(sim only) (default: q)",
+    )
     _add_reward(learn)
     learn.add_argument(
         "--steps",
         type=_number(int, validate.steps),
-        default=10_000,
-        help="actions to take (default: 10000)",
+        default=None,
+        help="actions to take (default: 10000 on the table, 3000 in the sim)",
     )
     learn.add_argument(
         "--eta",
@@ -421,8 +537,20 @@ def build_parser() -> argparse.ArgumentParser:
     learn.add_argument(
         "--epsilon",
         type=_number(float, validate.epsilon),
-        default=0.3,
-        help="exploration rate in [0, 1] (default: 0.3)",
+        default=None,
+        help="exploration rate in [0, 1] (default: 0.3 on the table, 0.1 in the sim)",
+    )
+    learn.add_argument(
+        "--epsilon-final",
+        type=_number(float, validate.epsilon),
+        default=None,
+        help="let epsilon fall linearly to this over the run (default: constant epsilon)",
+    )
+    learn.add_argument(
+        "--q0",
+        type=_number(float, lambda q: validate.real(q, "q0", -1e6, 1e6)),
+        default=None,
+        help="initial Q values; optimism explores (default: 0 on the table, 1 in the sim)",
     )
     learn.add_argument(
         "--seed",
@@ -434,6 +562,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--start", type=_number(int, validate.state), default=0, help="start state (default: 0)"
     )
     learn.add_argument("--out", metavar="FILE", help="save the policy and Q table as JSON")
+    _add_action_time(learn)
     _add_json(learn)
     learn.set_defaults(run=cmd_learn)
 

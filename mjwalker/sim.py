@@ -49,7 +49,7 @@ EASE_CHUNKS = 12  # control updates while easing
 DEFAULT_ACTION_TIME = 0.25  # s of sim time per action
 SETTLE_TIME = 0.3  # s the body rests after being put into a state by reset()
 DEFAULT_FALL_PENALTY = 0.3  # subtracted from the reward (in m of displacement) when the body falls
-ARENA = (-40.0, 95.0)  # m, torso x outside this (or z outside 0..2 m) counts as a physics fault
+ARENA = (-1e4, 1e4)  # m, torso x outside this (or z outside 0..2 m) counts as a physics fault
 
 LEGS = table.LEG_NAMES
 STANDING_STATES = [s for s in range(table.N_STATES) if not all(p.up for p in table.decode(s))]

@@ -118,6 +118,7 @@ def q_learning(
     eta: float = 0.5,
     gamma: float = 0.9,
     epsilon: float = 0.3,
+    epsilon_final: float | None = None,
     seed: int | None = None,
     q0: float = 0.0,
     n_states: int | None = None,
@@ -127,8 +128,9 @@ def q_learning(
 ) -> QLearningResult:
     """Q-learning with an epsilon-greedy policy, the lab's eq. (6), for ``steps`` actions.
 
-    Each step picks a random action with probability ``epsilon`` and otherwise the greedy one (ties
-    broken at random), then updates ``Q(s,a) += eta [r + gamma max_a' Q(s',a') - Q(s,a)]``. The
+    Each step picks a random action with probability ``epsilon`` (falling linearly to
+    ``epsilon_final`` over the run, when given) and otherwise the greedy one (ties broken at
+    random), then updates ``Q(s,a) += eta [r + gamma max_a' Q(s',a') - Q(s,a)]``. The
     table sizes come from ``env.n_states``/``env.n_actions`` unless given. All randomness comes
     from ``numpy.random.default_rng(seed)``. ``on_progress(k)`` is called after every
     ``progress_every`` steps with the number of steps done since its last call.
@@ -142,7 +144,11 @@ def q_learning(
 
     # Draw all randomness up front; the loop then works on plain Python numbers, which is several
     # times faster than indexing numpy arrays one element at a time.
-    explored = rng.random(steps) < epsilon
+    if epsilon_final is None:
+        explore_rate: float | np.ndarray = epsilon
+    else:  # shift linearly towards the greedy policy, as the lab suggests
+        explore_rate = np.linspace(epsilon, validate.epsilon(epsilon_final), steps)
+    explored = rng.random(steps) < explore_rate
     random_actions = rng.integers(n_actions, size=steps).tolist()
     tie_breaks = rng.random(steps).tolist()
     explore = explored.tolist()

@@ -12,7 +12,7 @@ import time
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from mjwalker import render, sim, solvers, table  # noqa: E402
+from mjwalker import render, sim, solvers, table
 
 
 def frames_per_second(screen, walker, policy, frames: int) -> float:

@@ -78,3 +78,27 @@ def test_demo_writes_what_it_says(capsys, tmp_path):
     assert code == 0
     for name in ("policy.json", "gait.png"):
         assert (tmp_path / name).is_file() and str(tmp_path / name) in out
+
+
+def test_learn_in_the_sim_by_model_identification(capsys, tmp_path):
+    out_file = tmp_path / "sim.json"
+    code, out, _ = run(capsys, "learn", "--env", "sim", "--method", "model", "--out",
+                       str(out_file), "--json")  # fmt: skip
+    payload = json.loads(out)
+    assert code == 0 and payload["transitions"] <= 128 and payload["wall_s"] > 0
+    assert payload["speed_ratio"] >= 0.9 and payload["falls"] == 0
+    assert payload["differences"]["transitions"] == []
+    code, out, _ = run(capsys, "walk", "--policy", str(out_file), "--json")
+    assert code == 0 and json.loads(out)["speed"] == pytest.approx(payload["speed"], rel=0.05)
+
+
+def test_learn_in_the_sim_by_q_learning_reports_transitions(capsys):
+    code, out, _ = run(capsys, "learn", "--env", "sim", "--steps", "200", "--seed", "0", "--json")
+    payload = json.loads(out)
+    assert code == 0 and payload["method"] == "q" and payload["transitions"] == 200
+    assert len(payload["Q"]) == 16 and payload["q0"] == 1.0 and payload["epsilon"] == 0.1
+
+
+def test_model_method_needs_the_sim(capsys):
+    code, _, err = run(capsys, "learn", "--method", "model")
+    assert code == 2 and "--env sim" in err

@@ -1,0 +1,185 @@
+"""Learning experiments: learning curves, the epsilon question, and the simplest reward matrix.
+
+Writes PNG plots, CSV tables and a Markdown summary into --out (default: experiments-out/).
+Every gait is measured by walking it continuously in the sim, never by adding up probes.
+
+    python scripts/experiments.py                 # the full study (several minutes)
+    python scripts/experiments.py --quick         # tiny settings, for a smoke test
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import itertools
+import time
+from pathlib import Path
+
+import numpy as np
+
+from mjwalker import files, solvers, table, trials
+from mjwalker.sim import WalkerSim
+
+WALK_EVAL = 80  # continuous sim transitions that measure a gait
+
+
+def walk_speed(policy, cache: dict | None = None) -> tuple[float, int]:
+    """Speed (m/s) and falls of ``policy`` walked continuously from state 1."""
+    key = tuple(solvers.rollout(policy, table.TRANS, 1, 24))  # what the walk will visit
+    if cache is not None and key in cache:
+        return cache[key]
+    walked = trials.walk(WalkerSim(), policy, WALK_EVAL, 1)
+    result = (walked.speed, walked.falls)
+    if cache is not None:
+        cache[key] = result
+    return result
+
+
+def table_walk_speed() -> float:
+    policy = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
+    return walk_speed(policy)[0]
+
+
+def write_csv(path: Path, header: list[str], rows: list[list]) -> None:
+    with files.atomic_open(path) as handle:
+        writer = csv.writer(handle)
+        writer.writerow(header)
+        writer.writerows(rows)
+
+
+def save_figure(fig, path: Path) -> None:
+    with files.atomic_path(path) as temporary:
+        fig.savefig(temporary, format="png", dpi=110)
+
+
+def learning_curves(out: Path, seeds: int, table_steps: int, sim_steps: int) -> list[str]:
+    """Reward per step (moving average) against transitions, table and sim, several seeds."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(10, 3.6))
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(1, 2)
+    rows, lines = [], []
+    for ax, env_name, steps in ((axes[0], "table", table_steps), (axes[1], "sim", sim_steps)):
+        window = max(10, steps // 30)
+        finals = []
+        for seed in range(seeds):
+            if env_name == "table":
+                result = solvers.q_learning(table.Environment(0, "walk"), steps, seed=seed)
+            else:
+                result = solvers.q_learning(WalkerSim(), steps, epsilon=0.1, q0=1.0, seed=seed)
+            curve = result.reward_rate(window)
+            ax.plot(np.arange(1, steps + 1), curve, linewidth=1, alpha=0.7, label=f"seed {seed}")
+            finals.append(curve[-1])
+            rows.extend([env_name, seed, t + 1, float(curve[t])]
+                        for t in range(window - 1, steps, window))  # fmt: skip
+        unit = "reward" if env_name == "table" else "m"
+        ax.set(title=f"Q-learning on the {env_name}", xlabel="transitions",
+               ylabel=f"{unit} per step ({window}-step mean)")  # fmt: skip
+        ax.legend(fontsize=6)
+        lines.append(f"- {env_name}: {seeds} seeds, {steps} transitions; final reward per step "
+                     f"{np.min(finals):.3f} to {np.max(finals):.3f}")  # fmt: skip
+    fig.tight_layout()
+    save_figure(fig, out / "learning_curves.png")
+    write_csv(out / "learning_curves.csv", ["env", "seed", "transitions", "reward_per_step"], rows)
+    return ["## Learning curves", "", "![learning curves](learning_curves.png)", "", *lines, ""]
+
+
+def epsilon_study(out: Path, seeds: int, table_steps: int, sim_steps: int, sim_seeds: int,
+                  reference: float) -> list[str]:  # fmt: skip
+    """How often Q-learning finds the optimal gait, by epsilon (the lab's question)."""
+    rows = []
+    cache: dict = {}
+    for epsilon in (0.0, 0.05, 0.1, 0.3):
+        table_hits = 0
+        for seed in range(seeds):
+            result = solvers.q_learning(table.Environment(0, "walk"), table_steps,
+                                        epsilon=epsilon, seed=seed)  # fmt: skip
+            gait = solvers.gait_cycle(result.policy, table.TRANS, 0, table.REWARDS["walk"])
+            table_hits += abs(gait.reward_per_step - 0.25) < 1e-9
+        sim_hits = 0
+        for seed in range(sim_seeds):
+            result = solvers.q_learning(WalkerSim(), sim_steps, epsilon=epsilon, q0=1.0, seed=seed)
+            speed, falls = walk_speed(result.policy, cache)
+            sim_hits += speed >= 0.9 * reference and falls == 0
+        rows.append([epsilon, table_hits, seeds, sim_hits, sim_seeds])
+    write_csv(out / "epsilon.csv", ["epsilon", "table_optimal", "table_runs", "sim_walks",
+                                    "sim_runs"], rows)  # fmt: skip
+    lines = ["## Epsilon: what happens without exploration?", "",
+             f"Table: the optimal gait from state 0 after {table_steps} steps. Sim: a gait walking "
+             f"at least 90% of the table gait's speed with no falls, after {sim_steps} "
+             "transitions (q0 = 1).", "",
+             "| epsilon | table | sim |", "| --- | --- | --- |"]  # fmt: skip
+    lines += [f"| {e} | {t}/{n} | {s}/{m} |" for e, t, n, s, m in rows]
+    return [*lines, ""]
+
+
+def describe_rewards(pairs, signs) -> str:
+    signed = zip(pairs, signs, strict=True)
+    return " ".join(f"{'+' if sign > 0 else '-'}({s},{a})" for (s, a), sign in signed)
+
+
+def simplest_rewards(out: Path, max_entries: int, reference: float) -> list[str]:
+    """The reward matrices with fewest non-zero entries (each +1 or -1) whose policy-iteration
+    gait walks in the sim at least 90% as fast as the table's walk gait."""
+    cache: dict = {}
+    found, tried = [], 0
+    for k in range(1, max_entries + 1):
+        for pairs in itertools.combinations(itertools.product(range(16), range(4)), k):
+            for signs in itertools.product((1.0, -1.0), repeat=k):
+                if max(signs) < 0:
+                    continue  # with no positive entry, standing still is optimal
+                rew = np.zeros((16, 4))
+                for (s, a), sign in zip(pairs, signs, strict=True):
+                    rew[s, a] = sign
+                tried += 1
+                policy = solvers.policy_iteration(table.TRANS, rew, 0.9).policy
+                speed, falls = walk_speed(policy, cache)
+                if speed >= 0.9 * reference and falls == 0:
+                    found.append((k, pairs, signs, speed))
+        if found:
+            break
+    rows = [[k, describe_rewards(p, sg), f"{v:.3f}", f"{v / reference:.2f}"]
+            for k, p, sg, v in found]  # fmt: skip
+    write_csv(out / "simplest_rewards.csv", ["entries", "rewards", "speed", "ratio"], rows)
+    lines = ["## The simplest reward matrix that walks", "",
+             f"{tried} matrices with up to {max_entries} non-zero entries (+1/-1) tried; "
+             f"{len(cache)} distinct gaits walked in the sim. Reference: the table's walk gait, "
+             f"{reference:.3f} m/s.", ""]  # fmt: skip
+    if not found:
+        return [*lines, "None walks at 90% with so few entries.", ""]
+    lines += [f"{len(found)} matrices with {found[0][0]} entries walk at 90% or better, e.g.:", "",
+              "| entries | rewards (state, action) | speed m/s | ratio |",
+              "| --- | --- | --- | --- |"]  # fmt: skip
+    lines += [f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} |" for r in rows[:10]]
+    return [*lines, ""]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="experiments-out", help="output folder")
+    parser.add_argument("--quick", action="store_true", help="tiny settings (a smoke test)")
+    args = parser.parse_args()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    if args.quick:
+        sizes = dict(seeds=2, table_steps=500, sim_steps=60, sim_seeds=1, max_entries=1)
+    else:
+        sizes = dict(seeds=20, table_steps=10_000, sim_steps=3000, sim_seeds=5, max_entries=2)
+    reference = table_walk_speed()
+    summary = ["# mjwalker experiments", ""]
+    summary += learning_curves(out, min(sizes["seeds"], 5), sizes["table_steps"],
+                               sizes["sim_steps"])  # fmt: skip
+    summary += epsilon_study(out, sizes["seeds"], sizes["table_steps"], sizes["sim_steps"],
+                             sizes["sim_seeds"], reference)  # fmt: skip
+    summary += simplest_rewards(out, sizes["max_entries"], reference)
+    summary.append(f"Took {time.perf_counter() - started:.0f} s.")
+    with files.atomic_open(out / "summary.md") as handle:
+        handle.write("\n".join(summary) + "\n")
+    print(f"wrote {out / 'summary.md'} and its plots and tables")
+
+
+if __name__ == "__main__":
+    main()

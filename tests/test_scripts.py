@@ -1,0 +1,15 @@
+import subprocess
+import sys
+from pathlib import Path
+
+SCRIPTS = Path(__file__).resolve().parent.parent / "scripts"
+
+
+def test_experiments_run_end_to_end_on_tiny_settings(tmp_path):
+    subprocess.run([sys.executable, str(SCRIPTS / "experiments.py"), "--quick", "--out",
+                    str(tmp_path)], check=True, capture_output=True)  # fmt: skip
+    for name in ("learning_curves.png", "learning_curves.csv", "epsilon.csv",
+                 "simplest_rewards.csv", "summary.md"):  # fmt: skip
+        assert (tmp_path / name).stat().st_size > 0, name
+    summary = (tmp_path / "summary.md").read_text()
+    assert "| epsilon | table | sim |" in summary and "simplest reward" in summary
