@@ -221,15 +221,27 @@ def _learn_table(args: argparse.Namespace) -> int:
 
 
 def _q_learning(env: Any, args: argparse.Namespace, bar: Any) -> solvers.QLearningResult:
-    return solvers.q_learning(
+    """Q-learning as the options say; Ctrl-C saves what was learnt (with --out) and stops."""
+    result = solvers.q_learning(
         env, args.steps, eta=args.eta, gamma=args.gamma, epsilon=args.epsilon,
         epsilon_final=args.epsilon_final, q0=args.q0, seed=args.seed,
         on_progress=bar.update, progress_every=100 if args.env == "sim" else 1000,
+        stop_on_interrupt=True,
     )  # fmt: skip
+    if result.interrupted:
+        saved = ""
+        if args.out:
+            files.write_policy(args.out, result.policy, result.Q, env=args.env,
+                               steps=result.steps, interrupted=True)  # fmt: skip
+            saved = f"; saved what was learnt to {args.out}"
+        raise KeyboardInterrupt(f"after {result.steps} of {args.steps} steps{saved}")
+    return result
 
 
-SIM_DEFAULTS = {"steps": 3000, "epsilon": 0.1, "q0": 1.0}
-TABLE_DEFAULTS = {"steps": 10_000, "epsilon": 0.3, "q0": 0.0}
+# Q-learning defaults. In the sim, optimistic initial values explore, and epsilon falls to 0 so
+# that the last transitions are greedy walking: the sim is not exactly Markov in the 16 states.
+SIM_DEFAULTS = {"steps": 3000, "eta": 0.3, "epsilon": 0.1, "epsilon_final": 0.0, "q0": 1.0}
+TABLE_DEFAULTS = {"steps": 10_000, "eta": 0.5, "epsilon": 0.3, "epsilon_final": None, "q0": 0.0}
 EVALUATION_TRANSITIONS = 80  # continuous sim transitions that measure a gait's speed
 
 
@@ -459,8 +471,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
         f"({identified.speed / walked.speed:.0%} of the table gait's speed)"
     )
     started = time.perf_counter()
-    learned = solvers.q_learning(WalkerSim(), SIM_DEFAULTS["steps"], epsilon=0.2,
-                                 epsilon_final=0.0, q0=1.0, seed=0)  # fmt: skip
+    learned = solvers.q_learning(WalkerSim(), seed=0, **SIM_DEFAULTS)
     q_walk = trials.walk(WalkerSim(), learned.policy, 80, 1)
     print(
         f"   Q-learning in the sim, {learned.steps} transitions, seed 0 "
@@ -530,8 +541,8 @@ def build_parser() -> argparse.ArgumentParser:
     learn.add_argument(
         "--eta",
         type=_number(float, validate.eta),
-        default=0.5,
-        help="learning rate in (0, 1] (default: 0.5)",
+        default=None,
+        help="learning rate in (0, 1] (default: 0.5 on the table, 0.3 in the sim)",
     )
     _add_gamma(learn)
     learn.add_argument(
@@ -544,7 +555,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--epsilon-final",
         type=_number(float, validate.epsilon),
         default=None,
-        help="let epsilon fall linearly to this over the run (default: constant epsilon)",
+        help="let epsilon fall linearly to this over the run "
+        "(default: constant on the table, 0 in the sim)",
     )
     learn.add_argument(
         "--q0",
@@ -627,6 +639,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MjwalkerError as error:
         print(f"mjwalker {args.command}: error: {error}", file=sys.stderr)
         return EXIT_USAGE
-    except KeyboardInterrupt:
-        print(f"mjwalker {args.command}: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as stop:
+        detail = f" {stop}" if str(stop) else ""
+        print(f"mjwalker {args.command}: interrupted{detail}", file=sys.stderr)
         return EXIT_INTERRUPTED

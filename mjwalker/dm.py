@@ -16,6 +16,7 @@ import collections
 import dm_env
 import numpy as np
 from dm_control import mujoco
+from dm_control.rl import control
 from dm_control.suite import base
 from dm_env import specs
 
@@ -124,6 +125,10 @@ class Walk(base.Task):
         self._fell = physics.fallen() and not self._was_down
         super().after_step(physics)
 
+    def fault(self, physics: Physics) -> str:
+        """What went wrong in the physics ("" when nothing), as WalkerSim checks it."""
+        return sim.physics_fault(physics.body)
+
     def action_spec(self, physics: Physics) -> specs.DiscreteArray:
         return specs.DiscreteArray(table.N_ACTIONS, name="action")
 
@@ -178,15 +183,23 @@ class Environment(dm_env.Environment):
         self._steps = 0
         with self._physics.reset_context():
             self._task.initialize_episode(self._physics)
-        return dm_env.restart(self._task.get_observation(self._physics))
+        self._observation = self._task.get_observation(self._physics)
+        return dm_env.restart(self._observation)
 
     def step(self, action: object) -> dm_env.TimeStep:
         if self._reset_next_step:
             return self.reset()
-        self._task.before_step(action, self._physics)
+        try:
+            self._task.before_step(action, self._physics)
+            faulted = bool(self._task.fault(self._physics))
+        except control.PhysicsError:  # dm_control's own check of MuJoCo warnings
+            faulted = True
+        if faulted:  # end the episode on its last good observation
+            self._reset_next_step = True
+            return dm_env.termination(0.0, self._observation)
         self._task.after_step(self._physics)
         reward = self._task.get_reward(self._physics)
-        observation = self._task.get_observation(self._physics)
+        observation = self._observation = self._task.get_observation(self._physics)
         self._steps += 1
         if self._task.get_termination(self._physics) is not None:
             timestep = dm_env.termination(reward, observation)

@@ -16,7 +16,7 @@ import numpy as np
 from gymnasium import spaces
 
 from mjwalker import cartoon, render, sim, table, validate
-from mjwalker.errors import InvalidArgumentError
+from mjwalker.errors import InvalidArgumentError, PhysicsError
 from mjwalker.registration import SIM_ID, TABLE_ID, register_envs  # noqa: F401
 
 
@@ -185,7 +185,9 @@ class WalkerSimEnv(gym.Env):
     when the action takes the body from standing to down (torso low or touching the floor).
 
     ## Episode End
-    - Termination: the body falls (when ``terminate_on_fall``).
+    - Termination: the body falls (when ``terminate_on_fall``), or the physics faults (MuJoCo
+      warnings, NaN, the torso out of its arena): then the reward is 0.0, the observation the
+      last good state, and ``info["fault"]`` says what happened.
     - Truncation (the TimeLimit wrapper of the registration): 200 steps.
 
     ## Information
@@ -254,7 +256,10 @@ class WalkerSimEnv(gym.Env):
         return state, {"x_position": body.torso_x(), "torso_z": body.torso_z()}
 
     def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
-        state, reward = self.sim.go(action)
+        try:
+            state, reward = self.sim.go(action)
+        except PhysicsError as fault:  # end the episode, keeping Gymnasium's contract
+            return self.sim.state, 0.0, True, False, {"fault": str(fault)}
         moved = self.sim.info
         info = {
             "x_position": moved["x"],

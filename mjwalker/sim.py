@@ -48,7 +48,9 @@ EASE_FRACTION = 0.8  # of action_time spent easing targets in; the rest holds th
 EASE_CHUNKS = 12  # control updates while easing
 DEFAULT_ACTION_TIME = 0.25  # s of sim time per action
 SETTLE_TIME = 0.3  # s the body rests after being put into a state by reset()
-DEFAULT_FALL_PENALTY = 0.3  # subtracted from the reward (in m of displacement) when the body falls
+# Subtracted from the reward (m of displacement) when the body falls: worth more than two pushes,
+# so that gaits which fall and drag the crouched body along do not pay.
+DEFAULT_FALL_PENALTY = 1.0
 ARENA = (-1e4, 1e4)  # m, torso x outside this (or z outside 0..2 m) counts as a physics fault
 
 LEGS = table.LEG_NAMES
@@ -226,6 +228,21 @@ def action_substeps(action_time: float, timestep: float) -> tuple[int, int]:
     return ease_substeps, n_substeps - EASE_CHUNKS * ease_substeps
 
 
+def physics_fault(body: Body) -> str:
+    """What is physically wrong with the body now ("" when nothing): MuJoCo warnings, NaN or inf
+    in the state, or the torso outside a sane box."""
+    data = body.data
+    warned = [mujoco.mjtWarning(i).name for i, w in enumerate(data.warning) if w.number]
+    if warned:
+        return f"MuJoCo warned {', '.join(warned)}"
+    if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
+        return "the state holds NaN or inf"
+    x, z = body.torso_x(), body.torso_z()
+    if not (ARENA[0] < x < ARENA[1] and 0.0 < z < 2.0):
+        return f"the torso left the arena (x={x:.2f} m, z={z:.2f} m)"
+    return ""
+
+
 @dataclass(frozen=True)
 class Transition:
     """What one action did in the sim (``WalkerSim.info`` holds it as a dict)."""
@@ -308,6 +325,7 @@ class WalkerSim:
         mujoco.mj_forward(self.model, self.data)
         self._poses = list(table.decode(state))
         self._fallen = self.body.is_down()
+        self._fault = ""
         self.info = {}
         return state
 
@@ -322,6 +340,8 @@ class WalkerSim:
 
     def go(self, a: int) -> tuple[int, float]:
         a = validate.action(a)
+        if self._fault:
+            raise PhysicsError(f"the last action failed ({self._fault}): reset() the sim first")
         state = self.state
         leg, toggles_back_forward = divmod(a, 2)
         pose = self._poses[leg]
@@ -381,18 +401,10 @@ class WalkerSim:
             self._steps_to_observation -= chunk
 
     def _check_physics(self) -> None:
-        warnings = [w for w in self.data.warning if w.number]
-        if (
-            warnings
-            or not np.all(np.isfinite(self.data.qpos))
-            or not np.all(np.isfinite(self.data.qvel))
-        ):
-            raise PhysicsError(
-                "the simulation went unstable (MuJoCo warnings or NaN in the state): "
-                "use a shorter timestep or gentler gains in the model"
-            )
-        x, z = self.body.torso_x(), self.body.torso_z()
-        if not (ARENA[0] < x < ARENA[1] and 0.0 < z < 2.0):
-            raise PhysicsError(
-                f"the torso left the arena (x={x:.2f} m, z={z:.2f} m): reset() the sim"
-            )
+        self._fault = self.fault()
+        if self._fault:
+            raise PhysicsError(f"{self._fault}: reset() the sim; if it recurs, use a shorter "
+                               "timestep or gentler gains in the model")  # fmt: skip
+
+    def fault(self) -> str:
+        return physics_fault(self.body)

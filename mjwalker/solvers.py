@@ -94,6 +94,7 @@ class QLearningResult:
     actions: np.ndarray  # (steps,) actions taken
     rewards: np.ndarray  # (steps,) rewards received
     explored: np.ndarray  # (steps,) bool: the action was a random (epsilon) one
+    interrupted: bool = False  # Ctrl-C ended learning before all steps were taken
 
     @property
     def policy(self) -> np.ndarray:
@@ -125,6 +126,7 @@ def q_learning(
     n_actions: int | None = None,
     on_progress: Callable[[int], None] | None = None,
     progress_every: int = 1000,
+    stop_on_interrupt: bool = False,
 ) -> QLearningResult:
     """Q-learning with an epsilon-greedy policy, the lab's eq. (6), for ``steps`` actions.
 
@@ -133,7 +135,9 @@ def q_learning(
     random), then updates ``Q(s,a) += eta [r + gamma max_a' Q(s',a') - Q(s,a)]``. The
     table sizes come from ``env.n_states``/``env.n_actions`` unless given. All randomness comes
     from ``numpy.random.default_rng(seed)``. ``on_progress(k)`` is called after every
-    ``progress_every`` steps with the number of steps done since its last call.
+    ``progress_every`` steps with the number of steps done since its last call. With
+    ``stop_on_interrupt``, Ctrl-C ends learning early and returns what was learnt so far
+    (``result.interrupted`` is then true).
     """
     steps = validate.steps(steps)
     eta, gamma, epsilon = validate.eta(eta), validate.gamma(gamma), validate.epsilon(epsilon)
@@ -154,31 +158,38 @@ def q_learning(
     explore = explored.tolist()
     q = [[q0] * n_actions for _ in range(n_states)]
     state = validate.state(env.state, n_states)
-    states, actions, rewards = [state], [], []
-    for t in range(steps):
-        row = q[state]
-        if explore[t]:
-            action = random_actions[t]
-        else:
-            best = max(row)
-            ties = [a for a in range(n_actions) if row[a] == best]
-            action = ties[int(tie_breaks[t] * len(ties))]
-        next_state, reward = env.go(action)
-        row[action] += eta * (reward + gamma * max(q[next_state]) - row[action])
-        state = next_state
-        states.append(state)
-        actions.append(action)
-        rewards.append(reward)
-        if on_progress is not None and (t + 1) % progress_every == 0:
-            on_progress(progress_every)
-    if on_progress is not None and steps % progress_every:
-        on_progress(steps % progress_every)
+    start, taken = state, []  # taken: (action, reward, next state), one append per step
+    interrupted = False
+    try:
+        for t in range(steps):
+            row = q[state]
+            if explore[t]:
+                action = random_actions[t]
+            else:
+                best = max(row)
+                ties = [a for a in range(n_actions) if row[a] == best]
+                action = ties[int(tie_breaks[t] * len(ties))]
+            next_state, reward = env.go(action)
+            row[action] += eta * (reward + gamma * max(q[next_state]) - row[action])
+            taken.append((action, reward, next_state))
+            state = next_state
+            if on_progress is not None and (t + 1) % progress_every == 0:
+                on_progress(progress_every)
+    except KeyboardInterrupt:
+        if not stop_on_interrupt:
+            raise
+        interrupted = True
+    done = len(taken)
+    if on_progress is not None and done % progress_every:
+        on_progress(done % progress_every)
+    actions, rewards, next_states = zip(*taken, strict=True) if taken else ((), (), ())
     return QLearningResult(
         Q=np.array(q),
-        states=np.array(states),
-        actions=np.array(actions),
+        states=np.array([start, *next_states]),
+        actions=np.array(actions, dtype=np.int64),
         rewards=np.array(rewards, dtype=float),
-        explored=explored,
+        explored=explored[:done],
+        interrupted=interrupted,
     )
 
 

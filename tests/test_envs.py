@@ -84,8 +84,8 @@ def test_a_fall_terminates(sim_env):
     _, reward, terminated, _, info = sim_env.step(0)
     assert terminated and info["fell"] and info["fallen"]
     assert info["expected_state"] == 5
-    assert info["reward_fall"] == -0.3
-    assert reward == pytest.approx(info["dx"] - 0.3)
+    assert info["reward_fall"] == -mjwalker.sim.DEFAULT_FALL_PENALTY
+    assert reward == pytest.approx(info["dx"] + info["reward_fall"])
 
 
 def test_random_start_states_stand(sim_env):
