@@ -17,7 +17,7 @@ import numpy as np
 from mujoco import rollout
 
 from mjwalker import solvers, table, validate
-from mjwalker.sim import WalkerSim, discretise, ease_schedule, pose_targets
+from mjwalker.sim import FALL_HEIGHT, WalkerSim, discretise, ease_schedule, pose_targets
 from mjwalker.trials import CheckRow
 
 ALL_PAIRS = [(s, a) for s in range(table.N_STATES) for a in range(table.N_ACTIONS)]
@@ -42,40 +42,81 @@ def _controls(sim: WalkerSim, state: int, action: int) -> np.ndarray:
     return controls[:, np.argsort(order)]
 
 
+class BatchProber:
+    """Probes (state, action) pairs from rest in batches through ``mujoco.rollout``.
+
+    Everything that does not change between batches (rest states, warm starts, controls, one
+    MjData per thread, the thread pool) is made once, so a batch is almost all stepping.
+    """
+
+    def __init__(self, sim: WalkerSim, nthread: int = 1):
+        self.sim = sim
+        self.nthread = validate.integer(nthread, "nthread", 1, 64)
+        self._datas = [mujoco.MjData(sim.model) for _ in range(self.nthread)]
+        self._runner = rollout.Rollout(nthread=self.nthread)
+        self._starts: dict[int, tuple[np.ndarray, np.ndarray, bool]] = {}
+        self._controls: dict[tuple[int, int], np.ndarray] = {}
+        model = sim.model
+        self._rootx = 1 + model.jnt_qposadr[model.joint("rootx").id]  # in a state: after time
+        self._rootz = model.jnt_qposadr[model.joint("rootz").id]  # in qpos
+        self._torso_origin_z = model.body("torso").pos[2]
+        self._leg_qpos = [model.joint(f"{leg}_{part}").qposadr[0] for leg in table.LEG_NAMES
+                          for part in ("hip", "knee")]  # fmt: skip
+
+    def close(self) -> None:
+        self._runner.close()
+
+    def __enter__(self) -> BatchProber:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _start(self, state: int) -> tuple[np.ndarray, np.ndarray, bool]:
+        if state not in self._starts:
+            model, data = self.sim.model, self.sim.data
+            self.sim.reset(state)
+            full = np.empty(mujoco.mj_stateSize(model, FULL))
+            mujoco.mj_getState(model, data, full, FULL)
+            self._starts[state] = (full, data.qacc_warmstart.copy(), self.sim.body.is_down())
+            self.sim.reset()
+        return self._starts[state]
+
+    def _control(self, pair: tuple[int, int]) -> np.ndarray:
+        if pair not in self._controls:
+            self._controls[pair] = _controls(self.sim, *pair)
+        return self._controls[pair]
+
+    def probe(self, pairs: list[tuple[int, int]] | None = None) -> list[CheckRow]:
+        """Take each pair once from rest; the rows match :func:`mjwalker.trials.check`'s."""
+        pairs = ALL_PAIRS if pairs is None else [(validate.state(s), validate.action(a))
+                                                 for s, a in pairs]  # fmt: skip
+        starts = [self._start(s) for s, _ in pairs]
+        final = self._runner.rollout(
+            self.sim.model, self._datas, np.array([start[0] for start in starts]),
+            np.array([self._control(pair) for pair in pairs]),
+            initial_warmstart=np.array([start[1] for start in starts]),
+        )[0][:, -1]  # fmt: skip
+        return [self._row(pair, start, end) for pair, start, end in zip(pairs, starts, final,
+                                                                       strict=True)]  # fmt: skip
+
+    def _row(self, pair: tuple[int, int], start: tuple, end: np.ndarray) -> CheckRow:
+        # Read straight from the state vector: the torso can only touch the floor far below
+        # FALL_HEIGHT, so the height alone tells whether the body is down, as go() finds it.
+        qpos = end[1 : 1 + self.sim.model.nq]
+        state, action = pair
+        fell = qpos[self._rootz] + self._torso_origin_z < FALL_HEIGHT and not start[2]
+        return CheckRow(state, action, table.classify(state, action).value,
+                        table.TRANS[state][action], discretise(qpos[self._leg_qpos]),
+                        float(end[self._rootx] - start[0][self._rootx]), bool(fell))  # fmt: skip
+
+
 def probe(
     sim: WalkerSim, pairs: list[tuple[int, int]] | None = None, nthread: int = 1
 ) -> list[CheckRow]:
     """Take each (state, action) once from rest, all in one ``mujoco.rollout`` batch."""
-    pairs = (
-        ALL_PAIRS if pairs is None else [(validate.state(s), validate.action(a)) for s, a in pairs]
-    )
-    nthread = validate.integer(nthread, "nthread", 1, 64)
-    model, data = sim.model, sim.data
-    start_states, warmstarts, was_down = {}, {}, {}
-    for state in {s for s, _ in pairs}:
-        sim.reset(state)
-        start_states[state] = np.empty(mujoco.mj_stateSize(model, FULL))
-        mujoco.mj_getState(model, data, start_states[state], FULL)
-        warmstarts[state] = data.qacc_warmstart.copy()
-        was_down[state] = sim.body.is_down()
-    initial = np.array([start_states[s] for s, _ in pairs])
-    controls = np.array([_controls(sim, s, a) for s, a in pairs])
-    with rollout.Rollout(nthread=nthread) as runner:
-        final = runner.rollout(
-            model, [mujoco.MjData(model) for _ in range(nthread)], initial, controls,
-            initial_warmstart=np.array([warmstarts[s] for s, _ in pairs]),
-        )[0][:, -1]  # fmt: skip
-    rows = []
-    for (state, action), start, end in zip(pairs, initial, final, strict=True):
-        mujoco.mj_setState(model, data, end, FULL)
-        mujoco.mj_forward(model, data)
-        fell = sim.body.is_down() and not was_down[state]
-        dx = sim.body.torso_x() - start[1 + model.jnt_qposadr[model.joint("rootx").id]]
-        rows.append(CheckRow(state, action, table.classify(state, action).value,
-                             table.TRANS[state][action], discretise(sim.body.joint_angles()),
-                             float(dx), fell))  # fmt: skip
-    sim.reset()
-    return rows
+    with BatchProber(sim, nthread) as prober:
+        return prober.probe(pairs)
 
 
 @dataclass

@@ -43,7 +43,9 @@ DOWN_BEND = 0.15  # rad, knee bend a of a down leg at th = +-LEG_ANGLE
 UP_BEND = 0.8  # rad, knee bend a of an up leg: the foot rises about 0.13 m
 UP_THRESHOLD = 0.55  # rad, a leg bent more than this is up (a down leg bends at most 0.37 rad)
 STAND_HEIGHT = 2 * LINK_LENGTH * math.cos(DOWN_BEND) * math.cos(LEG_ANGLE)  # m, hip over floor
-FALL_HEIGHT = 0.42  # m, torso origin (hip) height below which the body is down; standing: 0.49
+# m, torso origin (hip) height below which the body is down; standing: 0.49, crouching: 0.36. The
+# torso's underside is at its origin, so a torso touching the floor is always below this too.
+FALL_HEIGHT = 0.42
 EASE_FRACTION = 0.8  # of action_time spent easing targets in; the rest holds them
 EASE_CHUNKS = 12  # control updates while easing
 DEFAULT_ACTION_TIME = 0.25  # s of sim time per action
@@ -141,6 +143,11 @@ class Body:
         self._leg_ctrl = np.array(
             [model.actuator(f"{leg}_{part}").id for leg in LEGS for part in ("hip", "knee")]
         )
+        # Each leg's (hip, knee) controls as a slice when adjacent: cheaper than fancy indexing.
+        self._leg_ctrl_index = [
+            slice(first, first + 2) if second == first + 1 else np.array([first, second])
+            for first, second in self._leg_ctrl.reshape(-1, 2).tolist()
+        ]
         self._torso_origin = model.body("torso").pos.copy()
         self._floor = model.geom("floor").id
         self._torso_geom = model.geom("torso").id
@@ -160,7 +167,7 @@ class Body:
         return self.data.qpos[self._leg_qpos].copy()
 
     def set_joint_targets(self, leg: int, targets: np.ndarray | tuple[float, float]) -> None:
-        self.data.ctrl[self._leg_ctrl[2 * leg : 2 * leg + 2]] = targets
+        self.data.ctrl[self._leg_ctrl_index[leg]] = targets
 
     def foot_heights(self) -> np.ndarray:
         """Height of the bottom of each foot over the floor (right, left), m."""
@@ -168,15 +175,10 @@ class Body:
 
     def floor_contacts(self) -> tuple[list[bool], bool]:
         """Which feet (right, left) and whether the torso touch the floor."""
-        feet, torso = [False, False], False
-        for contact in self.data.contact[: self.data.ncon]:
-            geoms = set(contact.geom)
-            if self._floor not in geoms:
-                continue
-            torso |= self._torso_geom in geoms
-            for leg, foot in enumerate(self._feet):
-                feet[leg] |= int(foot) in geoms
-        return feet, torso
+        # One array read of all contacts: iterating over MjContact structs is ~100x slower.
+        pairs = self.data.contact.geom
+        touching = set(pairs[(pairs == self._floor).any(axis=1)].ravel().tolist())
+        return [int(foot) in touching for foot in self._feet], self._torso_geom in touching
 
     def put_in_pose(self, poses: list[table.Pose]) -> None:
         """Set the joints and their targets to ``poses`` and lower the body onto the floor."""
@@ -188,9 +190,11 @@ class Body:
         mujoco.mj_kinematics(self.model, self.data)
         self.data.qpos[self._rootz] = -float(self.foot_heights().min())
 
-    def is_down(self) -> bool:
-        """The torso is below FALL_HEIGHT or touching the floor."""
-        _, torso_contact = self.floor_contacts()
+    def is_down(self, torso_contact: bool | None = None) -> bool:
+        """The torso is below FALL_HEIGHT or touching the floor (pass ``torso_contact`` when
+        known, to skip reading the contacts again)."""
+        if torso_contact is None:
+            _, torso_contact = self.floor_contacts()
         return self.torso_z() < FALL_HEIGHT or torso_contact
 
     def rest_in(self, poses: list[table.Pose]) -> None:
@@ -232,12 +236,14 @@ def physics_fault(body: Body) -> str:
     """What is physically wrong with the body now ("" when nothing): MuJoCo warnings, NaN or inf
     in the state, or the torso outside a sane box."""
     data = body.data
-    warned = [mujoco.mjtWarning(i).name for i, w in enumerate(data.warning) if w.number]
-    if warned:
+    counts = data.warning.number
+    if counts.any():
+        warned = [mujoco.mjtWarning(i).name for i in np.flatnonzero(counts)]
         return f"MuJoCo warned {', '.join(warned)}"
-    if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
-        return "the state holds NaN or inf"
+    # MuJoCo itself warns on NaN/inf in qpos, qvel or qacc (mjWARN_BADQPOS, ...).
     x, z = body.torso_x(), body.torso_z()
+    if not (math.isfinite(x) and math.isfinite(z)):
+        return "the state holds NaN or inf"
     if not (ARENA[0] < x < ARENA[1] and 0.0 < z < 2.0):
         return f"the torso left the arena (x={x:.2f} m, z={z:.2f} m)"
     return ""
@@ -356,7 +362,7 @@ class WalkerSim:
         next_state = discretise(self.body.joint_angles())
         x = self.body.torso_x()
         feet, torso_contact = self.body.floor_contacts()
-        fallen = self.body.is_down()
+        fallen = self.body.is_down(torso_contact)
         fell = fallen and not self._fallen
         self._fallen = fallen
         reward = (x - x_before) - (self.fall_penalty if fell else 0.0)

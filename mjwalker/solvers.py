@@ -58,8 +58,11 @@ def policy_iteration(
     ``pi_k(s) = argmax_a [r(s,a) + gamma V_k(delta(s,a))]`` then
     ``V_{k+1}(s) = r(s, pi_k(s)) + gamma V_k(delta(s, pi_k(s)))``, starting from ``V_0 = 0``.
 
-    Stopping rule: the policy is unchanged from the previous sweep and no value moved by more than
-    ``tol``; the values are then within ``tol * gamma / (1 - gamma)`` of the policy's true values.
+    Stopping rule: when a sweep leaves the policy unchanged, its values are computed exactly
+    (:func:`evaluate`, the fixed point the backups converge to); if the policy is still greedy on
+    them, within ``tol``, it is optimal and is returned with those values. Otherwise the sweeps go
+    on from the exact values. The returned values satisfy the Bellman optimality equation to
+    ``tol``; eq. (4) alone would need about ``log(tol) / log(gamma)`` sweeps to get there.
     """
     trans, rew = _tables(trans, rew)
     gamma = validate.gamma(gamma)
@@ -68,23 +71,38 @@ def policy_iteration(
     policy = np.full(trans.shape[0], -1)
     for _ in range(max_iterations):
         improved = greedy(rew + gamma * value[trans])
-        backed_up = rew[states, improved] + gamma * value[trans[states, improved]]
-        settled = np.array_equal(improved, policy) and np.max(np.abs(backed_up - value)) <= tol
-        policy, value = improved, backed_up
-        if settled:
-            return Solution(policy, value)
+        if np.array_equal(improved, policy):
+            exact = _evaluate(policy, trans, rew, gamma)
+            q = rew + gamma * exact[trans]
+            if np.max(q.max(axis=1) - exact) <= tol:
+                return Solution(policy, exact)
+            value = exact
+            improved = greedy(q)
+        policy = improved
+        value = rew[states, policy] + gamma * value[trans[states, policy]]
     raise RuntimeError(f"policy iteration did not converge in {max_iterations} sweeps")
 
 
+def _evaluate(policy: np.ndarray, trans: np.ndarray, rew: np.ndarray, gamma: float) -> np.ndarray:
+    """``sum_t gamma^t r(s_t, pi(s_t))`` from every state, by doubling the horizon: after k rounds
+    ``value`` holds the first 2^k terms and ``ahead`` the state 2^k steps on."""
+    states = np.arange(trans.shape[0])
+    value = rew[states, policy].astype(float)
+    ahead = trans[states, policy]
+    discount = gamma
+    while discount > 1e-18:  # the terms left weigh less than 1e-18 / (1 - gamma) of the rewards
+        value = value + discount * value[ahead]
+        ahead = ahead[ahead]
+        discount *= discount
+    return value
+
+
 def evaluate(policy: Sequence[int], trans: object, rew: object, gamma: float) -> np.ndarray:
-    """The exact discounted value of a deterministic policy: solves ``(I - gamma P) V = r``."""
+    """The exact discounted value of a deterministic policy on deterministic ``trans``."""
     trans, rew = _tables(trans, rew)
     gamma = validate.gamma(gamma)
     policy = validate.policy(policy, trans.shape[0], trans.shape[1])
-    states = np.arange(trans.shape[0])
-    step = np.zeros((trans.shape[0], trans.shape[0]))
-    step[states, trans[states, policy]] = 1.0
-    return np.linalg.solve(np.eye(trans.shape[0]) - gamma * step, rew[states, policy])
+    return _evaluate(policy, trans, rew, gamma)
 
 
 @dataclass(frozen=True)
@@ -142,6 +160,7 @@ def q_learning(
     steps = validate.steps(steps)
     eta, gamma, epsilon = validate.eta(eta), validate.gamma(gamma), validate.epsilon(epsilon)
     q0 = validate.real(q0, "q0", -1e12, 1e12)
+    progress_every = validate.positive_int(progress_every, "progress_every")
     n_states = validate.positive_int(n_states or getattr(env, "n_states", 16), "n_states")
     n_actions = validate.positive_int(n_actions or getattr(env, "n_actions", 4), "n_actions")
     rng = np.random.default_rng(validate.seed(seed))
@@ -160,6 +179,7 @@ def q_learning(
     state = validate.state(env.state, n_states)
     start, taken = state, []  # taken: (action, reward, next state), one append per step
     interrupted = False
+    next_report = progress_every - 1 if on_progress is not None else steps
     try:
         for t in range(steps):
             row = q[state]
@@ -167,14 +187,18 @@ def q_learning(
                 action = random_actions[t]
             else:
                 best = max(row)
-                ties = [a for a in range(n_actions) if row[a] == best]
-                action = ties[int(tie_breaks[t] * len(ties))]
+                if row.count(best) == 1:
+                    action = row.index(best)
+                else:
+                    ties = [a for a in range(n_actions) if row[a] == best]
+                    action = ties[int(tie_breaks[t] * len(ties))]
             next_state, reward = env.go(action)
             row[action] += eta * (reward + gamma * max(q[next_state]) - row[action])
             taken.append((action, reward, next_state))
             state = next_state
-            if on_progress is not None and (t + 1) % progress_every == 0:
+            if t == next_report:
                 on_progress(progress_every)
+                next_report += progress_every
     except KeyboardInterrupt:
         if not stop_on_interrupt:
             raise

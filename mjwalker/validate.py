@@ -22,6 +22,8 @@ def _describe(value: object) -> str:
 
 def integer(value: object, name: str, low: int, high: int | None = None) -> int:
     """An integer in ``[low, high]`` (``high=None``: no upper bound). Rejects bools and floats."""
+    if type(value) is int and low <= value and (high is None or value <= high):
+        return value  # the common case, checked first: this runs on every action
     if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral):
         raise InvalidArgumentError(
             f"{name} must be an integer, got {_describe(value)} ({type(value).__name__})"

@@ -1,3 +1,4 @@
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -13,3 +14,13 @@ def test_experiments_run_end_to_end_on_tiny_settings(tmp_path):
         assert (tmp_path / name).stat().st_size > 0, name
     summary = (tmp_path / "summary.md").read_text()
     assert "| epsilon | table | sim |" in summary and "simplest reward" in summary
+
+
+def test_benchmarks_run_on_tiny_settings(tmp_path):
+    for script in ("bench.py", "bench_learning.py"):
+        out = tmp_path / f"{script}.json"
+        result = subprocess.run([sys.executable, str(SCRIPTS / script), "--quick", "--json",
+                                 str(out)], check=True, capture_output=True, text=True)  # fmt: skip
+        assert "target" in result.stdout and out.stat().st_size > 0, script
+    figures = json.loads((tmp_path / "bench.py.json").read_text())
+    assert {"sim loop: go() vs raw mj_step", "rendering: lean vs default"} <= set(figures)

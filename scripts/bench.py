@@ -1,0 +1,298 @@
+"""mjwalker's speed, measured side by side: every figure is a ratio taken in one run.
+
+- the sim loop (WalkerSim.go) against MuJoCo's raw limit: mj_step on the same model and data for
+  the same physics steps and controls, with no Python work between control updates;
+- batched probing with mujoco.rollout on 2 threads against 1;
+- policy iteration and Q-learning on the table against pymdptoolbox and the lab's pure-Python way;
+- offscreen rendering against MuJoCo's default Renderer settings;
+- how cost grows: 1, 2 and 4 sims stepped together, and the solvers on random MDPs of 256 and
+  4096 states.
+
+Medians of repeated runs taken in turns (stdlib timing: CPU time for one thread, wall time for
+threaded probing and rendering). Prints each ratio with its target and writes them all to
+--json (default: bench.json). pymdptoolbox is a benchmark-only dependency (pip install
+".[bench]"); without it, those two comparisons are skipped.
+
+    python scripts/bench.py [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import os
+import platform
+import statistics
+import time
+from collections.abc import Callable
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco
+import numpy as np
+
+from mjwalker import files, identify, render, sim, solvers, table
+
+RESULTS: dict = {}
+
+
+def median_time(run: Callable[[], object], repeats: int, clock=time.process_time) -> float:
+    """Median time of ``run``, with the garbage collector paused as timeit does. The default
+    clock is this process's CPU time, which other load on a shared machine barely moves; runs
+    that use several threads need wall time (``time.perf_counter``)."""
+    times = []
+    for _ in range(repeats):
+        gc.collect()
+        gc.disable()
+        try:
+            started = clock()
+            run()
+            times.append(clock() - started)
+        finally:
+            gc.enable()
+    return statistics.median(times)
+
+
+def batch(run: Callable[[], object], calls: int) -> Callable[[], None]:
+    """``run`` called ``calls`` times: one timing sample of a sub-millisecond function."""
+
+    def many() -> None:
+        for _ in range(calls):
+            run()
+
+    return many
+
+
+def median_times(first: Callable[[], object], second: Callable[[], object], repeats: int,
+                 clock=time.process_time) -> tuple[float, float]:  # fmt: skip
+    """Median times of two runs taken in turns, so that both meet the same machine load."""
+    pairs = [(median_time(first, 1, clock), median_time(second, 1, clock)) for _ in range(repeats)]
+    return statistics.median(p[0] for p in pairs), statistics.median(p[1] for p in pairs)
+
+
+def report(name: str, ratio: float, target: float | None, detail: str) -> None:
+    verdict = ""
+    if target is not None:
+        verdict = f" (target >= {target:g}: {'ok' if ratio >= target else 'MISSED'})"
+    print(f"{name:<34} {ratio:8.2f}x{verdict}  {detail}")
+    RESULTS[name] = {"ratio": ratio, "target": target, "detail": detail}
+
+
+# -- the sim loop --------------------------------------------------------------------------------
+
+
+def sim_loop(transitions: int, repeats: int) -> None:
+    walker = sim.WalkerSim()
+    actions = np.random.default_rng(0).integers(4, size=transitions).tolist()
+    # The raw limit replays exactly the controls go() sets, chunk by chunk, on the same physics.
+    chunks = []
+    state = 1
+    for action in actions:
+        leg = action // 2
+        poses = table.decode(state)
+        end_pose = table.decode(table.TRANS[state][action])[leg]
+        chunks.append((leg, sim.ease_schedule(poses[leg], end_pose)))
+        state = table.TRANS[state][action]
+    ease_steps, hold_steps = walker._substeps
+    model, data, body = walker.model, walker.data, walker.body
+
+    def through_go() -> None:
+        walker.reset(1)
+        for action in actions:
+            walker.go(action)
+
+    def raw() -> None:
+        walker.reset(1)
+        for leg, schedule in chunks:
+            for targets in schedule:
+                body.set_joint_targets(leg, targets)
+                mujoco.mj_step(model, data, ease_steps)
+            mujoco.mj_step(model, data, hold_steps)
+
+    go_time, raw_time = median_times(through_go, raw, repeats)
+    report("sim loop: go() vs raw mj_step", raw_time / go_time, 0.9,
+           f"{transitions / go_time:.0f} vs {transitions / raw_time:.0f} transitions/s, "
+           f"{walker.n_substeps} physics steps each")  # fmt: skip
+
+    for count in (1, 2, 4):
+        walkers = [sim.WalkerSim() for _ in range(count)]
+        per = max(1, transitions // count)
+
+        def together(walkers=walkers, per=per) -> None:
+            for w in walkers:
+                w.reset(1)
+            for action in actions[:per]:
+                for w in walkers:
+                    w.go(action)
+
+        elapsed = median_time(together, repeats)
+        report(f"sims stepped together: {count}", 1.0, None,
+               f"{count * per / elapsed:.0f} transitions/s in all")  # fmt: skip
+
+
+def batched_probing(repeats: int) -> None:
+    walker = sim.WalkerSim()
+    with identify.BatchProber(walker, 1) as single, identify.BatchProber(walker, 2) as double:
+        single.probe(), double.probe()  # rest states and controls made, as in repeated use
+        one, two = median_times(single.probe, double.probe, 3 * repeats, time.perf_counter)
+    report(
+        "batched probing: 2 threads vs 1",
+        one / two,
+        1.8,
+        f"64 probes in {one * 1e3:.0f} ms vs {two * 1e3:.0f} ms; {os.cpu_count()} cores",
+    )
+
+
+# -- solvers ---------------------------------------------------------------------------------------
+
+
+def lab_policy_iteration(trans, rew, gamma: float, tol: float = 1e-10):
+    """The lab's way: lists and an argmax helper, eq. (4) swept until nothing changes."""
+
+    def argmax(f, args):
+        mi, m = None, -1e10
+        for i in args:
+            v = f(i)
+            if v > m:
+                m, mi = v, i
+        return mi
+
+    policy = [None for _ in trans]
+    value = [0.0 for _ in trans]
+    while True:
+        new_policy = [
+            argmax(lambda a, s=s, v=value: rew[s][a] + gamma * v[trans[s][a]], range(len(trans[s])))
+            for s in range(len(trans))
+        ]
+        new_value = [rew[s][new_policy[s]] + gamma * value[trans[s][new_policy[s]]]
+                     for s in range(len(trans))]  # fmt: skip
+        done = (
+            new_policy == policy
+            and max(abs(a - b) for a, b in zip(new_value, value, strict=True)) <= tol
+        )
+        policy, value = new_policy, new_value
+        if done:
+            return policy, value
+
+
+def as_mdptoolbox(trans: np.ndarray, rew: np.ndarray):
+    n_states, n_actions = trans.shape
+    probabilities = np.zeros((n_actions, n_states, n_states))
+    for a in range(n_actions):
+        probabilities[a, np.arange(n_states), trans[:, a]] = 1.0
+    return probabilities, rew
+
+
+def solver_comparison(repeats: int) -> None:
+    trans, rew, gamma = np.array(table.TRANS), table.REWARDS["walk"], 0.9
+    lab_trans, lab_rew = table.TRANS, [list(map(float, row)) for row in rew]
+    ours, lab = median_times(batch(lambda: solvers.policy_iteration(trans, rew, gamma), 20),
+                             batch(lambda: lab_policy_iteration(lab_trans, lab_rew, gamma), 20),
+                             repeats)  # fmt: skip
+    ours, lab = ours / 20, lab / 20
+    report("policy iteration vs the lab's way", lab / ours, None,
+           f"{ours * 1e3:.3f} ms vs {lab * 1e3:.3f} ms")  # fmt: skip
+    steps = 10_000
+    q_ours = median_time(lambda: solvers.q_learning(table.Environment(0, rew), steps, seed=0), 3)
+    try:
+        import mdptoolbox.mdp as mdp
+    except ImportError:
+        print("pymdptoolbox not installed (pip install '.[bench]'): skipping its comparisons")
+        return
+    probabilities, reward = as_mdptoolbox(trans, rew)
+
+    def theirs() -> object:
+        solver = mdp.PolicyIteration(probabilities, reward, gamma)
+        solver.run()
+        return solver
+
+    ours, pi_theirs = median_times(batch(lambda: solvers.policy_iteration(trans, rew, gamma), 20),
+                                   batch(theirs, 20), repeats)  # fmt: skip
+    ours, pi_theirs = ours / 20, pi_theirs / 20
+    same = np.allclose(theirs().V, solvers.policy_iteration(trans, rew, gamma).value, atol=1e-6)
+    report(
+        "policy iteration vs pymdptoolbox",
+        pi_theirs / ours,
+        5.0,
+        f"{ours * 1e3:.3f} ms vs {pi_theirs * 1e3:.3f} ms; same optimal values: {same}",
+    )
+
+    def their_q() -> object:
+        np.random.seed(0)  # noqa: NPY002 (pymdptoolbox draws from the legacy global generator)
+        solver = mdp.QLearning(probabilities, reward, gamma, n_iter=steps)
+        solver.run()
+        return solver
+
+    q_ours, q_theirs = median_times(
+        lambda: solvers.q_learning(table.Environment(0, rew), steps, seed=0), their_q, repeats
+    )
+    report(
+        "Q-learning vs pymdptoolbox",
+        q_theirs / q_ours,
+        5.0,
+        f"{steps} steps: {q_ours * 1e3:.0f} ms vs {q_theirs * 1e3:.0f} ms",
+    )
+    RESULTS["Q-learning vs pymdptoolbox"]["steps_per_s"] = steps / q_ours
+
+
+def solver_scaling(repeats: int) -> None:
+    rng = np.random.default_rng(0)
+    for n_states in (16, 256, 4096):
+        trans = rng.integers(n_states, size=(n_states, 4))
+        rew = rng.normal(size=(n_states, 4))
+        calls = max(1, 4096 // (16 * n_states))
+        run = batch(lambda t=trans, r=rew: solvers.policy_iteration(t, r, 0.9), calls)
+        elapsed = median_time(run, repeats) / calls
+        report(f"policy iteration, {n_states} states", 1.0, None, f"{elapsed * 1e3:.2f} ms")
+
+
+# -- rendering -------------------------------------------------------------------------------
+
+
+def rendering(frames: int, repeats: int) -> None:
+    lean_walker, default_walker = sim.WalkerSim(1), sim.WalkerSim(1)
+    with (render.renderer(default_walker.model, 640, 480, lean=False) as default,
+          render.renderer(lean_walker.model, 640, 480) as lean):  # fmt: skip
+
+        def draw(screen, walker) -> Callable[[], None]:
+            def run() -> None:
+                for _ in range(frames):
+                    screen.update_scene(walker.data, camera="side")
+                    screen.render()
+
+            return run
+
+        default_time, lean_time = median_times(draw(default, default_walker),
+                                               draw(lean, lean_walker), repeats,
+                                               time.perf_counter)  # fmt: skip
+    report(
+        "rendering: lean vs default",
+        default_time / lean_time,
+        5.0,
+        f"640x480: {frames / lean_time:.0f} vs {frames / default_time:.0f} frames/s",
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="tiny sizes: checks the script runs")
+    parser.add_argument("--json", default="bench.json")
+    args = parser.parse_args()
+    transitions, repeats, frames = (20, 1, 3) if args.quick else (600, 5, 40)
+    started = time.perf_counter()
+    print(
+        f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, MuJoCo {mujoco.__version__}"
+    )
+    sim_loop(transitions, repeats)
+    batched_probing(repeats)
+    solver_comparison(repeats)
+    solver_scaling(repeats)
+    rendering(frames, repeats)
+    RESULTS["wall_s"] = time.perf_counter() - started
+    files.write_json(args.json, RESULTS)
+    print(f"took {RESULTS['wall_s']:.0f} s; wrote {args.json}")
+
+
+if __name__ == "__main__":
+    main()
