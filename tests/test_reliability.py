@@ -81,6 +81,11 @@ def break_physics(walker):
     walker.data.qvel[:] = np.nan  # MuJoCo will warn and reset the data
 
 
+@pytest.fixture(autouse=True)
+def in_tmp_path(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working folder on warnings
+
+
 def test_physics_fault_is_a_specific_error_and_blocks_until_reset():
     walker = sim.WalkerSim(1)
     break_physics(walker)
