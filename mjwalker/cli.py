@@ -609,12 +609,14 @@ def build_parser() -> argparse.ArgumentParser:
     video.add_argument(
         "--out", default="walk.mp4", help="output file, .mp4 or .gif (default: walk.mp4)"
     )
-    for name, default in (("width", 640), ("height", 480), ("fps", 30)):
+    for name, default, what in (("width", 640, "frame width in pixels"),
+                                ("height", 480, "frame height in pixels"),
+                                ("fps", 30, "frames per second of sim time")):  # fmt: skip
         video.add_argument(
             f"--{name}",
             type=_number(int, validate.positive_int_arg(name)),
             default=default,
-            help=f"(default: {default})",
+            help=f"{what} (default: {default})",
         )
     video.add_argument("--camera", default="side", help="camera name (default: side)")
     _add_json(video)

@@ -52,7 +52,15 @@ def save_figure(fig, path: Path) -> None:
         fig.savefig(temporary, format="png", dpi=110)
 
 
-def learning_curves(out: Path, seeds: int, table_steps: int, sim_steps: int) -> list[str]:
+def sim_options(**changes) -> dict:
+    """The CLI's Q-learning defaults for the sim (all but the step count), with ``changes``."""
+    from mjwalker.cli import SIM_DEFAULTS
+
+    return {**{k: v for k, v in SIM_DEFAULTS.items() if k != "steps"}, **changes}
+
+
+def learning_curves(out: Path, seeds: int, table_steps: int, sim_steps: int,
+                    reference: float) -> list[str]:  # fmt: skip
     """Reward per step (moving average) against transitions, table and sim, several seeds."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -68,12 +76,14 @@ def learning_curves(out: Path, seeds: int, table_steps: int, sim_steps: int) -> 
             if env_name == "table":
                 result = solvers.q_learning(table.Environment(0, "walk"), steps, seed=seed)
             else:
-                result = solvers.q_learning(WalkerSim(), steps, epsilon=0.1, q0=1.0, seed=seed)
+                result = solvers.q_learning(WalkerSim(), steps, seed=seed, **sim_options())
             curve = result.reward_rate(window)
             ax.plot(np.arange(1, steps + 1), curve, linewidth=1, alpha=0.7, label=f"seed {seed}")
             finals.append(curve[-1])
             rows.extend([env_name, seed, t + 1, float(curve[t])]
                         for t in range(window - 1, steps, window))  # fmt: skip
+        best = 0.25 if env_name == "table" else reference * WalkerSim().action_time
+        ax.axhline(best, color="0.3", linestyle="--", linewidth=1, label="walk gait, greedy")
         unit = "reward" if env_name == "table" else "m"
         ax.set(title=f"Q-learning on the {env_name}", xlabel="transitions",
                ylabel=f"{unit} per step ({window}-step mean)")  # fmt: skip
@@ -98,20 +108,26 @@ def epsilon_study(out: Path, seeds: int, table_steps: int, sim_steps: int, sim_s
                                         epsilon=epsilon, seed=seed)  # fmt: skip
             gait = solvers.gait_cycle(result.policy, table.TRANS, 0, table.REWARDS["walk"])
             table_hits += abs(gait.reward_per_step - 0.25) < 1e-9
-        sim_hits = 0
-        for seed in range(sim_seeds):
-            result = solvers.q_learning(WalkerSim(), sim_steps, epsilon=epsilon, q0=1.0, seed=seed)
-            speed, falls = walk_speed(result.policy, cache)
-            sim_hits += speed >= 0.9 * reference and falls == 0
-        rows.append([epsilon, table_hits, seeds, sim_hits, sim_seeds])
-    write_csv(out / "epsilon.csv", ["epsilon", "table_optimal", "table_runs", "sim_walks",
-                                    "sim_runs"], rows)  # fmt: skip
+        sim_hits = []
+        for q0 in (0.0, 1.0):
+            hits = 0
+            for seed in range(sim_seeds):
+                options = sim_options(epsilon=epsilon, epsilon_final=None, q0=q0)
+                result = solvers.q_learning(WalkerSim(), sim_steps, seed=seed, **options)
+                speed, falls = walk_speed(result.policy, cache)
+                hits += speed >= 0.9 * reference and falls == 0
+            sim_hits.append(hits)
+        rows.append([epsilon, table_hits, seeds, *sim_hits, sim_seeds])
+    write_csv(out / "epsilon.csv", ["epsilon", "table_optimal", "table_runs", "sim_walks_q0_0",
+                                    "sim_walks_q0_1", "sim_runs"], rows)  # fmt: skip
     lines = ["## Epsilon: what happens without exploration?", "",
-             f"Table: the optimal gait from state 0 after {table_steps} steps. Sim: a gait walking "
-             f"at least 90% of the table gait's speed with no falls, after {sim_steps} "
-             "transitions (q0 = 1).", "",
-             "| epsilon | table | sim |", "| --- | --- | --- |"]  # fmt: skip
-    lines += [f"| {e} | {t}/{n} | {s}/{m} |" for e, t, n, s, m in rows]
+             f"Table: runs that find the optimal gait from state 0 in {table_steps} steps. Sim: "
+             f"runs whose gait walks at least 90% as fast as the table gait, with no falls, after "
+             f"{sim_steps} transitions at a constant epsilon, from Q = 0 and from optimistic "
+             "Q = 1.", "",
+             "| epsilon | table | sim, q0 = 0 | sim, q0 = 1 |",
+             "| --- | --- | --- | --- |"]  # fmt: skip
+    lines += [f"| {e} | {t}/{n} | {a}/{m} | {b}/{m} |" for e, t, n, a, b, m in rows]
     return [*lines, ""]
 
 
@@ -156,6 +172,41 @@ def simplest_rewards(out: Path, max_entries: int, reference: float) -> list[str]
     return [*lines, ""]
 
 
+def pruned_rewards(out: Path, orders: int, reference: float) -> list[str]:
+    """A local search from the "walk" preset: drop its non-zero entries one at a time, in random
+    orders, keeping each drop whose policy-iteration gait still walks at 90% with no falls."""
+    cache: dict = {}
+    rng = np.random.default_rng(0)
+    base = np.array(table.REWARDS["walk"])
+
+    def walks(rew: np.ndarray) -> float | None:
+        speed, falls = walk_speed(solvers.policy_iteration(table.TRANS, rew, 0.9).policy, cache)
+        return speed if speed >= 0.9 * reference and falls == 0 else None
+
+    found: dict[tuple, float] = {}
+    for _ in range(orders):
+        rew = base.copy()
+        for s, a in rng.permutation(np.argwhere(base != 0)):
+            trial = rew.copy()
+            trial[s, a] = 0.0
+            if walks(trial) is not None:
+                rew = trial
+        entries = tuple((int(s), int(a), float(rew[s, a])) for s, a in np.argwhere(rew != 0))
+        found[entries] = walks(rew)
+    ranked = sorted(found.items(), key=lambda item: (len(item[0]), -item[1]))
+    rows = [[len(e), describe_rewards([(s, a) for s, a, _ in e], [g for *_, g in e]),
+             f"{v:.3f}", f"{v / reference:.2f}"] for e, v in ranked]  # fmt: skip
+    write_csv(out / "pruned_rewards.csv", ["entries", "rewards", "speed", "ratio"], rows)
+    lines = ["### Pruning the walk preset", "",
+             f"From the {int(np.count_nonzero(base))} non-zero entries of `walk`, {orders} random "
+             f"orders of dropping entries end in {len(found)} locally minimal matrices "
+             f"({len(cache)} distinct gaits walked):", "",
+             "| entries | rewards (state, action) | speed m/s | ratio |",
+             "| --- | --- | --- | --- |"]  # fmt: skip
+    lines += [f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} |" for r in rows[:8]]
+    return [*lines, ""]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="experiments-out", help="output folder")
@@ -165,16 +216,18 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     if args.quick:
-        sizes = dict(seeds=2, table_steps=500, sim_steps=60, sim_seeds=1, max_entries=1)
+        sizes = dict(seeds=2, table_steps=500, sim_steps=60, sim_seeds=1, max_entries=1, orders=1)
     else:
-        sizes = dict(seeds=20, table_steps=10_000, sim_steps=3000, sim_seeds=5, max_entries=2)
+        sizes = dict(seeds=20, table_steps=10_000, sim_steps=3000, sim_seeds=5, max_entries=2,
+                     orders=30)  # fmt: skip
     reference = table_walk_speed()
     summary = ["# mjwalker experiments", ""]
     summary += learning_curves(out, min(sizes["seeds"], 5), sizes["table_steps"],
-                               sizes["sim_steps"])  # fmt: skip
+                               sizes["sim_steps"], reference)  # fmt: skip
     summary += epsilon_study(out, sizes["seeds"], sizes["table_steps"], sizes["sim_steps"],
                              sizes["sim_seeds"], reference)  # fmt: skip
     summary += simplest_rewards(out, sizes["max_entries"], reference)
+    summary += pruned_rewards(out, sizes["orders"], reference)
     summary.append(f"Took {time.perf_counter() - started:.0f} s.")
     with files.atomic_open(out / "summary.md") as handle:
         handle.write("\n".join(summary) + "\n")
