@@ -464,19 +464,20 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
     started = time.perf_counter()
     model = identify.identify(WalkerSim())
-    identified = trials.walk(WalkerSim(), model.policy, 80, 1)
+    identified = trials.walk(WalkerSim(), model.policy, EVALUATION_TRANSITIONS, 1)
+    reference = trials.walk(WalkerSim(), policy, EVALUATION_TRANSITIONS, 1)
     print(
         f"\n5. Learning in physics by model identification: {model.transitions} sim transitions, "
         f"{time.perf_counter() - started:.2f} s; its gait walks {identified.speed:.3f} m/s "
-        f"({identified.speed / walked.speed:.0%} of the table gait's speed)"
+        f"({identified.speed / reference.speed:.0%} of the table gait's speed)"
     )
     started = time.perf_counter()
     learned = solvers.q_learning(WalkerSim(), seed=0, **SIM_DEFAULTS)
-    q_walk = trials.walk(WalkerSim(), learned.policy, 80, 1)
+    q_walk = trials.walk(WalkerSim(), learned.policy, EVALUATION_TRANSITIONS, 1)
     print(
         f"   Q-learning in the sim, {learned.steps} transitions, seed 0 "
         f"({time.perf_counter() - started:.1f} s): its gait walks {q_walk.speed:.3f} m/s "
-        f"({q_walk.speed / walked.speed:.0%}), {q_walk.falls} falls"
+        f"({q_walk.speed / reference.speed:.0%}), {q_walk.falls} falls"
     )
     sim_policy_path = out_dir / "sim_policy.json"
     files.write_policy(sim_policy_path, learned.policy, learned.Q, env="sim", steps=learned.steps)
@@ -484,16 +485,17 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from mjwalker import render
 
     video_path = out_dir / "walk.mp4"
-    recorded = render.record_walk(policy, video_path, seconds=4.0, width=480, height=360)
+    recorded = render.record_walk(model.policy, video_path, seconds=4.0, width=480, height=360)
     print(
-        f"\n5. Filmed 4 s of the gait offscreen: {recorded['frames']} frames, "
+        f"\n6. Filmed 4 s of the gait learnt by model identification, offscreen: "
+        f"{recorded['frames']} frames, "
         f"{recorded['distance']:.2f} m walked"
     )
     strip_path = cartoon.save_strip(gait.cycle + gait.cycle[:1], out_dir / "gait.png", gait.actions)
     print(f"\nwrote {policy_path} (learned policy and Q table)")
     print(f"wrote {strip_path} (cartoon strip of the gait)")
     print(f"wrote {sim_policy_path} (policy and Q table learnt in the sim)")
-    print(f"wrote {video_path} (video of the gait walking in MuJoCo)")
+    print(f"wrote {video_path} (video of the learnt gait walking in MuJoCo)")
     return 0
 
 
