@@ -207,6 +207,33 @@ def pruned_rewards(out: Path, orders: int, reference: float) -> list[str]:
     return [*lines, ""]
 
 
+def faster_gait_search(out: Path, reference: float) -> list[str]:
+    """Hill-climbing on walked speed (the moonshot): starting from the table's walk gait, change
+    one visited state's action at a time and keep any change that walks faster with no falls."""
+    cache: dict = {}
+    policy = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy.copy()
+    speed, tried, improved = walk_speed(policy, cache)[0], 0, True
+    while improved:
+        improved = False
+        gait = solvers.gait_cycle(policy, table.TRANS, 1)
+        for state in sorted(set(gait.prefix + gait.cycle)):
+            for action in range(table.N_ACTIONS):
+                if action == policy[state]:
+                    continue
+                trial = policy.copy()
+                trial[state] = action
+                tried += 1
+                trial_speed, falls = walk_speed(trial, cache)
+                if falls == 0 and trial_speed > speed + 1e-4:
+                    policy, speed, improved = trial, trial_speed, True
+    gait = solvers.gait_cycle(policy, table.TRANS, 1)
+    files.write_policy(out / "fastest_policy.json", policy, speed=speed)
+    return ["## Faster than the table's gait?", "",
+            f"Hill-climbing on walked speed from the walk gait tried {tried} one-state changes; "
+            f"the best gait found walks {speed:.3f} m/s ({speed / reference:.2f}x): "
+            f"`{' -> '.join(map(str, gait.cycle))}`.", ""]  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="experiments-out", help="output folder")
@@ -228,6 +255,7 @@ def main() -> None:
                              sizes["sim_seeds"], reference)  # fmt: skip
     summary += simplest_rewards(out, sizes["max_entries"], reference)
     summary += pruned_rewards(out, sizes["orders"], reference)
+    summary += faster_gait_search(out, reference)
     summary.append(f"Took {time.perf_counter() - started:.0f} s.")
     with files.atomic_open(out / "summary.md") as handle:
         handle.write("\n".join(summary) + "\n")
