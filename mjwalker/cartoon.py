@@ -155,8 +155,9 @@ def save_strip(
         if actions is not None and i < len(actions):
             title += f"\na{actions[i]} {_short(state, actions[i])}"
         draw(ax, state, title)
-    fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=2, fontsize=7,
-               frameon=False)  # fmt: skip
+    fig.legend(
+        *axes[0].get_legend_handles_labels(), loc="lower center", ncol=2, fontsize=7, frameon=False
+    )
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     with atomic_path(path) as temporary:
         fig.savefig(temporary, format="png")

@@ -223,16 +223,29 @@ def _learn_table(args: argparse.Namespace) -> int:
 def _q_learning(env: Any, args: argparse.Namespace, bar: Any) -> solvers.QLearningResult:
     """Q-learning as the options say; Ctrl-C saves what was learnt (with --out) and stops."""
     result = solvers.q_learning(
-        env, args.steps, eta=args.eta, gamma=args.gamma, epsilon=args.epsilon,
-        epsilon_final=args.epsilon_final, q0=args.q0, seed=args.seed,
-        on_progress=bar.update, progress_every=100 if args.env == "sim" else 1000,
+        env,
+        args.steps,
+        eta=args.eta,
+        gamma=args.gamma,
+        epsilon=args.epsilon,
+        epsilon_final=args.epsilon_final,
+        q0=args.q0,
+        seed=args.seed,
+        on_progress=bar.update,
+        progress_every=100 if args.env == "sim" else 1000,
         stop_on_interrupt=True,
-    )  # fmt: skip
+    )
     if result.interrupted:
         saved = ""
         if args.out:
-            files.write_policy(args.out, result.policy, result.Q, env=args.env,
-                               steps=result.steps, interrupted=True)  # fmt: skip
+            files.write_policy(
+                args.out,
+                result.policy,
+                result.Q,
+                env=args.env,
+                steps=result.steps,
+                interrupted=True,
+            )
             saved = f"; saved what was learnt to {args.out}"
         raise KeyboardInterrupt(f"after {result.steps} of {args.steps} steps{saved}")
     return result
@@ -267,40 +280,57 @@ def _learn_sim(args: argparse.Namespace) -> int:
     learned = trials.walk(
         WalkerSim(action_time=args.action_time), policy, EVALUATION_TRANSITIONS, 1
     )
-    reference = trials.walk(WalkerSim(action_time=args.action_time), table_policy,
-                            EVALUATION_TRANSITIONS, 1)  # fmt: skip
+    reference = trials.walk(
+        WalkerSim(action_time=args.action_time), table_policy, EVALUATION_TRANSITIONS, 1
+    )
     gait = solvers.gait_cycle(policy, table.TRANS, 1)
     payload = {
-        "env": "sim", "method": args.method, "steps": transitions, "transitions": transitions,
-        "wall_s": wall_s, "policy": policy.tolist(), "Q": np.asarray(q).tolist(),
-        "gamma": args.gamma, "seed": args.seed, "cycle": gait.cycle,
-        "speed": learned.speed, "falls": learned.falls, "table_walk_speed": reference.speed,
+        "env": "sim",
+        "method": args.method,
+        "steps": transitions,
+        "transitions": transitions,
+        "wall_s": wall_s,
+        "policy": policy.tolist(),
+        "Q": np.asarray(q).tolist(),
+        "gamma": args.gamma,
+        "seed": args.seed,
+        "cycle": gait.cycle,
+        "speed": learned.speed,
+        "falls": learned.falls,
+        "table_walk_speed": reference.speed,
         "speed_ratio": learned.speed / reference.speed,
-    }  # fmt: skip
+    }
     if args.method == "model":
         payload["differences"] = model.differences()
     else:
-        payload.update(eta=args.eta, epsilon=args.epsilon, epsilon_final=args.epsilon_final,
-                       q0=args.q0)  # fmt: skip
+        payload.update(
+            eta=args.eta, epsilon=args.epsilon, epsilon_final=args.epsilon_final, q0=args.q0
+        )
     if args.out:
-        files.write_policy(args.out, policy, q, env="sim", method=args.method,
-                           steps=transitions, gamma=args.gamma)  # fmt: skip
+        files.write_policy(
+            args.out, policy, q, env="sim", method=args.method, steps=transitions, gamma=args.gamma
+        )
 
     def report() -> str:
         how = "model identification" if args.method == "model" else "Q-learning"
         lines = [
             f"{how} in the sim: {transitions} sim transitions in {wall_s:.2f} s",
-            _policy_table(policy), "", _gait_report(gait), "",
+            _policy_table(policy),
+            "",
+            _gait_report(gait),
+            "",
             f"walked continuously for {EVALUATION_TRANSITIONS} actions from state 1: "
             f"{learned.speed:.3f} m/s, {learned.falls} falls; the table's walk gait: "
             f"{reference.speed:.3f} m/s (ratio {payload['speed_ratio']:.2f})",
-        ]  # fmt: skip
+        ]
         if args.method == "model":
             changed = payload["differences"]["transitions"]
             lines.append(f"identified transitions differing from the table: {len(changed)}")
             for move, stats in payload["differences"]["rewards_by_move"].items():
-                lines.append(f"  {move:<13} reward {stats['min']:+.3f} .. {stats['max']:+.3f} "
-                             f"(mean {stats['mean']:+.3f})")  # fmt: skip
+                lines.append(
+                    f"  {move:<13} reward {stats['min']:+.3f} .. {stats['max']:+.3f} "
+                    f"(mean {stats['mean']:+.3f})"
+                )
         if args.out:
             lines.append(f"wrote {args.out}")
         return "\n".join(lines)
@@ -611,9 +641,11 @@ def build_parser() -> argparse.ArgumentParser:
     video.add_argument(
         "--out", default="walk.mp4", help="output file, .mp4 or .gif (default: walk.mp4)"
     )
-    for name, default, what in (("width", 640, "frame width in pixels"),
-                                ("height", 480, "frame height in pixels"),
-                                ("fps", 30, "frames per second of sim time")):  # fmt: skip
+    for name, default, what in (
+        ("width", 640, "frame width in pixels"),
+        ("height", 480, "frame height in pixels"),
+        ("fps", 30, "frames per second of sim time"),
+    ):
         video.add_argument(
             f"--{name}",
             type=_number(int, validate.positive_int_arg(name)),

@@ -37,8 +37,11 @@ def _controls(sim: WalkerSim, state: int, action: int) -> np.ndarray:
             targets[2 * leg : 2 * leg + 2] = chunk
         rows.extend([targets.copy()] * (ease_substeps if chunk is not None else hold_substeps))
     controls = np.array(rows)
-    order = [sim.model.actuator(f"{leg}_{part}").id for leg in table.LEG_NAMES
-             for part in ("hip", "knee")]  # fmt: skip
+    order = [
+        sim.model.actuator(f"{leg}_{part}").id
+        for leg in table.LEG_NAMES
+        for part in ("hip", "knee")
+    ]
     return controls[:, np.argsort(order)]
 
 
@@ -60,8 +63,11 @@ class BatchProber:
         self._rootx = 1 + model.jnt_qposadr[model.joint("rootx").id]  # in a state: after time
         self._rootz = model.jnt_qposadr[model.joint("rootz").id]  # in qpos
         self._torso_origin_z = model.body("torso").pos[2]
-        self._leg_qpos = [model.joint(f"{leg}_{part}").qposadr[0] for leg in table.LEG_NAMES
-                          for part in ("hip", "knee")]  # fmt: skip
+        self._leg_qpos = [
+            model.joint(f"{leg}_{part}").qposadr[0]
+            for leg in table.LEG_NAMES
+            for part in ("hip", "knee")
+        ]
 
     def close(self) -> None:
         self._runner.close()
@@ -89,16 +95,23 @@ class BatchProber:
 
     def probe(self, pairs: list[tuple[int, int]] | None = None) -> list[CheckRow]:
         """Take each pair once from rest; the rows match :func:`mjwalker.trials.check`'s."""
-        pairs = ALL_PAIRS if pairs is None else [(validate.state(s), validate.action(a))
-                                                 for s, a in pairs]  # fmt: skip
+        pairs = (
+            ALL_PAIRS
+            if pairs is None
+            else [(validate.state(s), validate.action(a)) for s, a in pairs]
+        )
         starts = [self._start(s) for s, _ in pairs]
         final = self._runner.rollout(
-            self.sim.model, self._datas, np.array([start[0] for start in starts]),
+            self.sim.model,
+            self._datas,
+            np.array([start[0] for start in starts]),
             np.array([self._control(pair) for pair in pairs]),
             initial_warmstart=np.array([start[1] for start in starts]),
-        )[0][:, -1]  # fmt: skip
-        return [self._row(pair, start, end) for pair, start, end in zip(pairs, starts, final,
-                                                                       strict=True)]  # fmt: skip
+        )[0][:, -1]
+        return [
+            self._row(pair, start, end)
+            for pair, start, end in zip(pairs, starts, final, strict=True)
+        ]
 
     def _row(self, pair: tuple[int, int], start: tuple, end: np.ndarray) -> CheckRow:
         # Read straight from the state vector: the torso can only touch the floor far below
@@ -106,9 +119,15 @@ class BatchProber:
         qpos = end[1 : 1 + self.sim.model.nq]
         state, action = pair
         fell = qpos[self._rootz] + self._torso_origin_z < FALL_HEIGHT and not start[2]
-        return CheckRow(state, action, table.classify(state, action).value,
-                        table.TRANS[state][action], discretise(qpos[self._leg_qpos]),
-                        float(end[self._rootx] - start[0][self._rootx]), bool(fell))  # fmt: skip
+        return CheckRow(
+            state,
+            action,
+            table.classify(state, action).value,
+            table.TRANS[state][action],
+            discretise(qpos[self._leg_qpos]),
+            float(end[self._rootx] - start[0][self._rootx]),
+            bool(fell),
+        )
 
 
 def probe(
@@ -131,23 +150,36 @@ class Identification:
 
     def differences(self) -> dict:
         """How the identified model differs from the abstract table."""
-        trans = [(s, a, int(self.trans[s, a])) for s, a in ALL_PAIRS
-                 if self.trans[s, a] != table.TRANS[s][a]]  # fmt: skip
+        trans = [
+            (s, a, int(self.trans[s, a]))
+            for s, a in ALL_PAIRS
+            if self.trans[s, a] != table.TRANS[s][a]
+        ]
         by_move: dict[str, list[float]] = {}
         for s, a in ALL_PAIRS:
             by_move.setdefault(table.classify(s, a).value, []).append(float(self.rew[s, a]))
-        rewards = {move: {"min": min(v), "mean": float(np.mean(v)), "max": max(v)}
-                   for move, v in by_move.items()}  # fmt: skip
-        walked = {f"{s},{a}": {"from_rest": float(self.probed_rew[s, a]),
-                               "walking": float(self.rew[s, a])}
-                  for s, a in self.walked_pairs}  # fmt: skip
+        rewards = {
+            move: {"min": min(v), "mean": float(np.mean(v)), "max": max(v)}
+            for move, v in by_move.items()
+        }
+        walked = {
+            f"{s},{a}": {
+                "from_rest": float(self.probed_rew[s, a]),
+                "walking": float(self.rew[s, a]),
+            }
+            for s, a in self.walked_pairs
+        }
         return {"transitions": trans, "rewards_by_move": rewards, "walking_corrections": walked}
 
 
 def identify(
-    sim: WalkerSim, *, gamma: float = 0.9, walk_budget: int = 64, chunk: int = 16,
+    sim: WalkerSim,
+    *,
+    gamma: float = 0.9,
+    walk_budget: int = 64,
+    chunk: int = 16,
     nthread: int = 1,
-) -> Identification:  # fmt: skip
+) -> Identification:
     """Probe all 64 pairs from rest, solve, then walk the policy ``walk_budget`` transitions
     continuously (re-solving every ``chunk``), replacing the rewards of walked pairs by their mean
     while walking."""

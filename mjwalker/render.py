@@ -55,8 +55,13 @@ def renderer(model, width: int = 640, height: int = 480, *, lean: bool = True):
         ) from None
     if lean:
         flags = mujoco.mjtRndFlag
-        for flag in (flags.mjRND_SHADOW, flags.mjRND_REFLECTION, flags.mjRND_SKYBOX,
-                     flags.mjRND_FOG, flags.mjRND_HAZE):  # fmt: skip
+        for flag in (
+            flags.mjRND_SHADOW,
+            flags.mjRND_REFLECTION,
+            flags.mjRND_SKYBOX,
+            flags.mjRND_FOG,
+            flags.mjRND_HAZE,
+        ):
             made.scene.flags[flag] = False
     return made
 
@@ -142,12 +147,33 @@ class Mp4Writer:
         import imageio_ffmpeg
 
         command = [
-            imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-loglevel", "error",
-            "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}", "-r", str(fps),
-            "-i", "-", "-an", "-c:v", "libx264", "-pix_fmt", "yuv420p", "-crf", "23",
-            "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",  # yuv420p wants even sizes
-            "-f", "mp4", str(path),
-        ]  # fmt: skip
+            imageio_ffmpeg.get_ffmpeg_exe(),
+            "-y",
+            "-loglevel",
+            "error",
+            "-f",
+            "rawvideo",
+            "-pix_fmt",
+            "rgb24",
+            "-s",
+            f"{width}x{height}",
+            "-r",
+            str(fps),
+            "-i",
+            "-",
+            "-an",
+            "-c:v",
+            "libx264",
+            "-pix_fmt",
+            "yuv420p",
+            "-crf",
+            "23",
+            "-vf",
+            "pad=ceil(iw/2)*2:ceil(ih/2)*2",  # yuv420p wants even sizes
+            "-f",
+            "mp4",
+            str(path),
+        ]
         self._process = subprocess.Popen(command, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
 
     def append_data(self, frame: np.ndarray) -> None:

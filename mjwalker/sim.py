@@ -409,8 +409,10 @@ class WalkerSim:
     def _check_physics(self) -> None:
         self._fault = self.fault()
         if self._fault:
-            raise PhysicsError(f"{self._fault}: reset() the sim; if it recurs, use a shorter "
-                               "timestep or gentler gains in the model")  # fmt: skip
+            raise PhysicsError(
+                f"{self._fault}: reset() the sim; if it recurs, use a shorter "
+                "timestep or gentler gains in the model"
+            )
 
     def fault(self) -> str:
         return physics_fault(self.body)

@@ -63,8 +63,9 @@ def batch(run: Callable[[], object], calls: int) -> Callable[[], None]:
     return many
 
 
-def median_times(first: Callable[[], object], second: Callable[[], object], repeats: int,
-                 clock=time.process_time) -> tuple[float, float]:  # fmt: skip
+def median_times(
+    first: Callable[[], object], second: Callable[[], object], repeats: int, clock=time.process_time
+) -> tuple[float, float]:
     """Median times of two runs taken in turns, so that both meet the same machine load."""
     pairs = [(median_time(first, 1, clock), median_time(second, 1, clock)) for _ in range(repeats)]
     return statistics.median(p[0] for p in pairs), statistics.median(p[1] for p in pairs)
@@ -110,9 +111,13 @@ def sim_loop(transitions: int, repeats: int) -> None:
             mujoco.mj_step(model, data, hold_steps)
 
     go_time, raw_time = median_times(through_go, raw, repeats)
-    report("sim loop: go() vs raw mj_step", raw_time / go_time, 0.9,
-           f"{transitions / go_time:.0f} vs {transitions / raw_time:.0f} transitions/s, "
-           f"{walker.n_substeps} physics steps each")  # fmt: skip
+    report(
+        "sim loop: go() vs raw mj_step",
+        raw_time / go_time,
+        0.9,
+        f"{transitions / go_time:.0f} vs {transitions / raw_time:.0f} transitions/s, "
+        f"{walker.n_substeps} physics steps each",
+    )
 
     for count in (1, 2, 4):
         walkers = [sim.WalkerSim() for _ in range(count)]
@@ -126,8 +131,12 @@ def sim_loop(transitions: int, repeats: int) -> None:
                     w.go(action)
 
         elapsed = median_time(together, repeats)
-        report(f"sims stepped together: {count}", 1.0, None,
-               f"{count * per / elapsed:.0f} transitions/s in all")  # fmt: skip
+        report(
+            f"sims stepped together: {count}",
+            1.0,
+            None,
+            f"{count * per / elapsed:.0f} transitions/s in all",
+        )
 
 
 def batched_probing(repeats: int) -> None:
@@ -164,8 +173,10 @@ def lab_policy_iteration(trans, rew, gamma: float, tol: float = 1e-10):
             argmax(lambda a, s=s, v=value: rew[s][a] + gamma * v[trans[s][a]], range(len(trans[s])))
             for s in range(len(trans))
         ]
-        new_value = [rew[s][new_policy[s]] + gamma * value[trans[s][new_policy[s]]]
-                     for s in range(len(trans))]  # fmt: skip
+        new_value = [
+            rew[s][new_policy[s]] + gamma * value[trans[s][new_policy[s]]]
+            for s in range(len(trans))
+        ]
         done = (
             new_policy == policy
             and max(abs(a - b) for a, b in zip(new_value, value, strict=True)) <= tol
@@ -186,12 +197,18 @@ def as_mdptoolbox(trans: np.ndarray, rew: np.ndarray):
 def solver_comparison(repeats: int) -> None:
     trans, rew, gamma = np.array(table.TRANS), table.REWARDS["walk"], 0.9
     lab_trans, lab_rew = table.TRANS, [list(map(float, row)) for row in rew]
-    ours, lab = median_times(batch(lambda: solvers.policy_iteration(trans, rew, gamma), 20),
-                             batch(lambda: lab_policy_iteration(lab_trans, lab_rew, gamma), 20),
-                             repeats)  # fmt: skip
+    ours, lab = median_times(
+        batch(lambda: solvers.policy_iteration(trans, rew, gamma), 20),
+        batch(lambda: lab_policy_iteration(lab_trans, lab_rew, gamma), 20),
+        repeats,
+    )
     ours, lab = ours / 20, lab / 20
-    report("policy iteration vs the lab's way", lab / ours, None,
-           f"{ours * 1e3:.3f} ms vs {lab * 1e3:.3f} ms")  # fmt: skip
+    report(
+        "policy iteration vs the lab's way",
+        lab / ours,
+        None,
+        f"{ours * 1e3:.3f} ms vs {lab * 1e3:.3f} ms",
+    )
     steps = 10_000
     q_ours = median_time(lambda: solvers.q_learning(table.Environment(0, rew), steps, seed=0), 3)
     try:
@@ -206,8 +223,9 @@ def solver_comparison(repeats: int) -> None:
         solver.run()
         return solver
 
-    ours, pi_theirs = median_times(batch(lambda: solvers.policy_iteration(trans, rew, gamma), 20),
-                                   batch(theirs, 20), repeats)  # fmt: skip
+    ours, pi_theirs = median_times(
+        batch(lambda: solvers.policy_iteration(trans, rew, gamma), 20), batch(theirs, 20), repeats
+    )
     ours, pi_theirs = ours / 20, pi_theirs / 20
     same = np.allclose(theirs().V, solvers.policy_iteration(trans, rew, gamma).value, atol=1e-6)
     report(
@@ -251,8 +269,10 @@ def solver_scaling(repeats: int) -> None:
 
 def rendering(frames: int, repeats: int) -> None:
     lean_walker, default_walker = sim.WalkerSim(1), sim.WalkerSim(1)
-    with (render.renderer(default_walker.model, 640, 480, lean=False) as default,
-          render.renderer(lean_walker.model, 640, 480) as lean):  # fmt: skip
+    with (
+        render.renderer(default_walker.model, 640, 480, lean=False) as default,
+        render.renderer(lean_walker.model, 640, 480) as lean,
+    ):
 
         def draw(screen, walker) -> Callable[[], None]:
             def run() -> None:
@@ -262,9 +282,9 @@ def rendering(frames: int, repeats: int) -> None:
 
             return run
 
-        default_time, lean_time = median_times(draw(default, default_walker),
-                                               draw(lean, lean_walker), repeats,
-                                               time.perf_counter)  # fmt: skip
+        default_time, lean_time = median_times(
+            draw(default, default_walker), draw(lean, lean_walker), repeats, time.perf_counter
+        )
     report(
         "rendering: lean vs default",
         default_time / lean_time,

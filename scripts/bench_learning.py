@@ -81,11 +81,14 @@ def main() -> None:
         from_rest = identify.identify(WalkerSim(), gamma=gamma, walk_budget=0)
         rest_speed, _ = speed_and_falls(from_rest.policy)
         report["model"][str(gamma)] = {
-            "transitions": model.transitions, "wall_s": wall, "ratio": speed / reference,
-            "falls": falls, "from_rest_ratio": rest_speed / reference,
+            "transitions": model.transitions,
+            "wall_s": wall,
+            "ratio": speed / reference,
+            "falls": falls,
+            "from_rest_ratio": rest_speed / reference,
             "cycle": solvers.gait_cycle(model.policy, table.TRANS, 1).cycle,
             "walking_corrections": model.differences()["walking_corrections"],
-        }  # fmt: skip
+        }
         print(
             f"model identification, gamma {gamma}: {model.transitions} transitions "
             f"(target <= 128), {wall:.2f} s (target < 1 s), walks {speed / reference:.2f}x "

@@ -59,8 +59,9 @@ def sim_options(**changes) -> dict:
     return {**{k: v for k, v in SIM_DEFAULTS.items() if k != "steps"}, **changes}
 
 
-def learning_curves(out: Path, seeds: int, table_steps: int, sim_steps: int,
-                    reference: float) -> list[str]:  # fmt: skip
+def learning_curves(
+    out: Path, seeds: int, table_steps: int, sim_steps: int, reference: float
+) -> list[str]:
     """Reward per step (moving average) against transitions, table and sim, several seeds."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -80,32 +81,40 @@ def learning_curves(out: Path, seeds: int, table_steps: int, sim_steps: int,
             curve = result.reward_rate(window)
             ax.plot(np.arange(1, steps + 1), curve, linewidth=1, alpha=0.7, label=f"seed {seed}")
             finals.append(curve[-1])
-            rows.extend([env_name, seed, t + 1, float(curve[t])]
-                        for t in range(window - 1, steps, window))  # fmt: skip
+            rows.extend(
+                [env_name, seed, t + 1, float(curve[t])] for t in range(window - 1, steps, window)
+            )
         best = 0.25 if env_name == "table" else reference * WalkerSim().action_time
         ax.axhline(best, color="0.3", linestyle="--", linewidth=1, label="walk gait, greedy")
         unit = "reward" if env_name == "table" else "m"
-        ax.set(title=f"Q-learning on the {env_name}", xlabel="transitions",
-               ylabel=f"{unit} per step ({window}-step mean)")  # fmt: skip
+        ax.set(
+            title=f"Q-learning on the {env_name}",
+            xlabel="transitions",
+            ylabel=f"{unit} per step ({window}-step mean)",
+        )
         ax.legend(fontsize=6)
-        lines.append(f"- {env_name}: {seeds} seeds, {steps} transitions; final reward per step "
-                     f"{np.min(finals):.3f} to {np.max(finals):.3f}")  # fmt: skip
+        lines.append(
+            f"- {env_name}: {seeds} seeds, {steps} transitions; final reward per step "
+            f"{np.min(finals):.3f} to {np.max(finals):.3f}"
+        )
     fig.tight_layout()
     save_figure(fig, out / "learning_curves.png")
     write_csv(out / "learning_curves.csv", ["env", "seed", "transitions", "reward_per_step"], rows)
     return ["## Learning curves", "", "![learning curves](learning_curves.png)", "", *lines, ""]
 
 
-def epsilon_study(out: Path, seeds: int, table_steps: int, sim_steps: int, sim_seeds: int,
-                  reference: float) -> list[str]:  # fmt: skip
+def epsilon_study(
+    out: Path, seeds: int, table_steps: int, sim_steps: int, sim_seeds: int, reference: float
+) -> list[str]:
     """How often Q-learning finds the optimal gait, by epsilon (the lab's question)."""
     rows = []
     cache: dict = {}
     for epsilon in (0.0, 0.05, 0.1, 0.3):
         table_hits = 0
         for seed in range(seeds):
-            result = solvers.q_learning(table.Environment(0, "walk"), table_steps,
-                                        epsilon=epsilon, seed=seed)  # fmt: skip
+            result = solvers.q_learning(
+                table.Environment(0, "walk"), table_steps, epsilon=epsilon, seed=seed
+            )
             gait = solvers.gait_cycle(result.policy, table.TRANS, 0, table.REWARDS["walk"])
             table_hits += abs(gait.reward_per_step - 0.25) < 1e-9
         sim_hits = []
@@ -118,15 +127,22 @@ def epsilon_study(out: Path, seeds: int, table_steps: int, sim_steps: int, sim_s
                 hits += speed >= 0.9 * reference and falls == 0
             sim_hits.append(hits)
         rows.append([epsilon, table_hits, seeds, *sim_hits, sim_seeds])
-    write_csv(out / "epsilon.csv", ["epsilon", "table_optimal", "table_runs", "sim_walks_q0_0",
-                                    "sim_walks_q0_1", "sim_runs"], rows)  # fmt: skip
-    lines = ["## Epsilon: what happens without exploration?", "",
-             f"Table: runs that find the optimal gait from state 0 in {table_steps} steps. Sim: "
-             f"runs whose gait walks at least 90% as fast as the table gait, with no falls, after "
-             f"{sim_steps} transitions at a constant epsilon, from Q = 0 and from optimistic "
-             "Q = 1.", "",
-             "| epsilon | table | sim, q0 = 0 | sim, q0 = 1 |",
-             "| --- | --- | --- | --- |"]  # fmt: skip
+    write_csv(
+        out / "epsilon.csv",
+        ["epsilon", "table_optimal", "table_runs", "sim_walks_q0_0", "sim_walks_q0_1", "sim_runs"],
+        rows,
+    )
+    lines = [
+        "## Epsilon: what happens without exploration?",
+        "",
+        f"Table: runs that find the optimal gait from state 0 in {table_steps} steps. Sim: "
+        f"runs whose gait walks at least 90% as fast as the table gait, with no falls, after "
+        f"{sim_steps} transitions at a constant epsilon, from Q = 0 and from optimistic "
+        "Q = 1.",
+        "",
+        "| epsilon | table | sim, q0 = 0 | sim, q0 = 1 |",
+        "| --- | --- | --- | --- |",
+    ]
     lines += [f"| {e} | {t}/{n} | {a}/{m} | {b}/{m} |" for e, t, n, a, b, m in rows]
     return [*lines, ""]
 
@@ -156,18 +172,26 @@ def simplest_rewards(out: Path, max_entries: int, reference: float) -> list[str]
                     found.append((k, pairs, signs, speed))
         if found:
             break
-    rows = [[k, describe_rewards(p, sg), f"{v:.3f}", f"{v / reference:.2f}"]
-            for k, p, sg, v in found]  # fmt: skip
+    rows = [
+        [k, describe_rewards(p, sg), f"{v:.3f}", f"{v / reference:.2f}"] for k, p, sg, v in found
+    ]
     write_csv(out / "simplest_rewards.csv", ["entries", "rewards", "speed", "ratio"], rows)
-    lines = ["## The simplest reward matrix that walks", "",
-             f"{tried} matrices with up to {max_entries} non-zero entries (+1/-1) tried; "
-             f"{len(cache)} distinct gaits walked in the sim. Reference: the table's walk gait, "
-             f"{reference:.3f} m/s.", ""]  # fmt: skip
+    lines = [
+        "## The simplest reward matrix that walks",
+        "",
+        f"{tried} matrices with up to {max_entries} non-zero entries (+1/-1) tried; "
+        f"{len(cache)} distinct gaits walked in the sim. Reference: the table's walk gait, "
+        f"{reference:.3f} m/s.",
+        "",
+    ]
     if not found:
         return [*lines, "None walks at 90% with so few entries.", ""]
-    lines += [f"{len(found)} matrices with {found[0][0]} entries walk at 90% or better, e.g.:", "",
-              "| entries | rewards (state, action) | speed m/s | ratio |",
-              "| --- | --- | --- | --- |"]  # fmt: skip
+    lines += [
+        f"{len(found)} matrices with {found[0][0]} entries walk at 90% or better, e.g.:",
+        "",
+        "| entries | rewards (state, action) | speed m/s | ratio |",
+        "| --- | --- | --- | --- |",
+    ]
     lines += [f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} |" for r in rows[:10]]
     return [*lines, ""]
 
@@ -194,15 +218,26 @@ def pruned_rewards(out: Path, orders: int, reference: float) -> list[str]:
         entries = tuple((int(s), int(a), float(rew[s, a])) for s, a in np.argwhere(rew != 0))
         found[entries] = walks(rew)
     ranked = sorted(found.items(), key=lambda item: (len(item[0]), -item[1]))
-    rows = [[len(e), describe_rewards([(s, a) for s, a, _ in e], [g for *_, g in e]),
-             f"{v:.3f}", f"{v / reference:.2f}"] for e, v in ranked]  # fmt: skip
+    rows = [
+        [
+            len(e),
+            describe_rewards([(s, a) for s, a, _ in e], [g for *_, g in e]),
+            f"{v:.3f}",
+            f"{v / reference:.2f}",
+        ]
+        for e, v in ranked
+    ]
     write_csv(out / "pruned_rewards.csv", ["entries", "rewards", "speed", "ratio"], rows)
-    lines = ["### Pruning the walk preset", "",
-             f"From the {int(np.count_nonzero(base))} non-zero entries of `walk`, {orders} random "
-             f"orders of dropping entries end in {len(found)} locally minimal matrices "
-             f"({len(cache)} distinct gaits walked):", "",
-             "| entries | rewards (state, action) | speed m/s | ratio |",
-             "| --- | --- | --- | --- |"]  # fmt: skip
+    lines = [
+        "### Pruning the walk preset",
+        "",
+        f"From the {int(np.count_nonzero(base))} non-zero entries of `walk`, {orders} random "
+        f"orders of dropping entries end in {len(found)} locally minimal matrices "
+        f"({len(cache)} distinct gaits walked):",
+        "",
+        "| entries | rewards (state, action) | speed m/s | ratio |",
+        "| --- | --- | --- | --- |",
+    ]
     lines += [f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} |" for r in rows[:8]]
     return [*lines, ""]
 
@@ -228,10 +263,14 @@ def faster_gait_search(out: Path, reference: float) -> list[str]:
                     policy, speed, improved = trial, trial_speed, True
     gait = solvers.gait_cycle(policy, table.TRANS, 1)
     files.write_policy(out / "fastest_policy.json", policy, speed=speed)
-    return ["## Faster than the table's gait?", "",
-            f"Hill-climbing on walked speed from the walk gait tried {tried} one-state changes; "
-            f"the best gait found walks {speed:.3f} m/s ({speed / reference:.2f}x): "
-            f"`{' -> '.join(map(str, gait.cycle))}`.", ""]  # fmt: skip
+    return [
+        "## Faster than the table's gait?",
+        "",
+        f"Hill-climbing on walked speed from the walk gait tried {tried} one-state changes; "
+        f"the best gait found walks {speed:.3f} m/s ({speed / reference:.2f}x): "
+        f"`{' -> '.join(map(str, gait.cycle))}`.",
+        "",
+    ]
 
 
 def main() -> None:
@@ -245,14 +284,17 @@ def main() -> None:
     if args.quick:
         sizes = dict(seeds=2, table_steps=500, sim_steps=60, sim_seeds=1, max_entries=1, orders=1)
     else:
-        sizes = dict(seeds=20, table_steps=10_000, sim_steps=3000, sim_seeds=5, max_entries=2,
-                     orders=30)  # fmt: skip
+        sizes = dict(
+            seeds=20, table_steps=10_000, sim_steps=3000, sim_seeds=5, max_entries=2, orders=30
+        )
     reference = table_walk_speed()
     summary = ["# mjwalker experiments", ""]
-    summary += learning_curves(out, min(sizes["seeds"], 5), sizes["table_steps"],
-                               sizes["sim_steps"], reference)  # fmt: skip
-    summary += epsilon_study(out, sizes["seeds"], sizes["table_steps"], sizes["sim_steps"],
-                             sizes["sim_seeds"], reference)  # fmt: skip
+    summary += learning_curves(
+        out, min(sizes["seeds"], 5), sizes["table_steps"], sizes["sim_steps"], reference
+    )
+    summary += epsilon_study(
+        out, sizes["seeds"], sizes["table_steps"], sizes["sim_steps"], sizes["sim_seeds"], reference
+    )
     summary += simplest_rewards(out, sizes["max_entries"], reference)
     summary += pruned_rewards(out, sizes["orders"], reference)
     summary += faster_gait_search(out, reference)

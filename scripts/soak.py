@@ -50,12 +50,21 @@ def soak(transitions: int, seed: int) -> dict:
     warnings = int(sum(w.number for w in walker.data.warning))
     peak_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return {
-        "transitions": transitions, "agree": agree, "agreement_rate": agree / transitions,
-        "non_fall_transitions": non_fall, "non_fall_agree": non_fall_agree, "falls": falls,
-        "faults": faults, "warnings": warnings, "nan_rewards": nan_rewards,
-        "disagreements": disagreements, "wall_s": wall, "transitions_per_s": transitions / wall,
-        "sim_time_s": walker.data.time, "peak_memory_mib": peak_kib / 1024,
-    }  # fmt: skip
+        "transitions": transitions,
+        "agree": agree,
+        "agreement_rate": agree / transitions,
+        "non_fall_transitions": non_fall,
+        "non_fall_agree": non_fall_agree,
+        "falls": falls,
+        "faults": faults,
+        "warnings": warnings,
+        "nan_rewards": nan_rewards,
+        "disagreements": disagreements,
+        "wall_s": wall,
+        "transitions_per_s": transitions / wall,
+        "sim_time_s": walker.data.time,
+        "peak_memory_mib": peak_kib / 1024,
+    }
 
 
 def main() -> int:

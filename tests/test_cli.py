@@ -82,8 +82,9 @@ def test_demo_writes_what_it_says(capsys, tmp_path):
 
 def test_learn_in_the_sim_by_model_identification(capsys, tmp_path):
     out_file = tmp_path / "sim.json"
-    code, out, _ = run(capsys, "learn", "--env", "sim", "--method", "model", "--out",
-                       str(out_file), "--json")  # fmt: skip
+    code, out, _ = run(
+        capsys, "learn", "--env", "sim", "--method", "model", "--out", str(out_file), "--json"
+    )
     payload = json.loads(out)
     assert code == 0 and payload["transitions"] <= 128 and payload["wall_s"] > 0
     assert payload["speed_ratio"] >= 0.9 and payload["falls"] == 0

@@ -173,8 +173,12 @@ print(hashlib.sha256(b"".join(parts)).hexdigest())
 
 
 def test_same_seed_gives_bit_identical_results_across_processes():
-    prints = [subprocess.run([sys.executable, "-c", FINGERPRINT], capture_output=True, text=True,
-                             check=True).stdout for _ in range(2)]  # fmt: skip
+    prints = [
+        subprocess.run(
+            [sys.executable, "-c", FINGERPRINT], capture_output=True, text=True, check=True
+        ).stdout
+        for _ in range(2)
+    ]
     assert prints[0] == prints[1] and len(prints[0].strip()) == 64
 
 
@@ -229,8 +233,18 @@ def test_policy_iteration_values_satisfy_the_bellman_equation(values, gamma):
 
 def test_short_soak_is_healthy(tmp_path):
     report_path = tmp_path / "soak.json"
-    subprocess.run([sys.executable, str(SCRIPTS / "soak.py"), "--transitions", "1500", "--json",
-                    str(report_path)], check=True, capture_output=True)  # fmt: skip
+    subprocess.run(
+        [
+            sys.executable,
+            str(SCRIPTS / "soak.py"),
+            "--transitions",
+            "1500",
+            "--json",
+            str(report_path),
+        ],
+        check=True,
+        capture_output=True,
+    )
     report = json.loads(report_path.read_text())
     assert report["transitions"] == 1500 and report["faults"] == report["warnings"] == 0
     assert report["nan_rewards"] == 0 and report["non_fall_agree"] == report["non_fall_transitions"]

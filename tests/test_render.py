@@ -27,9 +27,21 @@ def read_frames(path, width, height):
     if path.suffix == ".gif":
         return np.stack(imageio.mimread(path))
     decoded = subprocess.run(
-        [imageio_ffmpeg.get_ffmpeg_exe(), "-loglevel", "error", "-i", str(path),
-         "-f", "rawvideo", "-pix_fmt", "rgb24", "-"], capture_output=True, check=True,
-    ).stdout  # fmt: skip
+        [
+            imageio_ffmpeg.get_ffmpeg_exe(),
+            "-loglevel",
+            "error",
+            "-i",
+            str(path),
+            "-f",
+            "rawvideo",
+            "-pix_fmt",
+            "rgb24",
+            "-",
+        ],
+        capture_output=True,
+        check=True,
+    ).stdout
     return np.frombuffer(decoded, np.uint8).reshape(-1, height, width, 3)
 
 
@@ -94,9 +106,21 @@ def test_failed_video_leaves_no_partial_file(tmp_path, monkeypatch):
 def test_no_gl_backend_is_one_clear_line(tmp_path):
     env = dict(os.environ, MUJOCO_GL="glfw", DISPLAY="")
     result = subprocess.run(
-        [sys.executable, "-m", "mjwalker", "video", "--seconds", "0.2", "--out",
-         str(tmp_path / "x.mp4")], capture_output=True, text=True, env=env, check=False,
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-m",
+            "mjwalker",
+            "video",
+            "--seconds",
+            "0.2",
+            "--out",
+            str(tmp_path / "x.mp4"),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=False,
+    )
     assert result.returncode == 2
     assert (
         result.stderr.count("\n") == 1

@@ -30,7 +30,11 @@ def test_model_compiles_with_named_elements_radians_and_implicitfast():
     names = {model.joint(i).name for i in range(model.njnt)}
     assert names == {"rootx", "rootz", "right_hip", "right_knee", "left_hip", "left_knee"}
     assert [model.actuator(i).name for i in range(model.nu)] == [
-        "right_hip", "right_knee", "left_hip", "left_knee"]  # fmt: skip
+        "right_hip",
+        "right_knee",
+        "left_hip",
+        "left_knee",
+    ]
     assert np.all(np.abs(model.jnt_range) < np.pi)  # radians, not degrees
     assert all(model.geom(i).name for i in range(model.ngeom))
     assert all(model.body(i).name for i in range(1, model.nbody))
@@ -182,10 +186,20 @@ def test_bad_settings_are_rejected():
 
 def test_models_ship_inside_the_wheel(tmp_path):
     subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q",
-         "-w", str(tmp_path), str(Path(__file__).resolve().parent.parent)],
-        check=True, capture_output=True,
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            "-q",
+            "-w",
+            str(tmp_path),
+            str(Path(__file__).resolve().parent.parent),
+        ],
+        check=True,
+        capture_output=True,
+    )
     (wheel,) = tmp_path.glob("mjwalker-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
     assert {"mjwalker/models/scene.xml", "mjwalker/models/walker.xml"} <= set(names)
