@@ -66,6 +66,15 @@ def renderer(model, width: int = 640, height: int = 480, *, lean: bool = True):
     return made
 
 
+def captioned(frame: np.ndarray, text: str) -> np.ndarray:
+    """``frame`` with ``text`` written in its top-left corner."""
+    from PIL import Image, ImageDraw
+
+    image = Image.fromarray(frame)
+    ImageDraw.Draw(image).text((8, 6), text, fill=(235, 235, 235))
+    return np.asarray(image)
+
+
 def check_camera(model, camera: str | int) -> str | int:
     import mujoco
 
@@ -85,11 +94,14 @@ def record_walk(
     fps: int = 30,
     camera: str = DEFAULT_CAMERA,
     start: int = 1,
+    caption: bool = True,
     on_frame: Callable[[], None] | None = None,
 ) -> dict:
     """Walk ``policy`` in the sim for ``seconds`` of sim time and write it as MP4 (or GIF).
 
-    The file appears only when complete: an error or Ctrl-C leaves no partial video.
+    Each frame is captioned with the abstract state, the distance walked and the sim time, unless
+    ``caption`` is false. The file appears only when complete: an error or Ctrl-C leaves no
+    partial video.
     Returns what was recorded: ``frames``, ``distance`` (m), ``transitions``, ``path``.
     """
     import imageio.v2 as imageio
@@ -117,14 +129,22 @@ def record_walk(
             nonlocal frames
             if frames < frames_wanted:
                 screen.update_scene(walker.data, camera=camera)
-                writer.append_data(screen.render())
+                frame = screen.render()
+                if caption:
+                    frame = captioned(
+                        frame,
+                        f"state {walker.state:>2}   "
+                        f"x {walker.body.torso_x() - x0:5.2f} m   "
+                        f"t {walker.data.time - t0:5.2f} s",
+                    )
+                writer.append_data(frame)
                 frames += 1
                 if on_frame is not None:
                     on_frame()
 
+        x0, t0, transitions = walker.body.torso_x(), walker.data.time, 0
         with writer:
             walker.watch(grab, 1.0 / fps)
-            x0, transitions = walker.body.torso_x(), 0
             while frames < frames_wanted:
                 walker.go(int(policy[walker.state]))
                 transitions += 1

@@ -26,23 +26,19 @@ def video(tmp_path_factory):
 def read_frames(path, width, height):
     if path.suffix == ".gif":
         return np.stack(imageio.mimread(path))
-    decoded = subprocess.run(
-        [
-            imageio_ffmpeg.get_ffmpeg_exe(),
-            "-loglevel",
-            "error",
-            "-i",
-            str(path),
-            "-f",
-            "rawvideo",
-            "-pix_fmt",
-            "rgb24",
-            "-",
-        ],
-        capture_output=True,
-        check=True,
-    ).stdout
+    command = [imageio_ffmpeg.get_ffmpeg_exe(), "-loglevel", "error", "-i", str(path)]
+    command += ["-f", "rawvideo", "-pix_fmt", "rgb24", "-"]
+    decoded = subprocess.run(command, capture_output=True, check=True).stdout
     return np.frombuffer(decoded, np.uint8).reshape(-1, height, width, 3)
+
+
+def test_video_has_the_frames_size_and_motion_asked_for(video):
+    path, recorded = video
+    frames = read_frames(path, 320, 240)
+    assert frames.shape == (30, 240, 320, 3) and recorded["frames"] == 30
+    assert recorded["distance"] > 0.5  # 2 s of the walk gait
+    changes = np.abs(np.diff(frames.astype(int), axis=0)).mean(axis=(1, 2, 3))
+    assert changes.min() > 0.05  # every frame differs from the last: the legs move
 
 
 def is_leg_red(frame):
@@ -128,3 +124,14 @@ def test_no_gl_backend_is_one_clear_line(tmp_path):
         and "MUJOCO_GL" in result.stderr
     )
     assert list(tmp_path.iterdir()) == []
+
+
+def test_frames_are_captioned_with_state_and_distance(tmp_path):
+    corners = {}
+    for caption in (True, False):
+        path = tmp_path / f"{caption}.mp4"
+        render.record_walk(
+            WALK_POLICY, path, seconds=0.2, width=320, height=240, fps=10, caption=caption
+        )
+        corners[caption] = read_frames(path, 320, 240)[:, :16, :160].max(axis=(1, 2, 3))
+    assert (corners[True] > 180).all() and (corners[False] < 100).all()  # light text on black
