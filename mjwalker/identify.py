@@ -30,7 +30,7 @@ def _controls(sim: WalkerSim, state: int, action: int) -> np.ndarray:
     leg = action // 2
     end_pose = table.decode(table.TRANS[state][action])[leg]
     targets = np.concatenate([pose_targets(pose) for pose in poses])
-    ease_substeps, hold_substeps = sim._substeps
+    ease_substeps, hold_substeps = sim.substeps
     rows = []
     for chunk in [*ease_schedule(poses[leg], end_pose), None]:
         if chunk is not None:

@@ -277,7 +277,7 @@ class WalkerSim:
     Args:
         state: start state (0..15) that ``reset()`` returns to by default.
         action_time: sim seconds per action (default 0.25).
-        fall_penalty: reward subtracted for a fall (default 0.3).
+        fall_penalty: reward subtracted for a fall (default 1.0).
         model_path: an MJCF scene to load instead of the packaged ``models/scene.xml``.
     """
 
@@ -298,10 +298,12 @@ class WalkerSim:
         self.model = load_model(model_path)
         self.data = mujoco.MjData(self.model)
         self.body = Body(self.model, self.data)
-        self._substeps = action_substeps(self.action_time, self.model.opt.timestep)
-        self.n_substeps = EASE_CHUNKS * self._substeps[0] + self._substeps[1]
+        # physics steps per easing chunk and of the final hold
+        self.substeps = action_substeps(self.action_time, self.model.opt.timestep)
+        self.n_substeps = EASE_CHUNKS * self.substeps[0] + self.substeps[1]
         self._rested: dict[int, np.ndarray] = {}
         self._observer: Callable[[], None] | None = None
+        self.np_random = np.random.default_rng()
         self.info: dict = {}
         self.reset()
 
@@ -317,7 +319,7 @@ class WalkerSim:
         ``state=None`` means the start state. The sim itself is deterministic; ``seed`` only
         reseeds ``np_random``, which ``state="random"`` draws a standing start state from.
         """
-        if seed is not None or not hasattr(self, "np_random"):
+        if seed is not None:
             self.np_random = np.random.default_rng(validate.seed(seed))
         if state is None:
             state = self.start_state
@@ -355,7 +357,7 @@ class WalkerSim:
             table.toggle_back_forward(pose) if toggles_back_forward else table.toggle_up_down(pose)
         )
         x_before = self.body.torso_x()
-        self.body.move_leg(leg, pose, new_pose, self._substeps, self._advance)
+        self.body.move_leg(leg, pose, new_pose, self.substeps, self._advance)
         self._check_physics()
 
         self._poses[leg] = new_pose

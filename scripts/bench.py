@@ -94,7 +94,7 @@ def sim_loop(transitions: int, repeats: int) -> None:
         end_pose = table.decode(table.TRANS[state][action])[leg]
         chunks.append((leg, sim.ease_schedule(poses[leg], end_pose)))
         state = table.TRANS[state][action]
-    ease_steps, hold_steps = walker._substeps
+    ease_steps, hold_steps = walker.substeps
     model, data, body = walker.model, walker.data, walker.body
 
     def through_go() -> None:
