@@ -74,3 +74,18 @@ def test_atomic_write_keeps_old_file_on_failure(tmp_path):
 def test_atomic_write_into_missing_folder_is_a_clear_error(tmp_path):
     with pytest.raises(InvalidFileError, match="does not exist"):
         files.write_json(tmp_path / "nope" / "x.json", {})
+
+
+def test_atomic_writes_get_ordinary_permissions(tmp_path):
+    import os
+
+    umask = os.umask(0o022)
+    try:
+        files.write_json(tmp_path / "new.json", {})
+        assert (tmp_path / "new.json").stat().st_mode & 0o777 == 0o644
+        (tmp_path / "shared.json").write_text("{}")
+        (tmp_path / "shared.json").chmod(0o664)
+        files.write_json(tmp_path / "shared.json", {"a": 1})
+        assert (tmp_path / "shared.json").stat().st_mode & 0o777 == 0o664
+    finally:
+        os.umask(umask)
