@@ -152,6 +152,15 @@ def describe_rewards(pairs, signs) -> str:
     return " ".join(f"{'+' if sign > 0 else '-'}({s},{a})" for (s, a), sign in signed)
 
 
+def reward_table(rows: list[list]) -> list[str]:
+    """Markdown lines of (entries, rewards, speed, ratio) rows."""
+    header = [
+        "| entries | rewards (state, action) | speed m/s | ratio |",
+        "| --- | --- | --- | --- |",
+    ]
+    return header + [f"| {' | '.join(map(str, row))} |" for row in rows]
+
+
 def simplest_rewards(out: Path, max_entries: int, reference: float) -> list[str]:
     """The reward matrices with fewest non-zero entries (each +1 or -1) whose policy-iteration
     gait walks in the sim at least 90% as fast as the table's walk gait."""
@@ -186,14 +195,8 @@ def simplest_rewards(out: Path, max_entries: int, reference: float) -> list[str]
     ]
     if not found:
         return [*lines, "None walks at 90% with so few entries.", ""]
-    lines += [
-        f"{len(found)} matrices with {found[0][0]} entries walk at 90% or better, e.g.:",
-        "",
-        "| entries | rewards (state, action) | speed m/s | ratio |",
-        "| --- | --- | --- | --- |",
-    ]
-    lines += [f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} |" for r in rows[:10]]
-    return [*lines, ""]
+    lines += [f"{len(found)} matrices with {found[0][0]} entries walk at 90% or better, e.g.:", ""]
+    return [*lines, *reward_table(rows[:10]), ""]
 
 
 def pruned_rewards(out: Path, orders: int, reference: float) -> list[str]:
@@ -235,11 +238,8 @@ def pruned_rewards(out: Path, orders: int, reference: float) -> list[str]:
         f"orders of dropping entries end in {len(found)} locally minimal matrices "
         f"({len(cache)} distinct gaits walked):",
         "",
-        "| entries | rewards (state, action) | speed m/s | ratio |",
-        "| --- | --- | --- | --- |",
     ]
-    lines += [f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} |" for r in rows[:8]]
-    return [*lines, ""]
+    return [*lines, *reward_table(rows[:8]), ""]
 
 
 def faster_gait_search(out: Path, reference: float) -> list[str]:
