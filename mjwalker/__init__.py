@@ -2,6 +2,7 @@
 
 from mjwalker.errors import MjwalkerError
 from mjwalker.registration import register_envs
+from mjwalker.render import use_egl_by_default
 from mjwalker.solvers import gait_cycle, policy_iteration, q_learning, rollout
 from mjwalker.table import MOVES, REWARDS, TRANS, Environment, Move, Pose
 
@@ -20,5 +21,6 @@ __all__ = [
     "rollout",
 ]
 
+use_egl_by_default()  # none of the imports above loads mujoco: this is still in time
 register_envs()
 __version__ = "0.1.0"

@@ -1,9 +1,9 @@
 """Offscreen rendering and video of the MuJoCo walker.
 
-Rendering needs an OpenGL backend chosen before ``mujoco`` is first imported; mjwalker's CLI picks
-``MUJOCO_GL=egl`` (Mesa's EGL works without a display) unless you set another. The lean settings
-skip what costs most on a CPU renderer (shadows, reflections, multisampling, skybox, fog, haze)
-and keep the picture clear.
+Rendering needs an OpenGL backend chosen before ``mujoco`` is first imported. Without a display,
+``import mjwalker`` (and so the CLI) picks ``MUJOCO_GL=egl``, Mesa's EGL, unless you set another.
+The lean settings skip what costs most on a CPU renderer (shadows, reflections, multisampling,
+skybox, fog, haze) and keep the picture clear.
 """
 
 from __future__ import annotations
@@ -27,8 +27,10 @@ GL_HELP = (
 
 
 def use_egl_by_default() -> None:
-    """Choose Mesa's EGL for offscreen rendering unless the user chose a backend already."""
-    os.environ.setdefault("MUJOCO_GL", "egl")
+    """Choose Mesa's EGL for offscreen rendering when there is no display and the user chose no
+    backend. Effective only before ``mujoco`` is first imported."""
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        os.environ.setdefault("MUJOCO_GL", "egl")
 
 
 def renderer(model, width: int = 640, height: int = 480, *, lean: bool = True):

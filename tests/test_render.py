@@ -135,3 +135,19 @@ def test_frames_are_captioned_with_state_and_distance(tmp_path):
         )
         corners[caption] = read_frames(path, 320, 240)[:, :16, :160].max(axis=(1, 2, 3))
     assert (corners[True] > 180).all() and (corners[False] < 100).all()  # light text on black
+
+
+def test_importing_mjwalker_picks_egl_on_a_headless_machine_without_loading_mujoco():
+    env = {
+        k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY", "WAYLAND_DISPLAY")
+    }
+    probe = "import os, sys, mjwalker; print(os.environ['MUJOCO_GL'], 'mujoco' in sys.modules)"
+    result = subprocess.run(
+        [sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True
+    )
+    assert result.stdout.split() == ["egl", "False"]
+    env["MUJOCO_GL"] = "osmesa"
+    result = subprocess.run(
+        [sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True
+    )
+    assert result.stdout.split()[0] == "osmesa"  # the user's choice stands
