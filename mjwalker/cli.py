@@ -255,7 +255,6 @@ def _q_learning(env: Any, args: argparse.Namespace, bar: Any) -> solvers.QLearni
 # that the last transitions are greedy walking: the sim is not exactly Markov in the 16 states.
 SIM_DEFAULTS = {"steps": 3000, "eta": 0.3, "epsilon": 0.1, "epsilon_final": 0.0, "q0": 1.0}
 TABLE_DEFAULTS = {"steps": 10_000, "eta": 0.5, "epsilon": 0.3, "epsilon_final": None, "q0": 0.0}
-EVALUATION_TRANSITIONS = 80  # continuous sim transitions that measure a gait's speed
 
 
 def _learn_sim(args: argparse.Namespace) -> int:
@@ -276,14 +275,9 @@ def _learn_sim(args: argparse.Namespace) -> int:
             result = _q_learning(walker, args, bar)
         policy, q, transitions = result.policy, result.Q, result.steps
     wall_s = time.perf_counter() - started
-    table_policy, _ = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9)
-    learned = trials.walk(
-        WalkerSim(action_time=args.action_time), policy, EVALUATION_TRANSITIONS, 1
-    )
-    reference = trials.walk(
-        WalkerSim(action_time=args.action_time), table_policy, EVALUATION_TRANSITIONS, 1
-    )
-    gait = solvers.gait_cycle(policy, table.TRANS, 1)
+    learned = trials.measure_gait(policy, args.action_time)
+    reference = trials.measure_gait(trials.table_walk_policy(), args.action_time)
+    gait = solvers.gait_cycle(policy, table.TRANS, trials.EVALUATION_START)
     payload = {
         "env": "sim",
         "method": args.method,
@@ -319,7 +313,8 @@ def _learn_sim(args: argparse.Namespace) -> int:
             "",
             _gait_report(gait),
             "",
-            f"walked continuously for {EVALUATION_TRANSITIONS} actions from state 1: "
+            f"walked continuously for {trials.EVALUATION_TRANSITIONS} actions from state "
+            f"{trials.EVALUATION_START}: "
             f"{learned.speed:.3f} m/s, {learned.falls} falls; the table's walk gait: "
             f"{reference.speed:.3f} m/s (ratio {payload['speed_ratio']:.2f})",
         ]
@@ -494,8 +489,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
     started = time.perf_counter()
     model = identify.identify(WalkerSim())
-    identified = trials.walk(WalkerSim(), model.policy, EVALUATION_TRANSITIONS, 1)
-    reference = trials.walk(WalkerSim(), policy, EVALUATION_TRANSITIONS, 1)
+    identified = trials.measure_gait(model.policy)
+    reference = trials.measure_gait(policy)
     print(
         f"\n5. Learning in physics by model identification: {model.transitions} sim transitions, "
         f"{time.perf_counter() - started:.2f} s; its gait walks {identified.speed:.3f} m/s "
@@ -503,7 +498,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     )
     started = time.perf_counter()
     learned = solvers.q_learning(WalkerSim(), seed=0, **SIM_DEFAULTS)
-    q_walk = trials.walk(WalkerSim(), learned.policy, EVALUATION_TRANSITIONS, 1)
+    q_walk = trials.measure_gait(learned.policy)
     print(
         f"   Q-learning in the sim, {learned.steps} transitions, seed 0 "
         f"({time.perf_counter() - started:.1f} s): its gait walks {q_walk.speed:.3f} m/s "

@@ -21,7 +21,6 @@ from dm_control.suite import base
 from dm_env import specs
 
 from mjwalker import sim, table, validate
-from mjwalker.envs import check_start_state, start_state
 
 DEFAULT_TIME_LIMIT = 50  # actions per episode
 
@@ -93,7 +92,7 @@ class Walk(base.Task):
         random: int | np.random.RandomState | None = None,
     ):
         super().__init__(random=random)
-        self.start_state = check_start_state(start_state)
+        self.start_state = sim.check_start_state(start_state)
         self.action_time = validate.duration(action_time, "action_time", high=10.0)
         self.fall_penalty = validate.real(fall_penalty, "fall_penalty", 0.0, 1e6)
         self.terminate_on_fall = bool(terminate_on_fall)
@@ -101,7 +100,7 @@ class Walk(base.Task):
         self._was_down = self._fell = False
 
     def initialize_episode(self, physics: Physics) -> None:
-        physics.rest_in(start_state(self.start_state, self.random))
+        physics.rest_in(sim.start_state(self.start_state, self.random))
         self._note_start(physics)
         super().initialize_episode(physics)
 

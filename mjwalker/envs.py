@@ -20,18 +20,6 @@ from mjwalker.errors import InvalidArgumentError, PhysicsError
 from mjwalker.registration import SIM_ID, TABLE_ID, register_envs  # noqa: F401
 
 
-def start_state(spec: object, rng: np.random.Generator | np.random.RandomState) -> int:
-    """``spec`` as a state, or a standing state drawn with ``rng`` when ``spec`` is "random"."""
-    if isinstance(spec, str) and spec == "random":
-        return int(rng.choice(sim.STANDING_STATES))
-    return validate.state(spec)
-
-
-def check_start_state(spec: object) -> int | str:
-    """``spec`` checked as a start state: 0..15 or "random"."""
-    return spec if isinstance(spec, str) and spec == "random" else validate.state(spec)
-
-
 def _check_render_mode(render_mode: str | None, modes: list[str]) -> str | None:
     if render_mode is not None and render_mode not in modes:
         raise InvalidArgumentError(
@@ -228,18 +216,13 @@ class WalkerSimEnv(gym.Env):
         camera: str = "side",
     ):
         self.render_mode = _check_render_mode(render_mode, self.metadata["render_modes"])
-        self.start_state = check_start_state(start_state)
+        self.start_state = sim.check_start_state(start_state)
         self.sim = sim.WalkerSim(action_time=action_time, fall_penalty=fall_penalty)
         self.terminate_on_fall = bool(terminate_on_fall)
         model = self.sim.model
         self.width = validate.integer(width, "width", 1, model.vis.global_.offwidth)
         self.height = validate.integer(height, "height", 1, model.vis.global_.offheight)
-        cameras = [model.camera(i).name for i in range(model.ncam)]
-        if camera not in cameras:
-            raise InvalidArgumentError(
-                f"camera must be one of {', '.join(cameras)}, got {camera!r}"
-            )
-        self.camera = camera
+        self.camera = render.check_camera(model, camera)
         self.observation_space = spaces.Discrete(table.N_STATES)
         self.action_space = spaces.Discrete(table.N_ACTIONS)
         self._renderer = (
@@ -251,7 +234,7 @@ class WalkerSimEnv(gym.Env):
     ) -> tuple[int, dict[str, Any]]:
         super().reset(seed=seed)
         spec = (options or {}).get("state", self.start_state)
-        state = self.sim.reset(start_state(spec, self.np_random))
+        state = self.sim.reset(sim.start_state(spec, self.np_random))
         body = self.sim.body
         return state, {"x_position": body.torso_x(), "torso_z": body.torso_z()}
 

@@ -17,7 +17,7 @@ import numpy as np
 from mujoco import rollout
 
 from mjwalker import solvers, table, validate
-from mjwalker.sim import FALL_HEIGHT, WalkerSim, discretise, ease_schedule, pose_targets
+from mjwalker.sim import WalkerSim, discretise, ease_schedule, is_down, pose_targets
 from mjwalker.trials import CheckRow
 
 ALL_PAIRS = [(s, a) for s in range(table.N_STATES) for a in range(table.N_ACTIONS)]
@@ -26,23 +26,18 @@ FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 def _controls(sim: WalkerSim, state: int, action: int) -> np.ndarray:
     """``(n_substeps, nu)`` actuator targets of one action, as ``WalkerSim.go`` sets them."""
-    poses = list(table.decode(state))
     leg = action // 2
-    end_pose = table.decode(table.TRANS[state][action])[leg]
-    targets = np.concatenate([pose_targets(pose) for pose in poses])
+    poses = table.decode(state)
+    leg_ctrl = sim.body.leg_ctrl
+    targets = np.zeros(sim.model.nu)
+    targets[leg_ctrl] = np.concatenate([pose_targets(pose) for pose in poses])
     ease_substeps, hold_substeps = sim.substeps
     rows = []
-    for chunk in [*ease_schedule(poses[leg], end_pose), None]:
-        if chunk is not None:
-            targets[2 * leg : 2 * leg + 2] = chunk
-        rows.extend([targets.copy()] * (ease_substeps if chunk is not None else hold_substeps))
-    controls = np.array(rows)
-    order = [
-        sim.model.actuator(f"{leg}_{part}").id
-        for leg in table.LEG_NAMES
-        for part in ("hip", "knee")
-    ]
-    return controls[:, np.argsort(order)]
+    for chunk in ease_schedule(poses[leg], table.decode(table.TRANS[state][action])[leg]):
+        targets[leg_ctrl[2 * leg : 2 * leg + 2]] = chunk
+        rows.extend([targets.copy()] * ease_substeps)
+    rows.extend([targets.copy()] * hold_substeps)
+    return np.array(rows)
 
 
 class BatchProber:
@@ -59,15 +54,7 @@ class BatchProber:
         self._runner = rollout.Rollout(nthread=self.nthread)
         self._starts: dict[int, tuple[np.ndarray, np.ndarray, bool]] = {}
         self._controls: dict[tuple[int, int], np.ndarray] = {}
-        model = sim.model
-        self._rootx = 1 + model.jnt_qposadr[model.joint("rootx").id]  # in a state: after time
-        self._rootz = model.jnt_qposadr[model.joint("rootz").id]  # in qpos
-        self._torso_origin_z = model.body("torso").pos[2]
-        self._leg_qpos = [
-            model.joint(f"{leg}_{part}").qposadr[0]
-            for leg in table.LEG_NAMES
-            for part in ("hip", "knee")
-        ]
+        self._qpos = slice(1, 1 + sim.model.nq)  # where qpos sits in a full state, after time
 
     def close(self) -> None:
         self._runner.close()
@@ -114,19 +101,19 @@ class BatchProber:
         ]
 
     def _row(self, pair: tuple[int, int], start: tuple, end: np.ndarray) -> CheckRow:
-        # Read straight from the state vector: the torso can only touch the floor far below
-        # FALL_HEIGHT, so the height alone tells whether the body is down, as go() finds it.
-        qpos = end[1 : 1 + self.sim.model.nq]
+        # Read straight from the state vector. The torso's underside is its origin, so it can only
+        # touch the floor far below FALL_HEIGHT: the height alone decides the fall rule here.
+        body, qpos, qpos0 = self.sim.body, end[self._qpos], start[0][self._qpos]
         state, action = pair
-        fell = qpos[self._rootz] + self._torso_origin_z < FALL_HEIGHT and not start[2]
+        fell = is_down(float(qpos[body.rootz] + body.torso_origin[2])) and not start[2]
         return CheckRow(
             state,
             action,
             table.classify(state, action).value,
             table.TRANS[state][action],
-            discretise(qpos[self._leg_qpos]),
-            float(end[self._rootx] - start[0][self._rootx]),
-            bool(fell),
+            discretise(qpos[body.leg_qpos]),
+            float(qpos[body.rootx] - qpos0[body.rootx]),
+            fell,
         )
 
 

@@ -22,7 +22,7 @@ from mjwalker.errors import InvalidArgumentError, RenderError
 DEFAULT_CAMERA = "side"
 GL_HELP = (
     "install Debian's libegl1 and libgl1-mesa-dri and set MUJOCO_GL=egl "
-    "(or MUJOCO_GL=osmesa with libosmesa6) before mjwalker imports mujoco"
+    "(or MUJOCO_GL=osmesa with libosmesa6) before mujoco is first imported"
 )
 
 

@@ -56,6 +56,7 @@ DEFAULT_FALL_PENALTY = 1.0
 ARENA = (-1e4, 1e4)  # m, torso x outside this (or z outside 0..2 m) counts as a physics fault
 
 LEGS = table.LEG_NAMES
+# States with a leg on the floor; in the others (5, 6, 9, 10) both legs are up: the body is down.
 STANDING_STATES = [s for s in range(table.N_STATES) if not all(p.up for p in table.decode(s))]
 SAVED_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
@@ -73,6 +74,17 @@ def model_dir() -> Path:
     raise ModelNotFoundError(
         "cannot find models/scene.xml: reinstall mjwalker (pip install .) or run from its checkout"
     )
+
+
+def check_start_state(spec: object) -> int | str:
+    """A start state: 0..15, or "random" (a standing state drawn when the episode starts)."""
+    return spec if isinstance(spec, str) and spec == "random" else validate.state(spec)
+
+
+def start_state(spec: object, rng: np.random.Generator | np.random.RandomState) -> int:
+    """``spec`` as a state, or a standing state drawn with ``rng`` when ``spec`` is "random"."""
+    spec = check_start_state(spec)
+    return int(rng.choice(STANDING_STATES)) if spec == "random" else spec
 
 
 def load_model(path: str | Path | None = None) -> mujoco.MjModel:
@@ -129,26 +141,32 @@ def discretise(joint_angles: np.ndarray | list[float]) -> int:
     return table.encode([leg_pose(hip, knee) for hip, knee in angles])
 
 
+def is_down(torso_z: float, torso_contact: bool = False) -> bool:
+    """The fall rule: the torso origin below FALL_HEIGHT, or the torso touching the floor."""
+    return torso_z < FALL_HEIGHT or torso_contact
+
+
 class Body:
     """Named measurements of the biped on MuJoCo's MjModel/MjData (ids looked up once)."""
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData):
         self.model, self.data = model, data
         joint = lambda name: model.joint(name)  # noqa: E731
-        self._rootx = joint("rootx").qposadr[0]
-        self._rootz = joint("rootz").qposadr[0]
-        self._leg_qpos = np.array(
+        # qpos and ctrl indices, public so that readers of raw state vectors can share them
+        self.rootx = joint("rootx").qposadr[0]
+        self.rootz = joint("rootz").qposadr[0]
+        self.leg_qpos = np.array(
             [joint(f"{leg}_{part}").qposadr[0] for leg in LEGS for part in ("hip", "knee")]
         )
-        self._leg_ctrl = np.array(
+        self.leg_ctrl = np.array(
             [model.actuator(f"{leg}_{part}").id for leg in LEGS for part in ("hip", "knee")]
         )
         # Each leg's (hip, knee) controls as a slice when adjacent: cheaper than fancy indexing.
         self._leg_ctrl_index = [
             slice(first, first + 2) if second == first + 1 else np.array([first, second])
-            for first, second in self._leg_ctrl.reshape(-1, 2).tolist()
+            for first, second in self.leg_ctrl.reshape(-1, 2).tolist()
         ]
-        self._torso_origin = model.body("torso").pos.copy()
+        self.torso_origin = model.body("torso").pos.copy()
         self._floor = model.geom("floor").id
         self._torso_geom = model.geom("torso").id
         self._feet = np.array([model.geom(f"{leg}_foot").id for leg in LEGS])
@@ -156,15 +174,15 @@ class Body:
     # The torso is read from qpos, not xpos: after mj_step, xpos still holds the previous step.
     def torso_x(self) -> float:
         """Forward position of the torso origin (the hips), m."""
-        return float(self.data.qpos[self._rootx] + self._torso_origin[0])
+        return float(self.data.qpos[self.rootx] + self.torso_origin[0])
 
     def torso_z(self) -> float:
         """Height of the torso origin (the hips) above the floor, m."""
-        return float(self.data.qpos[self._rootz] + self._torso_origin[2])
+        return float(self.data.qpos[self.rootz] + self.torso_origin[2])
 
     def joint_angles(self) -> np.ndarray:
         """``[right_hip, right_knee, left_hip, left_knee]``, rad."""
-        return self.data.qpos[self._leg_qpos].copy()
+        return self.data.qpos[self.leg_qpos].copy()
 
     def set_joint_targets(self, leg: int, targets: np.ndarray | tuple[float, float]) -> None:
         self.data.ctrl[self._leg_ctrl_index[leg]] = targets
@@ -183,26 +201,26 @@ class Body:
     def put_in_pose(self, poses: list[table.Pose]) -> None:
         """Set the joints and their targets to ``poses`` and lower the body onto the floor."""
         targets = np.concatenate([pose_targets(pose) for pose in poses])
-        self.data.qpos[self._leg_qpos] = targets
-        self.data.ctrl[self._leg_ctrl] = targets
-        self.data.qpos[self._rootx] = 0.0
-        self.data.qpos[self._rootz] = 0.0
+        self.data.qpos[self.leg_qpos] = targets
+        self.data.ctrl[self.leg_ctrl] = targets
+        self.data.qpos[self.rootx] = 0.0
+        self.data.qpos[self.rootz] = 0.0
         mujoco.mj_kinematics(self.model, self.data)
-        self.data.qpos[self._rootz] = -float(self.foot_heights().min())
+        self.data.qpos[self.rootz] = -float(self.foot_heights().min())
 
     def is_down(self, torso_contact: bool | None = None) -> bool:
-        """The torso is below FALL_HEIGHT or touching the floor (pass ``torso_contact`` when
-        known, to skip reading the contacts again)."""
+        """Whether the body is down (:func:`is_down`); pass ``torso_contact`` when known, to skip
+        reading the contacts again."""
         if torso_contact is None:
             _, torso_contact = self.floor_contacts()
-        return self.torso_z() < FALL_HEIGHT or torso_contact
+        return is_down(self.torso_z(), torso_contact)
 
     def rest_in(self, poses: list[table.Pose]) -> None:
         """Put the body into ``poses`` and let it settle on the floor, then move it to x = 0 and
         time 0."""
         self.put_in_pose(poses)
         mujoco.mj_step(self.model, self.data, round(SETTLE_TIME / self.model.opt.timestep))
-        self.data.qpos[self._rootx] -= self.torso_x()
+        self.data.qpos[self.rootx] -= self.torso_x()
         self.data.time = 0.0
         mujoco.mj_forward(self.model, self.data)
 
@@ -321,11 +339,7 @@ class WalkerSim:
         """
         if seed is not None:
             self.np_random = np.random.default_rng(validate.seed(seed))
-        if state is None:
-            state = self.start_state
-        elif isinstance(state, str) and state == "random":
-            state = int(self.np_random.choice(STANDING_STATES))
-        state = validate.state(state)
+        state = start_state(self.start_state if state is None else state, self.np_random)
         if state not in self._rested:
             self._rested[state] = self._rest_in(state)
         mujoco.mj_resetData(self.model, self.data)
@@ -350,17 +364,14 @@ class WalkerSim:
         a = validate.action(a)
         if self._fault:
             raise PhysicsError(f"the last action failed ({self._fault}): reset() the sim first")
-        state = self.state
-        leg, toggles_back_forward = divmod(a, 2)
-        pose = self._poses[leg]
-        new_pose = (
-            table.toggle_back_forward(pose) if toggles_back_forward else table.toggle_up_down(pose)
-        )
+        state, leg = self.state, a // 2
+        expected = table.TRANS[state][a]
         x_before = self.body.torso_x()
-        self.body.move_leg(leg, pose, new_pose, self.substeps, self._advance)
+        self.body.move_leg(
+            leg, self._poses[leg], table.decode(expected)[leg], self.substeps, self._advance
+        )
         self._check_physics()
 
-        self._poses[leg] = new_pose
         next_state = discretise(self.body.joint_angles())
         x = self.body.torso_x()
         feet, torso_contact = self.body.floor_contacts()
@@ -372,7 +383,7 @@ class WalkerSim:
             state=state,
             action=a,
             next_state=next_state,
-            expected=table.TRANS[state][a],
+            expected=expected,
             dx=x - x_before,
             x=x,
             torso_z=self.body.torso_z(),

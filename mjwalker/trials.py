@@ -7,7 +7,11 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from mjwalker import solvers, table, validate
-from mjwalker.sim import WalkerSim
+from mjwalker.sim import DEFAULT_ACTION_TIME, WalkerSim
+
+# A gait is measured by walking it continuously, never by adding up probes from rest.
+EVALUATION_TRANSITIONS = 80
+EVALUATION_START = 1  # the first state of the table's walk gait
 
 
 @dataclass(frozen=True)
@@ -103,3 +107,14 @@ def walk(sim: WalkerSim, policy: object, transitions: int, start: int | None = N
         actions=actions,
         dx=dxs,
     )
+
+
+def table_walk_policy() -> np.ndarray:
+    """The hand-designed reference: policy iteration on the "walk" preset, gamma 0.9."""
+    return solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
+
+
+def measure_gait(policy: object, action_time: float = DEFAULT_ACTION_TIME) -> WalkReport:
+    """Walk ``policy`` EVALUATION_TRANSITIONS actions from EVALUATION_START in a fresh sim."""
+    sim = WalkerSim(action_time=action_time)
+    return walk(sim, policy, EVALUATION_TRANSITIONS, EVALUATION_START)

@@ -17,11 +17,9 @@ from mjwalker import files, identify, solvers, table, trials
 from mjwalker.cli import SIM_DEFAULTS
 from mjwalker.sim import WalkerSim
 
-EVAL = 80
-
 
 def speed_and_falls(policy) -> tuple[float, int]:
-    walked = trials.walk(WalkerSim(), policy, EVAL, 1)
+    walked = trials.measure_gait(policy)
     return walked.speed, walked.falls
 
 
@@ -53,7 +51,7 @@ def main() -> None:
     args = parser.parse_args()
     seeds, steps = (2, 300) if args.quick else (args.seeds, SIM_DEFAULTS["steps"])
 
-    walk_policy = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
+    walk_policy = trials.table_walk_policy()
     reference, _ = speed_and_falls(walk_policy)
     report: dict = {"table_walk_speed": reference, "q_learning": {}, "model": {}}
     print(f"table 'walk' gait walked in the sim: {reference:.3f} m/s")

@@ -20,15 +20,15 @@ import numpy as np
 from mjwalker import files, solvers, table, trials
 from mjwalker.sim import WalkerSim
 
-WALK_EVAL = 80  # continuous sim transitions that measure a gait
-
 
 def walk_speed(policy, cache: dict | None = None) -> tuple[float, int]:
-    """Speed (m/s) and falls of ``policy`` walked continuously from state 1."""
-    key = tuple(solvers.rollout(policy, table.TRANS, 1, 24))  # what the walk will visit
+    """Speed (m/s) and falls of ``policy`` walked continuously (``trials.measure_gait``)."""
+    # The sim follows the table (100% agreement in the soak), so the table rollout past the
+    # 16 states names the path the walk takes: policies that differ elsewhere walk the same.
+    key = tuple(solvers.rollout(policy, table.TRANS, trials.EVALUATION_START, 24))
     if cache is not None and key in cache:
         return cache[key]
-    walked = trials.walk(WalkerSim(), policy, WALK_EVAL, 1)
+    walked = trials.measure_gait(policy)
     result = (walked.speed, walked.falls)
     if cache is not None:
         cache[key] = result
@@ -36,7 +36,7 @@ def walk_speed(policy, cache: dict | None = None) -> tuple[float, int]:
 
 
 def table_walk_speed() -> float:
-    policy = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
+    policy = trials.table_walk_policy()
     return walk_speed(policy)[0]
 
 
@@ -246,7 +246,7 @@ def faster_gait_search(out: Path, reference: float) -> list[str]:
     """Hill-climbing on walked speed (the moonshot): starting from the table's walk gait, change
     one visited state's action at a time and keep any change that walks faster with no falls."""
     cache: dict = {}
-    policy = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy.copy()
+    policy = trials.table_walk_policy().copy()
     speed, tried, improved = walk_speed(policy, cache)[0], 0, True
     while improved:
         improved = False

@@ -1,5 +1,8 @@
 import os
 
+# Before any test module imports mujoco, which fixes its GL backend at import: headless EGL.
+os.environ.setdefault("MUJOCO_GL", "egl")
+
 from hypothesis import settings
 
 # CI runs the same examples every time (a failure there must reproduce); local runs explore anew.

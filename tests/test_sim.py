@@ -203,3 +203,11 @@ def test_models_ship_inside_the_wheel(tmp_path):
     (wheel,) = tmp_path.glob("mjwalker-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
     assert {"mjwalker/models/scene.xml", "mjwalker/models/walker.xml"} <= set(names)
+
+
+def test_random_reset_draws_a_standing_state_from_the_seed(walker):
+    drawn = [walker.reset("random", seed=seed) for seed in range(12)]
+    assert set(drawn) <= set(sim.STANDING_STATES) and len(set(drawn)) > 3
+    assert walker.reset("random", seed=5) == walker.reset("random", seed=5)
+    with pytest.raises(InvalidArgumentError, match="state"):
+        walker.reset("anywhere")
