@@ -1,7 +1,9 @@
-"""The ``mjwalker`` command line: ``solve``, ``learn``, ``check``, ``walk`` and ``demo``.
+"""The ``mjwalker`` command line: ``solve``, ``learn``, ``check``, ``walk``, ``video`` and ``demo``.
 
-Every command prints a human report by default and JSON with ``--json``. Bad input ends the command
-with exit code 2 and one line on stderr naming the problem and the fix.
+It parses options and prints reports; the work is done by the package (:mod:`mjwalker.learning`,
+:mod:`mjwalker.trials`, :mod:`mjwalker.render`, ...). Every command prints a human report by
+default and JSON with ``--json``. Bad input ends the command with exit code 2 and one line on
+stderr naming the problem and the fix.
 """
 
 from __future__ import annotations
@@ -9,8 +11,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from collections.abc import Callable, Sequence
+from dataclasses import asdict, fields
 from pathlib import Path
 from typing import Any
 
@@ -65,14 +67,25 @@ def _add_gamma(parser: argparse.ArgumentParser, default: float = 0.9) -> None:
     )
 
 
-def _add_action_time(parser: argparse.ArgumentParser) -> None:
-    from mjwalker.sim import DEFAULT_ACTION_TIME
+def _add_sim_settings(parser: argparse.ArgumentParser) -> None:
+    """One option per field of :class:`mjwalker.sim.SimSettings` (``--action-time``, ...)."""
+    from mjwalker.sim import SimSettings
 
-    parser.add_argument(
-        "--action-time",
-        type=_number(float, validate.duration_arg("action_time")),
-        default=DEFAULT_ACTION_TIME,
-        help=f"sim seconds per action (default: {DEFAULT_ACTION_TIME})",
+    for setting in fields(SimSettings):
+        parser.add_argument(
+            f"--{setting.name.replace('_', '-')}",
+            type=_number(float, setting.metadata["check"]),
+            default=setting.default,
+            help=f"{setting.metadata['help']} (default: {setting.default})",
+        )
+
+
+def _sim_settings(args: argparse.Namespace) -> Any:
+    """The :class:`mjwalker.sim.SimSettings` the options give."""
+    from mjwalker.sim import SimSettings
+
+    return SimSettings(
+        **{setting.name: getattr(args, setting.name) for setting in fields(SimSettings)}
     )
 
 
@@ -159,31 +172,48 @@ def _progress(total: int, description: str, enabled: bool) -> Any:
     )
 
 
-def _learn_table(args: argparse.Namespace) -> int:
-    rew = table.rewards(args.reward)
-    env = table.Environment(args.start, rew)
-    started = time.perf_counter()
-    with _progress(args.steps, "Q-learning", args.steps >= 100_000) as bar:
-        result = _q_learning(env, args, bar)
-    wall_s = time.perf_counter() - started
-    optimal_policy, optimal_value = solvers.policy_iteration(table.TRANS, rew, args.gamma)
-    learned_value = solvers.evaluate(result.policy, table.TRANS, rew, args.gamma)
-    gait = solvers.gait_cycle(result.policy, table.TRANS, args.start, rew)
-    optimal_gait = solvers.gait_cycle(optimal_policy, table.TRANS, args.start, rew)
+def _stop_if_interrupted(args: argparse.Namespace, result: solvers.QLearningResult) -> None:
+    """After Ctrl-C: save what was learnt (with --out) and stop."""
+    if not result.interrupted:
+        return
+    saved = ""
+    if args.out:
+        files.write_policy(
+            args.out, result.policy, result.Q, env=args.env, steps=result.steps, interrupted=True
+        )
+        saved = f"; saved what was learnt to {args.out}"
+    raise KeyboardInterrupt(f"after {result.steps} of {args.steps} steps{saved}")
+
+
+def _learn_table(args: argparse.Namespace, q: solvers.QSettings) -> int:
+    from mjwalker import learning
+
+    with _progress(q.steps, "Q-learning", q.steps >= 100_000) as bar:
+        learnt = learning.learn_on_table(
+            args.reward,
+            settings=q,
+            gamma=args.gamma,
+            seed=args.seed,
+            start=args.start,
+            on_progress=bar.update,
+            stop_on_interrupt=True,
+        )
+    result = learnt.result
+    _stop_if_interrupted(args, result)
     payload = {
         "env": args.env,
         "steps": result.steps,
         "policy": result.policy.tolist(),
         "Q": result.Q.tolist(),
-        "eta": args.eta,
+        "eta": q.eta,
         "gamma": args.gamma,
-        "epsilon": args.epsilon,
+        "epsilon": q.epsilon,
         "seed": args.seed,
-        "cycle": gait.cycle,
-        "reward_per_step": gait.reward_per_step,
-        "optimal_reward_per_step": optimal_gait.reward_per_step,
-        "value_gap": float(np.max(optimal_value - learned_value)),
-        "wall_s": wall_s,
+        "cycle": learnt.gait.cycle,
+        "reward_per_step": learnt.gait.reward_per_step,
+        "optimal_reward_per_step": learnt.optimal_gait.reward_per_step,
+        "value_gap": learnt.value_gap,
+        "wall_s": learnt.wall_s,
     }
     if args.out:
         files.write_policy(
@@ -199,17 +229,17 @@ def _learn_table(args: argparse.Namespace) -> int:
     def report() -> str:
         verdict = (
             "optimal"
-            if payload["value_gap"] < 1e-6
-            else f"short of optimal by up to {payload['value_gap']:.3f} in value"
+            if learnt.value_gap < 1e-6
+            else f"short of optimal by up to {learnt.value_gap:.3f} in value"
         )
         lines = [
-            f"Q-learning on the {args.env}: {result.steps} steps in {wall_s:.2f} s "
-            f"(eta {args.eta}, gamma {args.gamma}, epsilon {args.epsilon}, seed {args.seed})",
-            _policy_table(result.policy, learned_value),
+            f"Q-learning on the {args.env}: {result.steps} steps in {learnt.wall_s:.2f} s "
+            f"(eta {q.eta}, gamma {args.gamma}, epsilon {q.epsilon}, seed {args.seed})",
+            _policy_table(result.policy, learnt.value),
             "",
-            _gait_report(gait),
+            _gait_report(learnt.gait),
             "",
-            f"policy iteration's gait: {optimal_gait.reward_per_step:.3f} reward/step; "
+            f"policy iteration's gait: {learnt.optimal_gait.reward_per_step:.3f} reward/step; "
             f"the learned policy is {verdict}",
         ]
         if args.out:
@@ -220,105 +250,69 @@ def _learn_table(args: argparse.Namespace) -> int:
     return 0
 
 
-def _q_learning(env: Any, args: argparse.Namespace, bar: Any) -> solvers.QLearningResult:
-    """Q-learning as the options say; Ctrl-C saves what was learnt (with --out) and stops."""
-    result = solvers.q_learning(
-        env,
-        args.steps,
-        eta=args.eta,
-        gamma=args.gamma,
-        epsilon=args.epsilon,
-        epsilon_final=args.epsilon_final,
-        q0=args.q0,
-        seed=args.seed,
-        on_progress=bar.update,
-        progress_every=100 if args.env == "sim" else 1000,
-        stop_on_interrupt=True,
-    )
-    if result.interrupted:
-        saved = ""
-        if args.out:
-            files.write_policy(
-                args.out,
-                result.policy,
-                result.Q,
-                env=args.env,
-                steps=result.steps,
-                interrupted=True,
-            )
-            saved = f"; saved what was learnt to {args.out}"
-        raise KeyboardInterrupt(f"after {result.steps} of {args.steps} steps{saved}")
-    return result
+def _learn_sim(args: argparse.Namespace, q: solvers.QSettings) -> int:
+    from mjwalker import learning, trials
 
-
-# Q-learning defaults. In the sim, optimistic initial values explore, and epsilon falls to 0 so
-# that the last transitions are greedy walking: the sim is not exactly Markov in the 16 states.
-SIM_DEFAULTS = {"steps": 3000, "eta": 0.3, "epsilon": 0.1, "epsilon_final": 0.0, "q0": 1.0}
-TABLE_DEFAULTS = {"steps": 10_000, "eta": 0.5, "epsilon": 0.3, "epsilon_final": None, "q0": 0.0}
-
-
-def _learn_sim(args: argparse.Namespace) -> int:
-    from mjwalker import identify, trials
-    from mjwalker.sim import WalkerSim
-
-    walker = WalkerSim(args.start, action_time=args.action_time)
-    started = time.perf_counter()
-    if args.method == "model":
-        model = identify.identify(walker, gamma=args.gamma)
-        policy, q, transitions = (
-            model.policy,
-            model.rew + args.gamma * model.value[model.trans],
-            model.transitions,
+    with _progress(q.steps, "Q-learning in the sim", args.method == "q") as bar:
+        learnt = learning.learn_in_sim(
+            args.method,
+            gamma=args.gamma,
+            q_settings=q,
+            seed=args.seed,
+            start=args.start,
+            settings=_sim_settings(args),
+            on_progress=bar.update,
+            stop_on_interrupt=True,
         )
-    else:
-        with _progress(args.steps, "Q-learning in the sim", True) as bar:
-            result = _q_learning(walker, args, bar)
-        policy, q, transitions = result.policy, result.Q, result.steps
-    wall_s = time.perf_counter() - started
-    learned = trials.measure_gait(policy, args.action_time)
-    reference = trials.measure_gait(trials.table_walk_policy(), args.action_time)
-    gait = solvers.gait_cycle(policy, table.TRANS, trials.EVALUATION_START)
+    if learnt.method == "q":
+        _stop_if_interrupted(args, learnt.result)
+    walked, reference = learnt.walked, learnt.reference
     payload = {
         "env": "sim",
         "method": args.method,
-        "steps": transitions,
-        "transitions": transitions,
-        "wall_s": wall_s,
-        "policy": policy.tolist(),
-        "Q": np.asarray(q).tolist(),
+        "steps": learnt.transitions,  # the same count as "transitions", kept for compatibility
+        "transitions": learnt.transitions,
+        "wall_s": learnt.wall_s,
+        "policy": learnt.policy.tolist(),
+        "Q": learnt.Q.tolist(),
         "gamma": args.gamma,
         "seed": args.seed,
-        "cycle": gait.cycle,
-        "speed": learned.speed,
-        "falls": learned.falls,
+        "cycle": learnt.gait.cycle,
+        "speed": walked.speed,
+        "falls": walked.falls,
         "table_walk_speed": reference.speed,
-        "speed_ratio": learned.speed / reference.speed,
+        "speed_ratio": learnt.speed_ratio,
     }
-    if args.method == "model":
-        payload["differences"] = model.differences()
+    if learnt.model is not None:
+        payload["differences"] = learnt.model.differences()
     else:
-        payload.update(
-            eta=args.eta, epsilon=args.epsilon, epsilon_final=args.epsilon_final, q0=args.q0
-        )
+        payload.update(eta=q.eta, epsilon=q.epsilon, epsilon_final=q.epsilon_final, q0=q.q0)
+    payload["settings"] = asdict(learnt.settings)
     if args.out:
         files.write_policy(
-            args.out, policy, q, env="sim", method=args.method, steps=transitions, gamma=args.gamma
+            args.out,
+            learnt.policy,
+            learnt.Q,
+            env="sim",
+            method=args.method,
+            steps=learnt.transitions,
+            gamma=args.gamma,
         )
 
     def report() -> str:
         how = "model identification" if args.method == "model" else "Q-learning"
         lines = [
-            f"{how} in the sim: {transitions} sim transitions in {wall_s:.2f} s",
-            _policy_table(policy),
+            f"{how} in the sim: {learnt.transitions} sim transitions in {learnt.wall_s:.2f} s",
+            _policy_table(learnt.policy),
             "",
-            _gait_report(gait),
+            _gait_report(learnt.gait),
             "",
             f"walked continuously for {trials.EVALUATION_TRANSITIONS} actions from state "
             f"{trials.EVALUATION_START}: "
-            f"{learned.speed:.3f} m/s, {learned.falls} falls; the table's walk gait: "
-            f"{reference.speed:.3f} m/s (ratio {payload['speed_ratio']:.2f})",
+            f"{walked.speed:.3f} m/s, {walked.falls} falls; the table's walk gait: "
+            f"{reference.speed:.3f} m/s (ratio {learnt.speed_ratio:.2f})",
         ]
-        if args.method == "model":
+        if learnt.model is not None:
             changed = payload["differences"]["transitions"]
             lines.append(f"identified transitions differing from the table: {len(changed)}")
             for move, stats in payload["differences"]["rewards_by_move"].items():
@@ -335,15 +329,20 @@ def _learn_sim(args: argparse.Namespace) -> int:
 
 
 def cmd_learn(args: argparse.Namespace) -> int:
-    defaults = SIM_DEFAULTS if args.env == "sim" else TABLE_DEFAULTS
-    for name, value in defaults.items():
-        if getattr(args, name) is None:
-            setattr(args, name, value)
-    if args.env == "sim":
-        return _learn_sim(args)
-    if args.method == "model":
+    from mjwalker import learning
+
+    if args.env == "table" and args.method == "model":
         raise validate.InvalidArgumentError("--method model learns from the sim: add --env sim")
-    return _learn_table(args)
+    q = learning.q_settings(
+        args.env,
+        steps=args.steps,
+        eta=args.eta,
+        epsilon=args.epsilon,
+        epsilon_final=args.epsilon_final,
+        q0=args.q0,
+    )
+    args.steps = q.steps
+    return _learn_sim(args, q) if args.env == "sim" else _learn_table(args, q)
 
 
 def _policy_from(args: argparse.Namespace) -> tuple[np.ndarray, str]:
@@ -357,7 +356,7 @@ def _policy_from(args: argparse.Namespace) -> tuple[np.ndarray, str]:
 def _make_sim(args: argparse.Namespace) -> Any:
     from mjwalker.sim import WalkerSim
 
-    return WalkerSim(action_time=args.action_time)
+    return WalkerSim(settings=_sim_settings(args))
 
 
 def cmd_check(args: argparse.Namespace) -> int:
@@ -365,12 +364,13 @@ def cmd_check(args: argparse.Namespace) -> int:
 
     sim = _make_sim(args)
     rows = trials.check(sim)
-    agree = sum(row.sim == row.expected for row in rows)
+    agree = trials.agreement(rows)
     payload = {
         "agree": agree,
         "total": len(rows),
         "action_time": sim.action_time,
-        "rows": [row.__dict__ for row in rows],
+        "rows": [row.summary() for row in rows],
+        "settings": asdict(sim.settings),
     }
 
     def report() -> str:
@@ -381,7 +381,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         for row in rows:
             mark = "" if row.sim == row.expected else "  <- differs"
             lines.append(
-                f"{row.state:>5}  {row.action:>6}  {row.move:<13}  {row.expected:>8}  "
+                f"{row.state:>5}  {row.action:>6}  {row.move.value:<13}  {row.expected:>8}  "
                 f"{row.sim:>3}  {row.dx:+.3f}  {'yes' if row.fell else 'no':>4}{mark}"
             )
         lines.append(f"{agree}/{len(rows)} transitions agree with the table")
@@ -391,20 +391,27 @@ def cmd_check(args: argparse.Namespace) -> int:
     return 0
 
 
+def _walk_report(walked: Any) -> str:
+    return (
+        f"{walked.agree}/{walked.transitions} agree, {walked.falls} falls, "
+        f"{walked.distance:.2f} m at {walked.speed:.3f} m/s "
+        f"({walked.distance_per_push:.3f} m per forward push)"
+    )
+
+
 def cmd_walk(args: argparse.Namespace) -> int:
     from mjwalker import trials
 
     policy, source = _policy_from(args)
     sim = _make_sim(args)
-    walked = trials.walk(
-        sim, policy, trials.transitions_for(policy, args.start, args.cycles), args.start
-    )
+    walked = trials.walk_cycles(sim, policy, args.cycles, args.start)
     payload = {
         key: value
         for key, value in walked.summary().items()
         if key not in ("states", "actions", "dx")
     }
     payload.update(policy=policy.tolist(), source=source, action_time=sim.action_time)
+    payload["settings"] = asdict(sim.settings)
     _emit(
         args,
         payload,
@@ -433,6 +440,7 @@ def cmd_video(args: argparse.Namespace) -> int:
             height=args.height,
             fps=args.fps,
             camera=args.camera,
+            settings=_sim_settings(args),
             on_frame=lambda: bar.update(1),
         )
     _emit(
@@ -449,65 +457,54 @@ def cmd_video(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    out_dir = Path(args.out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    rew = table.rewards(table.DEFAULT_REWARD)
-    policy, _ = solvers.policy_iteration(table.TRANS, rew, 0.9)
-    gait = solvers.gait_cycle(policy, table.TRANS, 0, rew)
-    print("1. Policy iteration on the abstract table (reward 'walk', gamma 0.9):")
-    print(_gait_report(gait))
-    started = time.perf_counter()
-    result = solvers.q_learning(table.Environment(0, rew), 10_000, seed=0)
-    learned = solvers.gait_cycle(result.policy, table.TRANS, 0, rew)
-    print(
-        f"\n2. Q-learning on the table, 10000 steps, seed 0 "
-        f"({time.perf_counter() - started:.2f} s): "
-        f"gait of {len(learned.cycle)} steps at {learned.reward_per_step:.3f} reward/step "
-        f"(policy iteration: {gait.reward_per_step:.3f})"
-    )
-    from mjwalker import trials
+    from mjwalker import learning, render, trials
     from mjwalker.sim import WalkerSim
 
+    out_dir = Path(args.out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    policy = trials.table_walk_policy()
+    gait = solvers.gait_cycle(policy, table.TRANS, 0, table.REWARDS[table.DEFAULT_REWARD])
+    print("1. Policy iteration on the abstract table (reward 'walk', gamma 0.9):")
+    print(_gait_report(gait))
+    on_table = learning.learn_on_table(seed=0)
+    print(
+        f"\n2. Q-learning on the table, {on_table.result.steps} steps, seed 0 "
+        f"({on_table.wall_s:.2f} s): "
+        f"gait of {len(on_table.gait.cycle)} steps at {on_table.gait.reward_per_step:.3f} "
+        f"reward/step (policy iteration: {on_table.optimal_gait.reward_per_step:.3f})"
+    )
     walker = WalkerSim()
     rows = trials.check(walker)
-    agree = sum(row.sim == row.expected for row in rows)
-    pushes = [row.dx for row in rows if row.move == table.Move.FORWARD_PUSH.value]
+    pushes = [row.dx for row in rows if row.move is table.Move.FORWARD_PUSH]
     print(
-        f"\n3. The MuJoCo body, every (state, action) from rest: {agree}/{len(rows)} agree with "
-        f"the table; forward pushes move the torso {min(pushes):.2f} m"
+        f"\n3. The MuJoCo body, every (state, action) from rest: {trials.agreement(rows)}/"
+        f"{len(rows)} agree with the table; forward pushes move the torso {min(pushes):.2f} m"
     )
-    walked = trials.walk(walker, policy, trials.transitions_for(policy, 1, 20), 1)
+    walked = trials.walk_cycles(walker, policy, 20, 1)
     print(
         f"\n4. The policy-iteration gait walked in physics for {walked.transitions} actions: "
-        f"{walked.agree}/{walked.transitions} agree, {walked.falls} falls, "
-        f"{walked.distance:.2f} m at {walked.speed:.3f} m/s "
-        f"({walked.distance_per_push:.3f} m per forward push)"
+        + _walk_report(walked)
     )
     policy_path = out_dir / "policy.json"
-    files.write_policy(policy_path, result.policy, result.Q, env="table", steps=result.steps)
-    from mjwalker import identify
+    learnt = on_table.result
+    files.write_policy(policy_path, learnt.policy, learnt.Q, env="table", steps=learnt.steps)
 
-    started = time.perf_counter()
-    model = identify.identify(WalkerSim())
-    identified = trials.measure_gait(model.policy)
-    reference = trials.measure_gait(policy)
+    model = learning.learn_in_sim("model")
     print(
-        f"\n5. Learning in physics by model identification: {model.transitions} sim transitions, "
-        f"{time.perf_counter() - started:.2f} s; its gait walks {identified.speed:.3f} m/s "
-        f"({identified.speed / reference.speed:.0%} of the table gait's speed)"
+        f"\n5. Learning in physics by model identification: {model.transitions} sim "
+        f"transitions, {model.wall_s:.2f} s; its gait walks {model.walked.speed:.3f} m/s "
+        f"({model.speed_ratio:.0%} of the table gait's speed)"
     )
-    started = time.perf_counter()
-    learned = solvers.q_learning(WalkerSim(), seed=0, **SIM_DEFAULTS)
-    q_walk = trials.measure_gait(learned.policy)
+    in_sim = learning.learn_in_sim("q", seed=0, reference=model.reference)
     print(
-        f"   Q-learning in the sim, {learned.steps} transitions, seed 0 "
-        f"({time.perf_counter() - started:.1f} s): its gait walks {q_walk.speed:.3f} m/s "
-        f"({q_walk.speed / reference.speed:.0%}), {q_walk.falls} falls"
+        f"   Q-learning in the sim, {in_sim.transitions} transitions, seed 0 "
+        f"({in_sim.wall_s:.1f} s): its gait walks {in_sim.walked.speed:.3f} m/s "
+        f"({in_sim.speed_ratio:.0%}), {in_sim.walked.falls} falls"
     )
     sim_policy_path = out_dir / "sim_policy.json"
-    files.write_policy(sim_policy_path, learned.policy, learned.Q, env="sim", steps=learned.steps)
-
-    from mjwalker import render
+    files.write_policy(
+        sim_policy_path, in_sim.policy, in_sim.Q, env="sim", steps=in_sim.transitions
+    )
 
     video_path = out_dir / "walk.mp4"
     recorded = render.record_walk(model.policy, video_path, seconds=4.0, width=480, height=360)
@@ -601,12 +598,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--start", type=_number(int, validate.state), default=0, help="start state (default: 0)"
     )
     learn.add_argument("--out", metavar="FILE", help="save the policy and Q table as JSON")
-    _add_action_time(learn)
+    _add_sim_settings(learn)
     _add_json(learn)
     learn.set_defaults(run=cmd_learn)
 
     check = commands.add_parser("check", help="every (state, action) in the sim vs the table")
-    _add_action_time(check)
+    _add_sim_settings(check)
     _add_json(check)
     check.set_defaults(run=cmd_check)
 
@@ -621,7 +618,7 @@ def build_parser() -> argparse.ArgumentParser:
     walk.add_argument(
         "--start", type=_number(int, validate.state), default=1, help="start state (default: 1)"
     )
-    _add_action_time(walk)
+    _add_sim_settings(walk)
     _add_json(walk)
     walk.set_defaults(run=cmd_walk)
 
@@ -648,6 +645,7 @@ def build_parser() -> argparse.ArgumentParser:
             help=f"{what} (default: {default})",
         )
     video.add_argument("--camera", default="side", help="camera name (default: side)")
+    _add_sim_settings(video)
     _add_json(video)
     video.set_defaults(run=cmd_video)
 

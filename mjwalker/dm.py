@@ -38,7 +38,7 @@ class Physics(mujoco.Physics):
         return self.body.torso_x()
 
     def torso_height(self) -> float:
-        """Height of the torso origin (the hips) above the floor, m."""
+        """Height of the torso origin (the hips) above the floor, m (``Body.torso_z``)."""
         return self.body.torso_z()
 
     def joint_angles(self) -> np.ndarray:
@@ -75,29 +75,40 @@ class Walk(base.Task):
     - Action: ``DiscreteArray(4)``: 0 right up/down, 1 right back/forward, 2 left up/down,
       3 left back/forward (as in :mod:`mjwalker.table`).
     - Observation: ``state`` (int32, the table state of the joint angles), ``torso_x`` (m),
-      ``torso_height`` (m) and ``joint_angles`` (4 floats, rad).
-    - Reward: the torso's forward displacement during the action (m), minus ``fall_penalty``
-      when the action takes the body from standing to down.
+      ``torso_height`` (m, the torso origin's height, ``torso_z`` elsewhere in mjwalker) and
+      ``joint_angles`` (4 floats, rad).
+    - Reward: :func:`mjwalker.sim.reward`, the torso's forward displacement during the action (m),
+      minus ``fall_penalty`` when the action takes the body from standing to down.
     - Termination (discount 0): the body falls, when ``terminate_on_fall``.
     - Start: the body at rest at x = 0 in ``start_state`` (0..15, or "random": a standing state
       drawn with the task's ``random``).
+    - Settings: ``settings`` (a :class:`mjwalker.sim.SimSettings`) and any keyword argument named
+      after one of its fields (``action_time``, ``fall_penalty``), as ``WalkerSim`` takes them.
     """
 
     def __init__(
         self,
         start_state: int | str = 0,
-        action_time: float = sim.DEFAULT_ACTION_TIME,
-        fall_penalty: float = sim.DEFAULT_FALL_PENALTY,
+        *,
         terminate_on_fall: bool = True,
         random: int | np.random.RandomState | None = None,
+        settings: sim.SimSettings | None = None,
+        **changes: object,
     ):
         super().__init__(random=random)
         self.start_state = sim.check_start_state(start_state)
-        self.action_time = validate.duration(action_time, "action_time", high=10.0)
-        self.fall_penalty = validate.real(fall_penalty, "fall_penalty", 0.0, 1e6)
+        self.settings = sim.SimSettings.of(settings, **changes)
         self.terminate_on_fall = bool(terminate_on_fall)
         self._x_before = 0.0
         self._was_down = self._fell = False
+
+    @property
+    def action_time(self) -> float:
+        return self.settings.action_time
+
+    @property
+    def fall_penalty(self) -> float:
+        return self.settings.fall_penalty
 
     def initialize_episode(self, physics: Physics) -> None:
         physics.rest_in(sim.start_state(self.start_state, self.random))
@@ -109,19 +120,16 @@ class Walk(base.Task):
 
     def before_step(self, action: object, physics: Physics) -> None:
         """Do the whole action: ease the moving leg's targets in, then hold them."""
-        action = _action(action)
-        state = physics.state()
-        leg = action // 2
-        start, end = table.decode(state)[leg], table.decode(table.TRANS[state][action])[leg]
+        leg, start_pose, end_pose = sim.leg_move(physics.state(), _action(action))
         self._note_start(physics)
-        physics.body.move_leg(leg, start, end, self.substeps(physics), physics.step)
+        physics.body.move_leg(leg, start_pose, end_pose, self.substeps(physics), physics.step)
 
     def substeps(self, physics: Physics) -> tuple[int, int]:
         """Physics steps per easing chunk and of the final hold, as WalkerSim takes them."""
         return sim.action_substeps(self.action_time, physics.timestep())
 
     def after_step(self, physics: Physics) -> None:
-        self._fell = physics.fallen() and not self._was_down
+        self._fell = sim.fall_edge(self._was_down, physics.fallen())
         super().after_step(physics)
 
     def fault(self, physics: Physics) -> str:
@@ -148,8 +156,7 @@ class Walk(base.Task):
         )
 
     def get_reward(self, physics: Physics) -> float:
-        penalty = self.fall_penalty if self._fell else 0.0
-        return physics.torso_x() - self._x_before - penalty
+        return sim.reward(physics.torso_x() - self._x_before, self._fell, self.fall_penalty)
 
     def get_termination(self, physics: Physics) -> float | None:
         return 0.0 if self.terminate_on_fall and self._fell else None
@@ -225,7 +232,7 @@ def load(
     seed: int | None = None, time_limit: int = DEFAULT_TIME_LIMIT, **task_kwargs
 ) -> Environment:
     """The walk environment: ``Walk(**task_kwargs)`` seeded with ``seed``, ``time_limit``
-    actions per episode."""
+    actions per episode. ``task_kwargs`` take the :class:`mjwalker.sim.SimSettings` fields too."""
     physics = Physics.from_xml_path(str(sim.model_dir() / "scene.xml"))
     task = Walk(random=validate.seed(seed), **task_kwargs)
     return Environment(physics, task, time_limit)

@@ -181,18 +181,20 @@ class WalkerSimEnv(gym.Env):
     ## Information
     ``step()`` returns ``x_position`` (torso x, m), ``dx`` (m), ``torso_z`` (hip height, m),
     ``fell`` (the body went down during this action), ``fallen`` (it is down now),
-    ``expected_state`` (the table's next state), ``reward_forward`` (``dx``) and ``reward_fall``
-    (``-fall_penalty`` on a fall, else 0.0). ``reset()`` returns ``x_position`` and ``torso_z``.
+    ``expected_state`` (the table's next state) and the reward's two terms, ``reward_forward``
+    (``dx``) and ``reward_fall`` (``-fall_penalty`` on a fall, else 0.0), which add up to the
+    reward. ``reset()`` returns ``x_position`` and ``torso_z``.
 
     ## Arguments
     ```python
-    gym.make("mjwalker/WalkerSim-v0", render_mode=None, action_time=0.25, fall_penalty=0.3,
+    gym.make("mjwalker/WalkerSim-v0", render_mode=None, action_time=0.25, fall_penalty=1.0,
              terminate_on_fall=True, start_state=0, width=640, height=480, camera="side")
     ```
     - ``render_mode``: None or "rgb_array" (an ``(height, width, 3)`` uint8 frame; needs an
-      OpenGL context, e.g. ``MUJOCO_GL=egl``). The other arguments are the ``WalkerSim`` ones.
-    - ``action_time``: simulated seconds per action.
-    - ``fall_penalty``: subtracted from the reward when the body falls.
+      OpenGL context, e.g. ``MUJOCO_GL=egl``).
+    - ``action_time``, ``fall_penalty``, and any other field of ``mjwalker.sim.SimSettings``:
+      the sim's settings, passed to ``WalkerSim`` (simulated seconds per action; subtracted from
+      the reward when the body falls).
     - ``terminate_on_fall``: end the episode when the body falls.
     - ``start_state``: 0..15 or "random".
     - ``width``, ``height``: frame size in pixels, at most the model's offscreen size (1280x720).
@@ -207,17 +209,17 @@ class WalkerSimEnv(gym.Env):
     def __init__(
         self,
         render_mode: str | None = None,
-        action_time: float = sim.DEFAULT_ACTION_TIME,
-        fall_penalty: float = sim.DEFAULT_FALL_PENALTY,
+        *,
         terminate_on_fall: bool = True,
         start_state: int | str = 0,
         width: int = 640,
         height: int = 480,
-        camera: str = "side",
+        camera: str = render.DEFAULT_CAMERA,
+        **settings: Any,
     ):
         self.render_mode = _check_render_mode(render_mode, self.metadata["render_modes"])
         self.start_state = sim.check_start_state(start_state)
-        self.sim = sim.WalkerSim(action_time=action_time, fall_penalty=fall_penalty)
+        self.sim = sim.WalkerSim(**settings)
         self.terminate_on_fall = bool(terminate_on_fall)
         model = self.sim.model
         self.width = validate.integer(width, "width", 1, model.vis.global_.offwidth)
@@ -243,18 +245,18 @@ class WalkerSimEnv(gym.Env):
             state, reward = self.sim.go(action)
         except PhysicsError as fault:  # end the episode, keeping Gymnasium's contract
             return self.sim.state, 0.0, True, False, {"fault": str(fault)}
-        moved = self.sim.info
+        moved = self.sim.last
         info = {
-            "x_position": moved["x"],
-            "dx": moved["dx"],
-            "torso_z": moved["torso_z"],
-            "fell": moved["fell"],
-            "fallen": moved["fallen"],
-            "expected_state": moved["expected"],
-            "reward_forward": moved["dx"],
-            "reward_fall": -self.sim.fall_penalty if moved["fell"] else 0.0,
+            "x_position": moved.torso_x,
+            "dx": moved.dx,
+            "torso_z": moved.torso_z,
+            "fell": moved.fell,
+            "fallen": moved.fallen,
+            "expected_state": moved.expected,
+            "reward_forward": moved.dx,
+            "reward_fall": sim.fall_term(moved.fell, self.sim.fall_penalty),
         }
-        return state, reward, self.terminate_on_fall and moved["fell"], False, info
+        return state, reward, self.terminate_on_fall and moved.fell, False, info
 
     def render(self) -> np.ndarray | None:
         if self._renderer is None:

@@ -17,7 +17,16 @@ import numpy as np
 from mujoco import rollout
 
 from mjwalker import solvers, table, validate
-from mjwalker.sim import WalkerSim, discretise, ease_schedule, is_down, pose_targets
+from mjwalker.sim import (
+    WalkerSim,
+    discretise,
+    ease_schedule,
+    fall_edge,
+    is_down,
+    leg_move,
+    pose_targets,
+    reward,
+)
 from mjwalker.trials import CheckRow
 
 ALL_PAIRS = [(s, a) for s in range(table.N_STATES) for a in range(table.N_ACTIONS)]
@@ -26,14 +35,13 @@ FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 def _controls(sim: WalkerSim, state: int, action: int) -> np.ndarray:
     """``(n_substeps, nu)`` actuator targets of one action, as ``WalkerSim.go`` sets them."""
-    leg = action // 2
-    poses = table.decode(state)
+    leg, start_pose, end_pose = leg_move(state, action)
     leg_ctrl = sim.body.leg_ctrl
     targets = np.zeros(sim.model.nu)
-    targets[leg_ctrl] = np.concatenate([pose_targets(pose) for pose in poses])
+    targets[leg_ctrl] = np.concatenate([pose_targets(pose) for pose in table.decode(state)])
     ease_substeps, hold_substeps = sim.substeps
     rows = []
-    for chunk in ease_schedule(poses[leg], table.decode(table.TRANS[state][action])[leg]):
+    for chunk in ease_schedule(start_pose, end_pose):
         targets[leg_ctrl[2 * leg : 2 * leg + 2]] = chunk
         rows.extend([targets.copy()] * ease_substeps)
     rows.extend([targets.copy()] * hold_substeps)
@@ -102,18 +110,17 @@ class BatchProber:
 
     def _row(self, pair: tuple[int, int], start: tuple, end: np.ndarray) -> CheckRow:
         # Read straight from the state vector. The torso's underside is its origin, so it can only
-        # touch the floor far below FALL_HEIGHT: the height alone decides the fall rule here.
+        # touch the floor far below FALL_HEIGHT: the height alone decides the down rule here.
         body, qpos, qpos0 = self.sim.body, end[self._qpos], start[0][self._qpos]
         state, action = pair
-        fell = is_down(float(qpos[body.rootz] + body.torso_origin[2])) and not start[2]
         return CheckRow(
             state,
             action,
-            table.classify(state, action).value,
+            table.classify(state, action),
             table.TRANS[state][action],
             discretise(qpos[body.leg_qpos]),
-            float(qpos[body.rootx] - qpos0[body.rootx]),
-            fell,
+            body.torso_x(qpos) - body.torso_x(qpos0),
+            fall_edge(start[2], is_down(body.torso_z(qpos))),
         )
 
 
@@ -175,9 +182,7 @@ def identify(
     chunk = validate.positive_int(chunk, "chunk")
     rows = probe(sim, nthread=nthread)
     trans = np.array([r.sim for r in rows]).reshape(table.N_STATES, table.N_ACTIONS)
-    rew = np.array([r.dx - (sim.fall_penalty if r.fell else 0.0) for r in rows]).reshape(
-        trans.shape
-    )
+    rew = np.array([reward(r.dx, r.fell, sim.fall_penalty) for r in rows]).reshape(trans.shape)
     probed = rew.copy()
     policy, value = solvers.policy_iteration(trans, rew, gamma)
     seen: dict[tuple[int, int], list[float]] = {}
@@ -186,8 +191,8 @@ def identify(
     while walked < walk_budget:
         for _ in range(min(chunk, walk_budget - walked)):
             action = int(policy[state])
-            next_state, reward = sim.go(action)
-            seen.setdefault((state, action), []).append(reward)
+            next_state, earned = sim.go(action)
+            seen.setdefault((state, action), []).append(earned)
             trans[state, action] = next_state
             state = next_state
             walked += 1

@@ -13,11 +13,15 @@ import subprocess
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mjwalker import validate
 from mjwalker.errors import InvalidArgumentError, RenderError
+
+if TYPE_CHECKING:  # mujoco loads only when rendering: the GL backend must be chosen first
+    from mjwalker.sim import SimSettings
 
 DEFAULT_CAMERA = "side"
 GL_HELP = (
@@ -97,13 +101,14 @@ def record_walk(
     camera: str = DEFAULT_CAMERA,
     start: int = 1,
     caption: bool = True,
+    settings: SimSettings | None = None,
     on_frame: Callable[[], None] | None = None,
 ) -> dict:
     """Walk ``policy`` in the sim for ``seconds`` of sim time and write it as MP4 (or GIF).
 
     Each frame is captioned with the abstract state, the distance walked and the sim time, unless
-    ``caption`` is false. The file appears only when complete: an error or Ctrl-C leaves no
-    partial video.
+    ``caption`` is false; ``settings`` are the sim's (:class:`mjwalker.sim.SimSettings`). The
+    file appears only when complete: an error or Ctrl-C leaves no partial video.
     Returns what was recorded: ``frames``, ``distance`` (m), ``transitions``, ``path``.
     """
     import imageio.v2 as imageio
@@ -117,7 +122,7 @@ def record_walk(
     path = Path(path)
     if path.suffix.lower() not in (".mp4", ".gif"):
         raise InvalidArgumentError(f"{path}: video names must end in .mp4 or .gif")
-    walker = WalkerSim(start)
+    walker = WalkerSim(start, settings=settings)
     check_camera(walker.model, camera)
     frames_wanted = round(seconds * fps)
     with renderer(walker.model, width, height) as screen, atomic_path(path) as temporary:

@@ -1,53 +1,59 @@
-"""The MuJoCo body under the abstract robot: poses as joint targets, discretisation, ``WalkerSim``.
+"""The MuJoCo body under the abstract robot: its measurements, the sim settings, ``WalkerSim``.
 
-Pose layer
-    A leg's pose is set as a *leg angle* ``th`` (hip-to-foot line from the vertical, positive
-    forward) and a *knee bend* ``a``: with thigh and shin both ``LINK_LENGTH`` long, the joint
-    targets ``hip = th + a`` and ``knee = -2a`` put the foot on that line, ``2 L cos(a)`` from the
-    hip. Back/forward poses have ``th = -/+ LEG_ANGLE``. An up leg has ``a = UP_BEND``; a down leg
-    bends just enough to keep the hip at its height at ``th = +-LEG_ANGLE`` (``DOWN_BEND``), so the
-    torso glides level through a stroke instead of vaulting over a stiff leg.
+Poses
+    :mod:`mjwalker.poses` turns each leg pose into hip and knee targets (and joint angles back into
+    a state); this module drives the MuJoCo body with them.
 
 Actions
-    An action changes one leg's pose. Its joint targets are eased in along that path (a cosine
-    ramp in ``EASE_CHUNKS`` control updates over ``EASE_FRACTION`` of ``action_time``), then held
-    for the rest of ``action_time`` before the state is read back. Jumping the targets instead makes
-    strokes slip.
+    An action (:func:`leg_move`: which leg, from which pose to which) eases that leg's joint targets
+    in along a cosine ramp in ``EASE_CHUNKS`` control updates over ``EASE_FRACTION`` of
+    ``action_time``, then holds them for the rest of ``action_time`` before the state is read back.
+    Jumping the targets instead makes strokes slip.
 
-Discretisation
-    ``discretise(qpos_joints)`` maps any joint configuration to one of the 16 states: a leg is
-    *forward* when ``th > 0`` and *up* when ``a > UP_THRESHOLD``. The torso's height and the floor
-    contacts say whether the body is standing or down (``fallen``); they do not change the state:
-    with both legs up the body rests on its bent legs (a crouch), which is the table's both-up
-    state, reported as fallen.
+Falls and reward
+    The torso's height and its floor contact say whether the body is standing or down
+    (:func:`is_down`); they do not change the state: with both legs up the body rests on its bent
+    legs (a crouch), which is the table's both-up state, reported as down. An action *falls* when it
+    takes the body from standing to down (:func:`fall_edge`), and its :func:`reward` is the torso's
+    forward displacement minus ``fall_penalty`` on a fall.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
-from functools import cache
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
 
 from mjwalker import table, validate
-from mjwalker.errors import ModelNotFoundError, PhysicsError
+from mjwalker.errors import InvalidArgumentError, ModelNotFoundError, PhysicsError
+from mjwalker.poses import (  # noqa: F401  (the pose geometry, re-exported for sim users)
+    DOWN_BEND,
+    EASE_CHUNKS,
+    FOOT_RADIUS,
+    LEG_ANGLE,
+    LINK_LENGTH,
+    STAND_HEIGHT,
+    UP_BEND,
+    UP_THRESHOLD,
+    discretise,
+    down_bend,
+    ease_schedule,
+    joint_targets,
+    leg_pose,
+    pose_geometry,
+    pose_targets,
+)
+from mjwalker.table import leg_move  # noqa: F401  (the action's leg move, defined with the table)
 
-LINK_LENGTH = 0.25  # m, thigh and shin alike (models/walker.xml)
-FOOT_RADIUS = 0.03  # m
-LEG_ANGLE = 0.35  # rad, |th| of the back and forward poses
-DOWN_BEND = 0.15  # rad, knee bend a of a down leg at th = +-LEG_ANGLE
-UP_BEND = 0.8  # rad, knee bend a of an up leg: the foot rises about 0.13 m
-UP_THRESHOLD = 0.55  # rad, a leg bent more than this is up (a down leg bends at most 0.37 rad)
-STAND_HEIGHT = 2 * LINK_LENGTH * math.cos(DOWN_BEND) * math.cos(LEG_ANGLE)  # m, hip over floor
 # m, torso origin (hip) height below which the body is down; standing: 0.49, crouching: 0.36. The
 # torso's underside is at its origin, so a torso touching the floor is always below this too.
 FALL_HEIGHT = 0.42
 EASE_FRACTION = 0.8  # of action_time spent easing targets in; the rest holds them
-EASE_CHUNKS = 12  # control updates while easing
 DEFAULT_ACTION_TIME = 0.25  # s of sim time per action
 SETTLE_TIME = 0.3  # s the body rests after being put into a state by reset()
 # Subtracted from the reward (m of displacement) when the body falls: worth more than two pushes,
@@ -59,6 +65,48 @@ LEGS = table.LEG_NAMES
 # States with a leg on the floor; in the others (5, 6, 9, 10) both legs are up: the body is down.
 STANDING_STATES = [s for s in range(table.N_STATES) if not all(p.up for p in table.decode(s))]
 SAVED_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+def _setting(default: Any, check: Callable[[Any], Any], help: str) -> Any:
+    return field(default=default, metadata={"check": check, "help": help})
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """The sim's settings, each checked once, here. ``WalkerSim``, the dm_control task
+    (:mod:`mjwalker.dm`), ``WalkerSim-v0`` and the CLI (one ``--option`` per field) all take them as
+    keyword arguments: a new setting is one field here plus its use in the sim.
+
+    Each field's metadata holds its ``check`` (value -> canonical value, or InvalidArgumentError)
+    and a ``help`` line for the CLI.
+    """
+
+    action_time: float = _setting(
+        DEFAULT_ACTION_TIME,
+        lambda value: validate.duration(value, "action_time", high=10.0),
+        "sim seconds per action",
+    )
+    fall_penalty: float = _setting(
+        DEFAULT_FALL_PENALTY,
+        lambda value: validate.real(value, "fall_penalty", 0.0, 1e6),
+        "reward subtracted when an action takes the body from standing to down",
+    )
+
+    def __post_init__(self) -> None:
+        for setting in fields(self):
+            checked = setting.metadata["check"](getattr(self, setting.name))
+            object.__setattr__(self, setting.name, checked)
+
+    @classmethod
+    def of(cls, settings: SimSettings | None = None, **changes: Any) -> SimSettings:
+        """``settings`` (default: the defaults) with ``changes``; an unknown name is an error."""
+        names = [setting.name for setting in fields(cls)]
+        unknown = sorted(set(changes) - set(names))
+        if unknown:
+            raise InvalidArgumentError(
+                f"unknown sim setting {unknown[0]!r}: use one of {', '.join(names)}"
+            )
+        return replace(settings or cls(), **changes)
 
 
 def model_dir() -> Path:
@@ -94,56 +142,24 @@ def load_model(path: str | Path | None = None) -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_path(str(path))
 
 
-def down_bend(leg_angle: float) -> float:
-    """The knee bend that keeps a down leg's hip at STAND_HEIGHT at this leg angle."""
-    return math.acos(STAND_HEIGHT / (2 * LINK_LENGTH * math.cos(leg_angle)))
-
-
-def joint_targets(leg_angle: float, up: float) -> tuple[float, float]:
-    """``(hip, knee)`` targets for a leg angle and an up-ness between 0 (down) and 1 (up)."""
-    bend = down_bend(leg_angle) + up * (UP_BEND - down_bend(leg_angle))
-    return leg_angle + bend, -2.0 * bend
-
-
-def pose_geometry(pose: int) -> tuple[float, float]:
-    pose = table.Pose(pose)
-    return (LEG_ANGLE if pose.forward else -LEG_ANGLE), float(pose.up)
-
-
-def pose_targets(pose: int) -> tuple[float, float]:
-    return joint_targets(*pose_geometry(pose))
-
-
-@cache
-def ease_schedule(start_pose: int, end_pose: int, chunks: int = EASE_CHUNKS) -> np.ndarray:
-    """``(chunks, 2)`` hip/knee targets easing a leg from one pose to another (cosine ramp)."""
-    (th0, up0), (th1, up1) = pose_geometry(start_pose), pose_geometry(end_pose)
-    weights = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, chunks + 1) / chunks)
-    schedule = np.array(
-        [joint_targets(th0 + (th1 - th0) * w, up0 + (up1 - up0) * w) for w in weights]
-    )
-    schedule.setflags(write=False)
-    return schedule
-
-
-def leg_pose(hip: float, knee: float) -> table.Pose:
-    bend = -knee / 2.0
-    leg_angle = hip - bend
-    up = bend > UP_THRESHOLD
-    if leg_angle > 0:
-        return table.Pose.UP_FORWARD if up else table.Pose.DOWN_FORWARD
-    return table.Pose.UP_BACK if up else table.Pose.DOWN_BACK
-
-
-def discretise(joint_angles: np.ndarray | list[float]) -> int:
-    """The table state of ``[right_hip, right_knee, left_hip, left_knee]`` joint angles (rad)."""
-    angles = np.asarray(joint_angles, dtype=float).reshape(-1, 2)
-    return table.encode([leg_pose(hip, knee) for hip, knee in angles])
-
-
 def is_down(torso_z: float, torso_contact: bool = False) -> bool:
-    """The fall rule: the torso origin below FALL_HEIGHT, or the torso touching the floor."""
+    """The down rule: the torso origin below FALL_HEIGHT, or the torso touching the floor."""
     return torso_z < FALL_HEIGHT or torso_contact
+
+
+def fall_edge(was_down: bool, down: bool) -> bool:
+    """The fall rule: an action falls when it takes the body from standing to down."""
+    return down and not was_down
+
+
+def fall_term(fell: bool, fall_penalty: float) -> float:
+    """The reward's fall term: ``-fall_penalty`` on a fall, else 0."""
+    return -fall_penalty if fell else 0.0
+
+
+def reward(dx: float, fell: bool, fall_penalty: float) -> float:
+    """The reward of an action: forward torso displacement ``dx`` (m) plus its fall term."""
+    return dx + fall_term(fell, fall_penalty)
 
 
 class Body:
@@ -172,13 +188,15 @@ class Body:
         self._feet = np.array([model.geom(f"{leg}_foot").id for leg in LEGS])
 
     # The torso is read from qpos, not xpos: after mj_step, xpos still holds the previous step.
-    def torso_x(self) -> float:
-        """Forward position of the torso origin (the hips), m."""
-        return float(self.data.qpos[self.rootx] + self.torso_origin[0])
+    def torso_x(self, qpos: np.ndarray | None = None) -> float:
+        """Forward position of the torso origin (the hips), m; of ``qpos`` when given."""
+        qpos = self.data.qpos if qpos is None else qpos
+        return float(qpos[self.rootx] + self.torso_origin[0])
 
-    def torso_z(self) -> float:
-        """Height of the torso origin (the hips) above the floor, m."""
-        return float(self.data.qpos[self.rootz] + self.torso_origin[2])
+    def torso_z(self, qpos: np.ndarray | None = None) -> float:
+        """Height of the torso origin (the hips) above the floor, m; of ``qpos`` when given."""
+        qpos = self.data.qpos if qpos is None else qpos
+        return float(qpos[self.rootz] + self.torso_origin[2])
 
     def joint_angles(self) -> np.ndarray:
         """``[right_hip, right_knee, left_hip, left_knee]``, rad."""
@@ -269,17 +287,17 @@ def physics_fault(body: Body) -> str:
 
 @dataclass(frozen=True)
 class Transition:
-    """What one action did in the sim (``WalkerSim.info`` holds it as a dict)."""
+    """What one action did in the sim (``WalkerSim.last``)."""
 
     state: int
     action: int
     next_state: int
     expected: int  # the table's next state
     dx: float  # m, forward torso displacement
-    x: float  # m, torso x after the action
-    torso_z: float  # m
-    fell: bool  # the body went from standing to down during this action
-    fallen: bool  # the body is down after it (torso low or touching the floor)
+    torso_x: float  # m, after the action
+    torso_z: float  # m, after the action
+    fell: bool  # the body went from standing to down during this action (fall_edge)
+    fallen: bool  # the body is down after it (is_down)
     foot_contacts: tuple[bool, bool]  # right, left
     torso_contact: bool
     reward: float
@@ -289,14 +307,15 @@ class WalkerSim:
     """The MuJoCo biped with the lab's interface: ``state`` and ``go(a) -> (state, reward)``.
 
     ``reward`` is the forward torso displacement in metres, minus ``fall_penalty`` when the action
-    takes the body from standing to down. ``info`` describes the last transition. Same inputs give
-    bit-identical results.
+    takes the body from standing to down. ``last`` is the last :class:`Transition` (``None`` after
+    a reset). Same inputs give bit-identical results.
 
     Args:
         state: start state (0..15) that ``reset()`` returns to by default.
-        action_time: sim seconds per action (default 0.25).
-        fall_penalty: reward subtracted for a fall (default 1.0).
         model_path: an MJCF scene to load instead of the packaged ``models/scene.xml``.
+        settings: a :class:`SimSettings` (default: the defaults), changed by any keyword argument
+            named after one of its fields: ``action_time`` (sim seconds per action, default 0.25),
+            ``fall_penalty`` (reward subtracted for a fall, default 1.0).
     """
 
     n_states = table.N_STATES
@@ -306,13 +325,12 @@ class WalkerSim:
         self,
         state: int = 0,
         *,
-        action_time: float = DEFAULT_ACTION_TIME,
-        fall_penalty: float = DEFAULT_FALL_PENALTY,
         model_path: str | Path | None = None,
+        settings: SimSettings | None = None,
+        **changes: Any,
     ):
         self.start_state = validate.state(state)
-        self.action_time = validate.duration(action_time, "action_time", high=10.0)
-        self.fall_penalty = validate.real(fall_penalty, "fall_penalty", 0.0, 1e6)
+        self.settings = SimSettings.of(settings, **changes)
         self.model = load_model(model_path)
         self.data = mujoco.MjData(self.model)
         self.body = Body(self.model, self.data)
@@ -322,14 +340,30 @@ class WalkerSim:
         self._rested: dict[int, np.ndarray] = {}
         self._observer: Callable[[], None] | None = None
         self.np_random = np.random.default_rng()
-        self.info: dict = {}
+        self.last: Transition | None = None
         self.reset()
+
+    @property
+    def action_time(self) -> float:
+        return self.settings.action_time
+
+    @property
+    def fall_penalty(self) -> float:
+        return self.settings.fall_penalty
+
+    @property
+    def info(self) -> dict:
+        """The last transition as a dict (``{}`` after a reset); ``x`` is ``torso_x``'s old name."""
+        if self.last is None:
+            return {}
+        return {**asdict(self.last), "x": self.last.torso_x}
 
     # -- state -----------------------------------------------------------------------------------
 
     @property
     def state(self) -> int:
-        return table.encode(self._poses)
+        """The state the sim last read (the commanded poses follow it, so a mismatch shows)."""
+        return self._state
 
     def reset(self, state: int | str | None = None, seed: int | None = None) -> int:
         """Put the body into ``state``, at rest on the floor at x = 0, and return the state.
@@ -345,10 +379,10 @@ class WalkerSim:
         mujoco.mj_resetData(self.model, self.data)
         mujoco.mj_setState(self.model, self.data, self._rested[state], SAVED_STATE)
         mujoco.mj_forward(self.model, self.data)
-        self._poses = list(table.decode(state))
+        self._state = state
         self._fallen = self.body.is_down()
         self._fault = ""
-        self.info = {}
+        self.last = None
         return state
 
     def _rest_in(self, state: int) -> np.ndarray:
@@ -364,38 +398,34 @@ class WalkerSim:
         a = validate.action(a)
         if self._fault:
             raise PhysicsError(f"the last action failed ({self._fault}): reset() the sim first")
-        state, leg = self.state, a // 2
-        expected = table.TRANS[state][a]
+        state = self._state
+        leg, start_pose, end_pose = table.LEG_MOVES[state][a]
         x_before = self.body.torso_x()
-        self.body.move_leg(
-            leg, self._poses[leg], table.decode(expected)[leg], self.substeps, self._advance
-        )
+        self.body.move_leg(leg, start_pose, end_pose, self.substeps, self._advance)
         self._check_physics()
 
         next_state = discretise(self.body.joint_angles())
         x = self.body.torso_x()
         feet, torso_contact = self.body.floor_contacts()
         fallen = self.body.is_down(torso_contact)
-        fell = fallen and not self._fallen
+        fell = fall_edge(self._fallen, fallen)
         self._fallen = fallen
-        reward = (x - x_before) - (self.fall_penalty if fell else 0.0)
-        self.info = Transition(
+        self.last = Transition(
             state=state,
             action=a,
             next_state=next_state,
-            expected=expected,
+            expected=table.TRANS[state][a],
             dx=x - x_before,
-            x=x,
+            torso_x=x,
             torso_z=self.body.torso_z(),
             fell=fell,
             fallen=fallen,
             foot_contacts=(feet[0], feet[1]),
             torso_contact=torso_contact,
-            reward=reward,
-        ).__dict__
-        # The commanded poses follow the sim's reading, so a mismatch shows and is not hidden.
-        self._poses = list(table.decode(next_state))
-        return next_state, reward
+            reward=reward(x - x_before, fell, self.fall_penalty),
+        )
+        self._state = next_state
+        return next_state, self.last.reward
 
     def watch(self, observer: Callable[[], None] | None, period: float = 1 / 30) -> None:
         """Call ``observer()`` every ``period`` seconds of sim time while acting (e.g. to record

@@ -8,7 +8,7 @@ interchangeable.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from typing import NamedTuple, Protocol
 
 import numpy as np
@@ -130,16 +130,35 @@ class QLearningResult:
         return (totals[1:] - totals[np.maximum(np.arange(1, self.steps + 1) - window, 0)]) / counts
 
 
+@dataclass(frozen=True)
+class QSettings:
+    """Q-learning's hyper-parameters but the discount; the defaults are :func:`q_learning`'s, the
+    lab's (``mjwalker.learning.SIM_Q_SETTINGS`` holds the sim's)."""
+
+    steps: int = 10_000
+    eta: float = 0.5
+    epsilon: float = 0.3
+    epsilon_final: float | None = None  # None: epsilon stays constant
+    q0: float = 0.0  # initial Q values
+
+    def options(self) -> dict:
+        """The keyword arguments of :func:`q_learning` but ``steps``."""
+        return {name: value for name, value in asdict(self).items() if name != "steps"}
+
+
+LAB_Q_SETTINGS = QSettings()
+
+
 def q_learning(
     env: SupportsGo,
-    steps: int = 10_000,
+    steps: int = LAB_Q_SETTINGS.steps,
     *,
-    eta: float = 0.5,
+    eta: float = LAB_Q_SETTINGS.eta,
     gamma: float = 0.9,
-    epsilon: float = 0.3,
-    epsilon_final: float | None = None,
+    epsilon: float = LAB_Q_SETTINGS.epsilon,
+    epsilon_final: float | None = LAB_Q_SETTINGS.epsilon_final,
     seed: int | None = None,
-    q0: float = 0.0,
+    q0: float = LAB_Q_SETTINGS.q0,
     n_states: int | None = None,
     n_actions: int | None = None,
     on_progress: Callable[[int], None] | None = None,

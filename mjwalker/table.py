@@ -67,11 +67,19 @@ def decode(state: int, n_legs: int = 2) -> tuple[Pose, ...]:
     return tuple(Pose(state // N_POSES**leg % N_POSES) for leg in range(n_legs))
 
 
-def next_state(state: int, action: int, n_legs: int = 2) -> int:
-    poses = list(decode(state, n_legs))
+def leg_move(state: int, action: int, n_legs: int = 2) -> tuple[int, Pose, Pose]:
+    """What an action does: ``(leg, start_pose, end_pose)``, the leg it moves and from which pose
+    to which. Action ``2*leg`` toggles that leg up/down, ``2*leg + 1`` back/forward."""
     leg, toggles_back_forward = divmod(validate.action(action, 2 * n_legs), 2)
+    start = decode(state, n_legs)[leg]
     toggle = toggle_back_forward if toggles_back_forward else toggle_up_down
-    poses[leg] = toggle(poses[leg])
+    return leg, start, toggle(start)
+
+
+def next_state(state: int, action: int, n_legs: int = 2) -> int:
+    leg, _, end = leg_move(state, action, n_legs)
+    poses = list(decode(state, n_legs))
+    poses[leg] = end
     return encode(poses)
 
 
@@ -86,6 +94,10 @@ def transition_table(n_legs: int = 2) -> tuple[tuple[int, ...], ...]:
 TRANS = transition_table(2)
 N_STATES = len(TRANS)
 N_ACTIONS = len(TRANS[0])
+# leg_move of every biped (state, action), looked up on every sim action
+LEG_MOVES = tuple(
+    tuple(leg_move(state, action) for action in range(N_ACTIONS)) for state in range(N_STATES)
+)
 
 
 class Move(enum.Enum):
@@ -101,9 +113,9 @@ class Move(enum.Enum):
 
 
 def classify(state: int, action: int, n_legs: int = 2) -> Move:
+    leg, pose, _ = leg_move(state, action, n_legs)
+    toggles_back_forward = action % 2
     poses = decode(state, n_legs)
-    leg, toggles_back_forward = divmod(validate.action(action, 2 * n_legs), 2)
-    pose = poses[leg]
     others_down = sum(not other.up for i, other in enumerate(poses) if i != leg)
     if not toggles_back_forward:
         if pose.up:
@@ -172,7 +184,7 @@ def rewards(spec: str | Path | object = DEFAULT_REWARD) -> np.ndarray:
 
 
 class Environment:
-    """The lab's environment: the only place where the transition and reward tables are used.
+    """The lab's environment: the transition and reward tables behind ``go()``.
 
     ``go(a)`` performs action ``a`` from the current state and returns ``(next_state, reward)``.
     """

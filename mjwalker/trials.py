@@ -7,7 +7,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from mjwalker import solvers, table, validate
-from mjwalker.sim import DEFAULT_ACTION_TIME, WalkerSim
+from mjwalker.sim import SimSettings, WalkerSim
 
 # A gait is measured by walking it continuously, never by adding up probes from rest.
 EVALUATION_TRANSITIONS = 80
@@ -18,11 +18,15 @@ EVALUATION_START = 1  # the first state of the table's walk gait
 class CheckRow:
     state: int
     action: int
-    move: str
+    move: table.Move
     expected: int
     sim: int
     dx: float
     fell: bool
+
+    def summary(self) -> dict:
+        """The row for JSON: the move by its name."""
+        return {**asdict(self), "move": self.move.value}
 
 
 def check(sim: WalkerSim) -> list[CheckRow]:
@@ -31,19 +35,25 @@ def check(sim: WalkerSim) -> list[CheckRow]:
     for state in range(table.N_STATES):
         for action in range(table.N_ACTIONS):
             sim.reset(state)
-            next_state, _ = sim.go(action)
+            sim.go(action)
+            moved = sim.last
             rows.append(
                 CheckRow(
                     state,
                     action,
-                    table.classify(state, action).value,
-                    table.TRANS[state][action],
-                    next_state,
-                    sim.info["dx"],
-                    sim.info["fell"],
+                    table.classify(state, action),
+                    moved.expected,
+                    moved.next_state,
+                    moved.dx,
+                    moved.fell,
                 )
             )
     return rows
+
+
+def agreement(rows: list[CheckRow]) -> int:
+    """How many rows' sim next state is the table's."""
+    return sum(row.sim == row.expected for row in rows)
 
 
 @dataclass(frozen=True)
@@ -91,11 +101,11 @@ def walk(sim: WalkerSim, policy: object, transitions: int, start: int | None = N
         action = int(policy[state])
         pushes += table.classify(state, action) is table.Move.FORWARD_PUSH
         state, _ = sim.go(action)
-        agree += state == sim.info["expected"]
-        falls += sim.info["fell"]
+        agree += state == sim.last.expected
+        falls += sim.last.fell
         states.append(state)
         actions.append(action)
-        dxs.append(sim.info["dx"])
+        dxs.append(sim.last.dx)
     return WalkReport(
         transitions=len(actions),
         agree=agree,
@@ -109,12 +119,36 @@ def walk(sim: WalkerSim, policy: object, transitions: int, start: int | None = N
     )
 
 
+def walk_cycles(sim: WalkerSim, policy: object, cycles: int, start: int) -> WalkReport:
+    """Walk ``cycles`` gait cycles of ``policy`` (counted on the table) from ``start``."""
+    return walk(sim, policy, transitions_for(policy, start, cycles), start)
+
+
 def table_walk_policy() -> np.ndarray:
     """The hand-designed reference: policy iteration on the "walk" preset, gamma 0.9."""
     return solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
 
 
-def measure_gait(policy: object, action_time: float = DEFAULT_ACTION_TIME) -> WalkReport:
+def measure_gait(policy: object, settings: SimSettings | None = None) -> WalkReport:
     """Walk ``policy`` EVALUATION_TRANSITIONS actions from EVALUATION_START in a fresh sim."""
-    sim = WalkerSim(action_time=action_time)
+    sim = WalkerSim(settings=settings)
     return walk(sim, policy, EVALUATION_TRANSITIONS, EVALUATION_START)
+
+
+class GaitCache:
+    """:func:`measure_gait` remembered by the path a policy takes on the table: the sim follows
+    the table (100% agreement in the soak), so policies that differ only in states off that path
+    walk the same. For searches that walk thousands of policies."""
+
+    def __init__(self, settings: SimSettings | None = None):
+        self.settings = settings
+        self._walks: dict[tuple[int, ...], WalkReport] = {}
+
+    def __len__(self) -> int:
+        return len(self._walks)
+
+    def measure(self, policy: object) -> WalkReport:
+        path = tuple(solvers.rollout(policy, table.TRANS, EVALUATION_START, 24))
+        if path not in self._walks:
+            self._walks[path] = measure_gait(policy, self.settings)
+        return self._walks[path]

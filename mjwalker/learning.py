@@ -1,0 +1,178 @@
+"""Learning to walk, measured: Q-learning on the table, and Q-learning or model identification in
+the sim, each with the figures that judge it.
+
+``learn_on_table`` compares the learnt policy with policy iteration's on the table's own terms;
+``learn_in_sim`` walks the learnt gait continuously in the sim next to the table's walk gait
+(:func:`mjwalker.trials.measure_gait`), since the sim is not exactly Markov in the 16 states.
+The CLI (``mjwalker learn``, ``mjwalker demo``) and ``scripts/`` call these.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from mjwalker import identify, solvers, table, trials, validate
+from mjwalker.errors import InvalidArgumentError
+from mjwalker.sim import SimSettings, WalkerSim
+
+# In the sim, optimistic initial values explore and epsilon falls to 0, so that the last
+# transitions are greedy walking: the sim is not exactly Markov in the 16 states.
+SIM_Q_SETTINGS = solvers.QSettings(steps=3000, eta=0.3, epsilon=0.1, epsilon_final=0.0, q0=1.0)
+METHODS = ("q", "model")  # Q-learning, model identification
+
+
+def q_settings(env: str, **given: object) -> solvers.QSettings:
+    """The Q-learning settings for ``env`` ("table" or "sim"), with the ``given`` ones that are
+    not None in place of its defaults."""
+    defaults = SIM_Q_SETTINGS if env == "sim" else solvers.LAB_Q_SETTINGS
+    return replace(defaults, **{name: value for name, value in given.items() if value is not None})
+
+
+@dataclass(frozen=True)
+class TableLearning:
+    """Q-learning on the abstract table, next to policy iteration on the same rewards."""
+
+    result: solvers.QLearningResult
+    gamma: float
+    wall_s: float  # s spent learning
+    value: np.ndarray  # exact value of the learnt policy
+    optimal_value: np.ndarray  # policy iteration's
+    gait: solvers.Gait  # the learnt policy's, from the start state
+    optimal_gait: solvers.Gait
+
+    @property
+    def value_gap(self) -> float:
+        """How far the learnt policy's value falls short of the optimum, at most."""
+        return float(np.max(self.optimal_value - self.value))
+
+
+def learn_on_table(
+    rew: object = table.DEFAULT_REWARD,
+    *,
+    settings: solvers.QSettings = solvers.LAB_Q_SETTINGS,
+    gamma: float = 0.9,
+    seed: int | None = None,
+    start: int = 0,
+    on_progress: Callable[[int], None] | None = None,
+    stop_on_interrupt: bool = False,
+) -> TableLearning:
+    """Q-learn on the table from ``start``; ``rew`` is a preset name, a file or a matrix."""
+    rew = table.rewards(rew)
+    started = time.perf_counter()
+    result = solvers.q_learning(
+        table.Environment(start, rew),
+        settings.steps,
+        gamma=gamma,
+        seed=seed,
+        on_progress=on_progress,
+        stop_on_interrupt=stop_on_interrupt,
+        **settings.options(),
+    )
+    wall_s = time.perf_counter() - started
+    optimal_policy, optimal_value = solvers.policy_iteration(table.TRANS, rew, gamma)
+    return TableLearning(
+        result=result,
+        gamma=gamma,
+        wall_s=wall_s,
+        value=solvers.evaluate(result.policy, table.TRANS, rew, gamma),
+        optimal_value=optimal_value,
+        gait=solvers.gait_cycle(result.policy, table.TRANS, start, rew),
+        optimal_gait=solvers.gait_cycle(optimal_policy, table.TRANS, start, rew),
+    )
+
+
+@dataclass(frozen=True)
+class SimLearning:
+    """A policy learnt in the sim and how it walks there. ``walked`` and ``reference`` are None
+    when learning was interrupted."""
+
+    method: str  # "q" or "model"
+    policy: np.ndarray
+    Q: np.ndarray  # (16, 4) action values: learnt, or the identified model's
+    transitions: int  # sim transitions spent learning
+    wall_s: float  # s spent learning
+    gamma: float
+    settings: SimSettings
+    q_settings: solvers.QSettings | None  # Q-learning's (None for model identification)
+    result: solvers.QLearningResult | None  # Q-learning's (None for model identification)
+    model: identify.Identification | None  # model identification's (None for Q-learning)
+    interrupted: bool
+    walked: trials.WalkReport | None  # the learnt gait (trials.measure_gait)
+    reference: trials.WalkReport | None  # the table's walk gait, walked the same way
+
+    @property
+    def speed_ratio(self) -> float:
+        return self.walked.speed / self.reference.speed
+
+    @property
+    def gait(self) -> solvers.Gait:
+        """The learnt policy's cycle on the table, from the state gaits are measured from."""
+        return solvers.gait_cycle(self.policy, table.TRANS, trials.EVALUATION_START)
+
+
+def learn_in_sim(
+    method: str = "q",
+    *,
+    gamma: float = 0.9,
+    q_settings: solvers.QSettings = SIM_Q_SETTINGS,
+    seed: int | None = None,
+    start: int = 0,
+    settings: SimSettings | None = None,
+    walk_budget: int = 64,
+    reference: trials.WalkReport | None = None,
+    on_progress: Callable[[int], None] | None = None,
+    stop_on_interrupt: bool = False,
+) -> SimLearning:
+    """Learn a policy in a fresh sim from ``start``, then measure it walking.
+
+    ``method`` "q" runs :func:`mjwalker.solvers.q_learning` through ``go()`` with ``q_settings``
+    and ``seed``; "model" runs :func:`mjwalker.identify.identify` (``walk_budget`` transitions of
+    walking after the 64 probes). ``reference`` is the table walk gait's measurement, when already
+    made (it does not depend on the method).
+    """
+    if method not in METHODS:
+        raise InvalidArgumentError(f"unknown method {method!r}: use q (Q-learning) or model")
+    gamma = validate.gamma(gamma)
+    walker = WalkerSim(start, settings=settings)
+    started = time.perf_counter()
+    model, result, interrupted = None, None, False
+    if method == "model":
+        model = identify.identify(walker, gamma=gamma, walk_budget=walk_budget)
+        policy, transitions = model.policy, model.transitions
+        q = model.rew + gamma * model.value[model.trans]
+    else:
+        result = solvers.q_learning(
+            walker,
+            q_settings.steps,
+            gamma=gamma,
+            seed=seed,
+            on_progress=on_progress,
+            progress_every=100,
+            stop_on_interrupt=stop_on_interrupt,
+            **q_settings.options(),
+        )
+        policy, q, transitions = result.policy, result.Q, result.steps
+        interrupted = result.interrupted
+    wall_s = time.perf_counter() - started
+    walked = None if interrupted else trials.measure_gait(policy, walker.settings)
+    if reference is None and not interrupted:
+        reference = trials.measure_gait(trials.table_walk_policy(), walker.settings)
+    return SimLearning(
+        method=method,
+        policy=policy,
+        Q=np.asarray(q),
+        transitions=transitions,
+        wall_s=wall_s,
+        gamma=gamma,
+        settings=walker.settings,
+        q_settings=q_settings if method == "q" else None,
+        result=result,
+        model=model,
+        interrupted=interrupted,
+        walked=walked,
+        reference=reference,
+    )

@@ -1,0 +1,88 @@
+"""Leg poses as geometry, without MuJoCo: joint targets, easing, and reading angles back as states.
+
+A leg's pose is set as a *leg angle* ``th`` (hip-to-foot line from the vertical, positive forward)
+and a *knee bend* ``a``: with thigh and shin both ``LINK_LENGTH`` long, the joint targets
+``hip = th + a`` and ``knee = -2a`` put the foot on that line, ``2 L cos(a)`` from the hip.
+Back/forward poses have ``th = -/+ LEG_ANGLE``. An up leg has ``a = UP_BEND``; a down leg bends
+just enough to keep the hip ``STAND_HEIGHT`` above its foot's centre (``down_bend``, from
+``DOWN_BEND`` at ``th = +-LEG_ANGLE`` to 0.38 rad at ``th = 0``), so the torso glides level through
+a stroke instead of vaulting over a stiff leg.
+
+``discretise(joint_angles)`` maps any joint configuration to one of the 16 states: a leg is
+*forward* when ``th > 0`` and *up* when ``a > UP_THRESHOLD``. :mod:`mjwalker.sim` drives the MuJoCo
+body with these targets and :mod:`mjwalker.cartoon` draws the same geometry.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+
+import numpy as np
+
+from mjwalker import table
+
+LINK_LENGTH = 0.25  # m, thigh and shin alike (models/walker.xml)
+FOOT_RADIUS = 0.03  # m (models/walker.xml)
+LEG_ANGLE = 0.35  # rad, |th| of the back and forward poses
+DOWN_BEND = 0.15  # rad, knee bend a of a down leg at th = +-LEG_ANGLE
+UP_BEND = 0.8  # rad, knee bend a of an up leg: the foot rises about 0.13 m
+UP_THRESHOLD = 0.55  # rad, a leg bent more than this is up (a down leg bends at most 0.38 rad)
+# m, height of the hip over the centre of a down leg's foot (the foot's bottom is FOOT_RADIUS lower)
+STAND_HEIGHT = 2 * LINK_LENGTH * math.cos(DOWN_BEND) * math.cos(LEG_ANGLE)
+EASE_CHUNKS = 12  # control updates while easing a leg from one pose to the next
+
+
+def down_bend(leg_angle: float) -> float:
+    """The knee bend that keeps a down leg's hip at STAND_HEIGHT at this leg angle."""
+    return math.acos(STAND_HEIGHT / (2 * LINK_LENGTH * math.cos(leg_angle)))
+
+
+def knee_bend(leg_angle: float, up: float) -> float:
+    """The knee bend ``a`` at a leg angle and an up-ness between 0 (down) and 1 (up)."""
+    return down_bend(leg_angle) + up * (UP_BEND - down_bend(leg_angle))
+
+
+def joint_targets(leg_angle: float, up: float) -> tuple[float, float]:
+    """``(hip, knee)`` targets for a leg angle and an up-ness between 0 (down) and 1 (up)."""
+    bend = knee_bend(leg_angle, up)
+    return leg_angle + bend, -2.0 * bend
+
+
+def pose_geometry(pose: int) -> tuple[float, float]:
+    """``(leg angle, up-ness)`` of a pose."""
+    pose = table.Pose(pose)
+    return (LEG_ANGLE if pose.forward else -LEG_ANGLE), float(pose.up)
+
+
+def pose_targets(pose: int) -> tuple[float, float]:
+    """``(hip, knee)`` joint targets of a pose."""
+    return joint_targets(*pose_geometry(pose))
+
+
+@cache
+def ease_schedule(start_pose: int, end_pose: int, chunks: int = EASE_CHUNKS) -> np.ndarray:
+    """``(chunks, 2)`` hip/knee targets easing a leg from one pose to another (cosine ramp)."""
+    (th0, up0), (th1, up1) = pose_geometry(start_pose), pose_geometry(end_pose)
+    weights = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, chunks + 1) / chunks)
+    schedule = np.array(
+        [joint_targets(th0 + (th1 - th0) * w, up0 + (up1 - up0) * w) for w in weights]
+    )
+    schedule.setflags(write=False)
+    return schedule
+
+
+def leg_pose(hip: float, knee: float) -> table.Pose:
+    """The pose a leg's ``(hip, knee)`` joint angles read as."""
+    bend = -knee / 2.0
+    leg_angle = hip - bend
+    up = bend > UP_THRESHOLD
+    if leg_angle > 0:
+        return table.Pose.UP_FORWARD if up else table.Pose.DOWN_FORWARD
+    return table.Pose.UP_BACK if up else table.Pose.DOWN_BACK
+
+
+def discretise(joint_angles: np.ndarray | list[float]) -> int:
+    """The table state of ``[right_hip, right_knee, left_hip, left_knee]`` joint angles (rad)."""
+    angles = np.asarray(joint_angles, dtype=float).reshape(-1, 2)
+    return table.encode([leg_pose(hip, knee) for hip, knee in angles])
