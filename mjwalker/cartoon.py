@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mjwalker import table, validate
+from mjwalker import poses, table, validate
 from mjwalker.files import atomic_path
 
 _WIDTH = 9
@@ -34,12 +34,12 @@ def _leg_cells(pose: table.Pose) -> tuple[list[tuple[int, int, str]], tuple[int,
 
 def figure(state: int) -> list[str]:
     """A 5-line text stick figure of ``state``, ``_WIDTH`` characters wide."""
-    poses = table.decode(state)
+    leg_poses = table.decode(state)
     canvas = [[" "] * _WIDTH for _ in range(4)]
     start = _HIP - len(_TORSO) // 2
     canvas[0][start : start + len(_TORSO)] = _TORSO
     feet: dict[tuple[int, int], str] = {}
-    for name, pose in zip(table.LEG_NAMES, poses, strict=True):
+    for name, pose in zip(table.LEG_NAMES, leg_poses, strict=True):
         lines, foot = _leg_cells(pose)
         for row, column, char in lines:
             canvas[row][column] = char
@@ -92,18 +92,17 @@ def _short(state: int, action: int) -> str:
     return _SHORT_MOVES[table.classify(state, action)]
 
 
-# Drawing geometry for the PNG strip, in leg lengths: a leg at angle `th` from the vertical with
-# its knee bent by `a` has its hip joint at `th + a` and its knee at `-2a` (see mjwalker.sim).
-_LEG_ANGLE = 0.35  # rad, |th| of back and forward poses
-_BEND = {False: 0.15, True: 0.8}  # rad, knee bend `a` of a down and an up leg
+# The PNG strip draws the body's own pose geometry (mjwalker.poses), in leg lengths: thigh and
+# shin are each half a leg.
 _COLOURS = {"right": "#d62728", "left": "#1f77b4"}
 
 
 def _leg_points(pose: table.Pose, hip_z: float) -> list[tuple[float, float]]:
-    th = _LEG_ANGLE if pose.forward else -_LEG_ANGLE
-    bend = _BEND[pose.up]
-    knee = (0.5 * math.sin(th + bend), hip_z - 0.5 * math.cos(th + bend))
-    foot = (knee[0] + 0.5 * math.sin(th - bend), knee[1] - 0.5 * math.cos(th - bend))
+    hip, knee_angle = poses.pose_targets(pose)
+    thigh = hip  # the thigh's angle from the vertical; the shin's is hip + knee
+    shin = hip + knee_angle
+    knee = (0.5 * math.sin(thigh), hip_z - 0.5 * math.cos(thigh))
+    foot = (knee[0] + 0.5 * math.sin(shin), knee[1] - 0.5 * math.cos(shin))
     return [(0.0, hip_z), knee, foot]
 
 
@@ -111,12 +110,12 @@ def draw(ax, state: int, title: str | None = None) -> None:
     """Draw the stick figure of ``state`` on matplotlib axes ``ax``."""
     from matplotlib.patches import Rectangle
 
-    poses = table.decode(validate.state(state))
-    stance = [p for p in poses if not p.up] or list(poses)  # both up: resting on bent legs
+    leg_poses = table.decode(validate.state(state))
+    stance = [p for p in leg_poses if not p.up] or list(leg_poses)  # both up: resting on bent legs
     hip_z = max(-_leg_points(p, 0.0)[-1][1] for p in stance)
     ax.axhline(0.0, color="0.3", linewidth=2)
     ax.add_patch(Rectangle((-0.25, hip_z), 0.5, 0.18, color="0.55"))
-    for name, pose in zip(table.LEG_NAMES, poses, strict=True):
+    for name, pose in zip(table.LEG_NAMES, leg_poses, strict=True):
         xs, zs = zip(*_leg_points(pose, hip_z), strict=True)
         ax.plot(xs, zs, "-o", color=_COLOURS[name], linewidth=3, markersize=3, label=name)
     if title:

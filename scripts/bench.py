@@ -26,11 +26,9 @@ import statistics
 import time
 from collections.abc import Callable
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import mujoco
 import numpy as np
 
+# Importing mjwalker picks Mesa's EGL on a headless machine; mujoco must load after it.
 from mjwalker import files, identify, render, sim, solvers, table
 
 RESULTS: dict = {}
@@ -83,16 +81,16 @@ def report(name: str, ratio: float, target: float | None, detail: str) -> None:
 
 
 def sim_loop(transitions: int, repeats: int) -> None:
+    import mujoco
+
     walker = sim.WalkerSim()
     actions = np.random.default_rng(0).integers(4, size=transitions).tolist()
     # The raw limit replays exactly the controls go() sets, chunk by chunk, on the same physics.
     chunks = []
     state = 1
     for action in actions:
-        leg = action // 2
-        poses = table.decode(state)
-        end_pose = table.decode(table.TRANS[state][action])[leg]
-        chunks.append((leg, sim.ease_schedule(poses[leg], end_pose)))
+        leg, start_pose, end_pose = sim.leg_move(state, action)
+        chunks.append((leg, sim.ease_schedule(start_pose, end_pose)))
         state = table.TRANS[state][action]
     ease_steps, hold_steps = walker.substeps
     model, data, body = walker.model, walker.data, walker.body
@@ -294,6 +292,8 @@ def rendering(frames: int, repeats: int) -> None:
 
 
 def main() -> None:
+    import mujoco
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="tiny sizes: checks the script runs")
     parser.add_argument("--json", default="bench.json")

@@ -10,34 +10,26 @@ its target and writes them to --json (default: bench_learning.json).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
-import time
 
-from mjwalker import files, identify, solvers, table, trials
-from mjwalker.cli import SIM_DEFAULTS
-from mjwalker.sim import WalkerSim
+from mjwalker import files, learning, trials
 
 
-def speed_and_falls(policy) -> tuple[float, int]:
-    walked = trials.measure_gait(policy)
-    return walked.speed, walked.falls
-
-
-def q_learning_runs(seeds: int, steps: int, gamma: float) -> list[dict]:
+def q_learning_runs(seeds: int, steps: int, gamma: float, reference: trials.WalkReport) -> list:
     runs = []
+    settings = dataclasses.replace(learning.SIM_Q_SETTINGS, steps=steps)
     for seed in range(seeds):
-        started = time.perf_counter()
-        options = {k: v for k, v in SIM_DEFAULTS.items() if k != "steps"}
-        result = solvers.q_learning(WalkerSim(), steps, gamma=gamma, seed=seed, **options)
-        wall = time.perf_counter() - started
-        speed, falls = speed_and_falls(result.policy)
+        learnt = learning.learn_in_sim(
+            "q", gamma=gamma, q_settings=settings, seed=seed, reference=reference
+        )
         runs.append(
             {
                 "seed": seed,
-                "speed": speed,
-                "falls": falls,
-                "wall_s": wall,
-                "cycle": solvers.gait_cycle(result.policy, table.TRANS, 1).cycle,
+                "speed": learnt.walked.speed,
+                "falls": learnt.walked.falls,
+                "wall_s": learnt.wall_s,
+                "cycle": learnt.gait.cycle,
             }
         )
     return runs
@@ -49,15 +41,15 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="2 seeds, 300 steps: a smoke test")
     parser.add_argument("--json", default="bench_learning.json")
     args = parser.parse_args()
-    seeds, steps = (2, 300) if args.quick else (args.seeds, SIM_DEFAULTS["steps"])
+    seeds, steps = (2, 300) if args.quick else (args.seeds, learning.SIM_Q_SETTINGS.steps)
 
-    walk_policy = trials.table_walk_policy()
-    reference, _ = speed_and_falls(walk_policy)
+    walked = trials.measure_gait(trials.table_walk_policy())
+    reference = walked.speed
     report: dict = {"table_walk_speed": reference, "q_learning": {}, "model": {}}
     print(f"table 'walk' gait walked in the sim: {reference:.3f} m/s")
 
     for gamma in (0.9, 0.99):
-        runs = q_learning_runs(seeds, steps, gamma)
+        runs = q_learning_runs(seeds, steps, gamma, walked)
         median = statistics.median(r["speed"] for r in runs) / reference
         report["q_learning"][str(gamma)] = {
             "runs": runs,
@@ -72,26 +64,22 @@ def main() -> None:
         )
 
     for gamma in (0.9, 0.99):
-        started = time.perf_counter()
-        model = identify.identify(WalkerSim(), gamma=gamma)
-        wall = time.perf_counter() - started
-        speed, falls = speed_and_falls(model.policy)
-        from_rest = identify.identify(WalkerSim(), gamma=gamma, walk_budget=0)
-        rest_speed, _ = speed_and_falls(from_rest.policy)
+        model = learning.learn_in_sim("model", gamma=gamma, reference=walked)
+        from_rest = learning.learn_in_sim("model", gamma=gamma, walk_budget=0, reference=walked)
         report["model"][str(gamma)] = {
             "transitions": model.transitions,
-            "wall_s": wall,
-            "ratio": speed / reference,
-            "falls": falls,
-            "from_rest_ratio": rest_speed / reference,
-            "cycle": solvers.gait_cycle(model.policy, table.TRANS, 1).cycle,
-            "walking_corrections": model.differences()["walking_corrections"],
+            "wall_s": model.wall_s,
+            "ratio": model.speed_ratio,
+            "falls": model.walked.falls,
+            "from_rest_ratio": from_rest.speed_ratio,
+            "cycle": model.gait.cycle,
+            "walking_corrections": model.model.differences()["walking_corrections"],
         }
         print(
             f"model identification, gamma {gamma}: {model.transitions} transitions "
-            f"(target <= 128), {wall:.2f} s (target < 1 s), walks {speed / reference:.2f}x "
-            f"(target >= 0.90), {falls} falls; from-rest probes alone: "
-            f"{rest_speed / reference:.2f}x"
+            f"(target <= 128), {model.wall_s:.2f} s (target < 1 s), walks "
+            f"{model.speed_ratio:.2f}x (target >= 0.90), {model.walked.falls} falls; "
+            f"from-rest probes alone: {from_rest.speed_ratio:.2f}x"
         )
     files.write_json(args.json, report)
     print(f"wrote {args.json}")

@@ -17,27 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
-from mjwalker import files, solvers, table, trials
-from mjwalker.sim import WalkerSim
+from mjwalker import files, learning, solvers, table, trials
+from mjwalker.sim import SimSettings, WalkerSim
 
 
-def walk_speed(policy, cache: dict | None = None) -> tuple[float, int]:
-    """Speed (m/s) and falls of ``policy`` walked continuously (``trials.measure_gait``)."""
-    # The sim follows the table (100% agreement in the soak), so the table rollout past the
-    # 16 states names the path the walk takes: policies that differ elsewhere walk the same.
-    key = tuple(solvers.rollout(policy, table.TRANS, trials.EVALUATION_START, 24))
-    if cache is not None and key in cache:
-        return cache[key]
-    walked = trials.measure_gait(policy)
-    result = (walked.speed, walked.falls)
-    if cache is not None:
-        cache[key] = result
-    return result
-
-
-def table_walk_speed() -> float:
-    policy = trials.table_walk_policy()
-    return walk_speed(policy)[0]
+def walk_speed(policy, gaits: trials.GaitCache | None = None) -> tuple[float, int]:
+    """Speed (m/s) and falls of ``policy`` walked continuously (``trials.measure_gait``), looked
+    up in ``gaits`` when given."""
+    walked = gaits.measure(policy) if gaits is not None else trials.measure_gait(policy)
+    return walked.speed, walked.falls
 
 
 def write_csv(path: Path, header: list[str], rows: list[list]) -> None:
@@ -53,10 +41,8 @@ def save_figure(fig, path: Path) -> None:
 
 
 def sim_options(**changes) -> dict:
-    """The CLI's Q-learning defaults for the sim (all but the step count), with ``changes``."""
-    from mjwalker.cli import SIM_DEFAULTS
-
-    return {**{k: v for k, v in SIM_DEFAULTS.items() if k != "steps"}, **changes}
+    """Q-learning's settings for the sim (all but the step count), with ``changes``."""
+    return {**learning.SIM_Q_SETTINGS.options(), **changes}
 
 
 def learning_curves(
@@ -84,7 +70,7 @@ def learning_curves(
             rows.extend(
                 [env_name, seed, t + 1, float(curve[t])] for t in range(window - 1, steps, window)
             )
-        best = 0.25 if env_name == "table" else reference * WalkerSim().action_time
+        best = 0.25 if env_name == "table" else reference * SimSettings().action_time
         ax.axhline(best, color="0.3", linestyle="--", linewidth=1, label="walk gait, greedy")
         unit = "reward" if env_name == "table" else "m"
         ax.set(
@@ -108,7 +94,7 @@ def epsilon_study(
 ) -> list[str]:
     """How often Q-learning finds the optimal gait, by epsilon (the lab's question)."""
     rows = []
-    cache: dict = {}
+    gaits = trials.GaitCache()
     for epsilon in (0.0, 0.05, 0.1, 0.3):
         table_hits = 0
         for seed in range(seeds):
@@ -123,7 +109,7 @@ def epsilon_study(
             for seed in range(sim_seeds):
                 options = sim_options(epsilon=epsilon, epsilon_final=None, q0=q0)
                 result = solvers.q_learning(WalkerSim(), sim_steps, seed=seed, **options)
-                speed, falls = walk_speed(result.policy, cache)
+                speed, falls = walk_speed(result.policy, gaits)
                 hits += speed >= 0.9 * reference and falls == 0
             sim_hits.append(hits)
         rows.append([epsilon, table_hits, seeds, *sim_hits, sim_seeds])
@@ -164,19 +150,21 @@ def reward_table(rows: list[list]) -> list[str]:
 def simplest_rewards(out: Path, max_entries: int, reference: float) -> list[str]:
     """The reward matrices with fewest non-zero entries (each +1 or -1) whose policy-iteration
     gait walks in the sim at least 90% as fast as the table's walk gait."""
-    cache: dict = {}
+    gaits = trials.GaitCache()
     found, tried = [], 0
     for k in range(1, max_entries + 1):
-        for pairs in itertools.combinations(itertools.product(range(16), range(4)), k):
+        for pairs in itertools.combinations(
+            itertools.product(range(table.N_STATES), range(table.N_ACTIONS)), k
+        ):
             for signs in itertools.product((1.0, -1.0), repeat=k):
                 if max(signs) < 0:
                     continue  # with no positive entry, standing still is optimal
-                rew = np.zeros((16, 4))
+                rew = np.zeros((table.N_STATES, table.N_ACTIONS))
                 for (s, a), sign in zip(pairs, signs, strict=True):
                     rew[s, a] = sign
                 tried += 1
                 policy = solvers.policy_iteration(table.TRANS, rew, 0.9).policy
-                speed, falls = walk_speed(policy, cache)
+                speed, falls = walk_speed(policy, gaits)
                 if speed >= 0.9 * reference and falls == 0:
                     found.append((k, pairs, signs, speed))
         if found:
@@ -189,7 +177,7 @@ def simplest_rewards(out: Path, max_entries: int, reference: float) -> list[str]
         "## The simplest reward matrix that walks",
         "",
         f"{tried} matrices with up to {max_entries} non-zero entries (+1/-1) tried; "
-        f"{len(cache)} distinct gaits walked in the sim. Reference: the table's walk gait, "
+        f"{len(gaits)} distinct gaits walked in the sim. Reference: the table's walk gait, "
         f"{reference:.3f} m/s.",
         "",
     ]
@@ -202,12 +190,12 @@ def simplest_rewards(out: Path, max_entries: int, reference: float) -> list[str]
 def pruned_rewards(out: Path, orders: int, reference: float) -> list[str]:
     """A local search from the "walk" preset: drop its non-zero entries one at a time, in random
     orders, keeping each drop whose policy-iteration gait still walks at 90% with no falls."""
-    cache: dict = {}
+    gaits = trials.GaitCache()
     rng = np.random.default_rng(0)
     base = np.array(table.REWARDS["walk"])
 
     def walks(rew: np.ndarray) -> float | None:
-        speed, falls = walk_speed(solvers.policy_iteration(table.TRANS, rew, 0.9).policy, cache)
+        speed, falls = walk_speed(solvers.policy_iteration(table.TRANS, rew, 0.9).policy, gaits)
         return speed if speed >= 0.9 * reference and falls == 0 else None
 
     found: dict[tuple, float] = {}
@@ -236,7 +224,7 @@ def pruned_rewards(out: Path, orders: int, reference: float) -> list[str]:
         "",
         f"From the {int(np.count_nonzero(base))} non-zero entries of `walk`, {orders} random "
         f"orders of dropping entries end in {len(found)} locally minimal matrices "
-        f"({len(cache)} distinct gaits walked):",
+        f"({len(gaits)} distinct gaits walked):",
         "",
     ]
     return [*lines, *reward_table(rows[:8]), ""]
@@ -245,9 +233,9 @@ def pruned_rewards(out: Path, orders: int, reference: float) -> list[str]:
 def faster_gait_search(out: Path, reference: float) -> list[str]:
     """Hill-climbing on walked speed (the moonshot): starting from the table's walk gait, change
     one visited state's action at a time and keep any change that walks faster with no falls."""
-    cache: dict = {}
+    gaits = trials.GaitCache()
     policy = trials.table_walk_policy().copy()
-    speed, tried, improved = walk_speed(policy, cache)[0], 0, True
+    speed, tried, improved = walk_speed(policy, gaits)[0], 0, True
     while improved:
         improved = False
         gait = solvers.gait_cycle(policy, table.TRANS, 1)
@@ -258,7 +246,7 @@ def faster_gait_search(out: Path, reference: float) -> list[str]:
                 trial = policy.copy()
                 trial[state] = action
                 tried += 1
-                trial_speed, falls = walk_speed(trial, cache)
+                trial_speed, falls = walk_speed(trial, gaits)
                 if falls == 0 and trial_speed > speed + 1e-4:
                     policy, speed, improved = trial, trial_speed, True
     gait = solvers.gait_cycle(policy, table.TRANS, 1)
@@ -287,7 +275,7 @@ def main() -> None:
         sizes = dict(
             seeds=20, table_steps=10_000, sim_steps=3000, sim_seeds=5, max_entries=2, orders=30
         )
-    reference = table_walk_speed()
+    reference = trials.measure_gait(trials.table_walk_policy()).speed
     summary = ["# mjwalker experiments", ""]
     summary += learning_curves(
         out, min(sizes["seeds"], 5), sizes["table_steps"], sizes["sim_steps"], reference

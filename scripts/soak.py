@@ -1,7 +1,8 @@
 """Soak test: many sim transitions under random actions, without resets.
 
-Reports transitions, agreement with the table (all, and on non-fall transitions), falls, MuJoCo
-warnings, NaNs, physics faults, wall time and peak memory.
+Reports transitions, agreement with the table (all, and on non-fall transitions), falls, the
+physics faults met and the MuJoCo warnings behind them (counted before the reset that clears
+them), wall time and peak memory. Exits 1 when there was any fault.
 
     python scripts/soak.py [--transitions 100000] [--seed 0] [--json soak.json]
 """
@@ -20,34 +21,33 @@ from mjwalker.errors import PhysicsError
 from mjwalker.sim import WalkerSim
 
 
-def soak(transitions: int, seed: int) -> dict:
+def soak(transitions: int, seed: int, walker: WalkerSim | None = None) -> dict:
     rng = np.random.default_rng(seed)
     actions = rng.integers(table.N_ACTIONS, size=transitions).tolist()
-    walker = WalkerSim()
-    agree = falls = faults = nan_rewards = non_fall = non_fall_agree = 0
+    walker = walker if walker is not None else WalkerSim()
+    agree = falls = faults = warnings = non_fall = non_fall_agree = 0
     disagreements: dict[str, int] = {}
+    fault_messages: dict[str, int] = {}
     started = time.perf_counter()
     for action in actions:
-        state = walker.state
         try:
-            next_state, reward = walker.go(action)
-        except PhysicsError:
+            walker.go(action)
+        except PhysicsError as fault:
             faults += 1
+            warnings += int(walker.data.warning.number.sum())  # reset() clears them
+            fault_messages[str(fault)] = fault_messages.get(str(fault), 0) + 1
             walker.reset()
             continue
-        expected = table.TRANS[state][action]
-        fell = walker.info["fell"]
-        agree += next_state == expected
-        falls += fell
-        nan_rewards += not np.isfinite(reward)
-        if not fell and table.classify(state, action) is not table.Move.FALL:
+        moved = walker.last
+        agree += moved.next_state == moved.expected
+        falls += moved.fell
+        if not moved.fell and table.classify(moved.state, action) is not table.Move.FALL:
             non_fall += 1
-            non_fall_agree += next_state == expected
-        if next_state != expected:
-            key = f"{state},{action}->{next_state}"
+            non_fall_agree += moved.next_state == moved.expected
+        if moved.next_state != moved.expected:
+            key = f"{moved.state},{action}->{moved.next_state}"
             disagreements[key] = disagreements.get(key, 0) + 1
     wall = time.perf_counter() - started
-    warnings = int(sum(w.number for w in walker.data.warning))
     peak_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return {
         "transitions": transitions,
@@ -58,7 +58,7 @@ def soak(transitions: int, seed: int) -> dict:
         "falls": falls,
         "faults": faults,
         "warnings": warnings,
-        "nan_rewards": nan_rewards,
+        "fault_messages": fault_messages,
         "disagreements": disagreements,
         "wall_s": wall,
         "transitions_per_s": transitions / wall,
@@ -80,8 +80,7 @@ def main() -> int:
         from mjwalker.files import write_json
 
         write_json(args.json, report)
-    healthy = report["faults"] == report["warnings"] == report["nan_rewards"] == 0
-    return 0 if healthy else 1
+    return 0 if report["faults"] == 0 else 1
 
 
 if __name__ == "__main__":
