@@ -12,96 +12,17 @@ import argparse
 import json
 import sys
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, fields
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from mjwalker import cartoon, files, solvers, table, validate
+from mjwalker import arguments, cartoon, files, solvers, table, validate
+from mjwalker.arguments import EXIT_USAGE
 from mjwalker.errors import MjwalkerError
 
-EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
-
-
-class _Parser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors are one line (usage stays available through --help)."""
-
-    def error(self, message: str) -> None:  # type: ignore[override]
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
-
-
-def _number(kind: Callable[[str], Any], check: Callable[[Any], Any]) -> Callable[[str], Any]:
-    """An argparse type that parses with ``kind`` and validates with the shared validation layer."""
-
-    def parse(text: str) -> Any:
-        try:
-            value = kind(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"not a {kind.__name__}: {text!r}") from None
-        try:
-            return check(value)
-        except MjwalkerError as error:
-            raise argparse.ArgumentTypeError(str(error)) from None
-
-    return parse
-
-
-def _add_reward(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--reward",
-        default=table.DEFAULT_REWARD,
-        metavar="PRESET|FILE",
-        help=f"reward preset ({', '.join(table.REWARDS)}) or a .json/.csv file of 16 rows of 4 "
-        f"numbers (default: {table.DEFAULT_REWARD})",
-    )
-
-
-def _add_gamma(parser: argparse.ArgumentParser, default: float = 0.9) -> None:
-    parser.add_argument(
-        "--gamma",
-        type=_number(float, validate.gamma),
-        default=default,
-        help=f"discount factor in (0, 1) (default: {default})",
-    )
-
-
-def _add_sim_settings(parser: argparse.ArgumentParser) -> None:
-    """One option per field of :class:`mjwalker.sim.SimSettings` (``--action-time``, ...)."""
-    from mjwalker.sim import SimSettings
-
-    for setting in fields(SimSettings):
-        parser.add_argument(
-            f"--{setting.name.replace('_', '-')}",
-            type=_number(float, setting.metadata["check"]),
-            default=setting.default,
-            help=f"{setting.metadata['help']} (default: {setting.default})",
-        )
-
-
-def _sim_settings(args: argparse.Namespace) -> Any:
-    """The :class:`mjwalker.sim.SimSettings` the options give."""
-    from mjwalker.sim import SimSettings
-
-    return SimSettings(
-        **{setting.name: getattr(args, setting.name) for setting in fields(SimSettings)}
-    )
-
-
-def _add_policy_source(parser: argparse.ArgumentParser, verb: str) -> None:
-    source = parser.add_mutually_exclusive_group()
-    source.add_argument(
-        "--reward",
-        default=table.DEFAULT_REWARD,
-        metavar="PRESET|FILE",
-        help=f"solve this reward on the table and {verb} its policy (default: walk)",
-    )
-    source.add_argument("--policy", metavar="FILE", help="a policy JSON (from learn --out)")
-
-
-def _add_json(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--json", action="store_true", help="print JSON instead of a report")
 
 
 def _emit(args: argparse.Namespace, payload: dict[str, Any], report: Callable[[], str]) -> None:
@@ -200,21 +121,7 @@ def _learn_table(args: argparse.Namespace, q: solvers.QSettings) -> int:
         )
     result = learnt.result
     _stop_if_interrupted(args, result)
-    payload = {
-        "env": args.env,
-        "steps": result.steps,
-        "policy": result.policy.tolist(),
-        "Q": result.Q.tolist(),
-        "eta": q.eta,
-        "gamma": args.gamma,
-        "epsilon": q.epsilon,
-        "seed": args.seed,
-        "cycle": learnt.gait.cycle,
-        "reward_per_step": learnt.gait.reward_per_step,
-        "optimal_reward_per_step": learnt.optimal_gait.reward_per_step,
-        "value_gap": learnt.value_gap,
-        "wall_s": learnt.wall_s,
-    }
+    payload = learnt.summary()
     if args.out:
         files.write_policy(
             args.out,
@@ -260,34 +167,14 @@ def _learn_sim(args: argparse.Namespace, q: solvers.QSettings) -> int:
             q_settings=q,
             seed=args.seed,
             start=args.start,
-            settings=_sim_settings(args),
+            settings=arguments.sim_settings(args),
             on_progress=bar.update,
             stop_on_interrupt=True,
         )
     if learnt.method == "q":
         _stop_if_interrupted(args, learnt.result)
     walked, reference = learnt.walked, learnt.reference
-    payload = {
-        "env": "sim",
-        "method": args.method,
-        "steps": learnt.transitions,  # the same count as "transitions", kept for compatibility
-        "transitions": learnt.transitions,
-        "wall_s": learnt.wall_s,
-        "policy": learnt.policy.tolist(),
-        "Q": learnt.Q.tolist(),
-        "gamma": args.gamma,
-        "seed": args.seed,
-        "cycle": learnt.gait.cycle,
-        "speed": walked.speed,
-        "falls": walked.falls,
-        "table_walk_speed": reference.speed,
-        "speed_ratio": learnt.speed_ratio,
-    }
-    if learnt.model is not None:
-        payload["differences"] = learnt.model.differences()
-    else:
-        payload.update(eta=q.eta, epsilon=q.epsilon, epsilon_final=q.epsilon_final, q0=q.q0)
-    payload["settings"] = asdict(learnt.settings)
+    payload = learnt.summary()
     if args.out:
         files.write_policy(
             args.out,
@@ -333,14 +220,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
 
     if args.env == "table" and args.method == "model":
         raise validate.InvalidArgumentError("--method model learns from the sim: add --env sim")
-    q = learning.q_settings(
-        args.env,
-        steps=args.steps,
-        eta=args.eta,
-        epsilon=args.epsilon,
-        epsilon_final=args.epsilon_final,
-        q0=args.q0,
-    )
+    q = learning.q_settings(args.env, **{name: getattr(args, name) for name in arguments.Q_OPTIONS})
     args.steps = q.steps
     return _learn_sim(args, q) if args.env == "sim" else _learn_table(args, q)
 
@@ -356,7 +236,7 @@ def _policy_from(args: argparse.Namespace) -> tuple[np.ndarray, str]:
 def _make_sim(args: argparse.Namespace) -> Any:
     from mjwalker.sim import WalkerSim
 
-    return WalkerSim(settings=_sim_settings(args))
+    return WalkerSim(settings=arguments.sim_settings(args))
 
 
 def cmd_check(args: argparse.Namespace) -> int:
@@ -440,7 +320,7 @@ def cmd_video(args: argparse.Namespace) -> int:
             height=args.height,
             fps=args.fps,
             camera=args.camera,
-            settings=_sim_settings(args),
+            settings=arguments.sim_settings(args),
             on_frame=lambda: bar.update(1),
         )
     _emit(
@@ -521,150 +401,23 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(
-        prog="mjwalker", description="Teach a two-legged robot to walk with tabular RL."
-    )
-    commands = parser.add_subparsers(
-        dest="command", required=True, metavar="COMMAND", parser_class=_Parser
-    )
-
-    solve = commands.add_parser("solve", help="policy iteration on the abstract table")
-    _add_reward(solve)
-    _add_gamma(solve)
-    solve.add_argument(
-        "--start",
-        type=_number(int, validate.state),
-        default=0,
-        help="start state of the shown gait (default: 0)",
-    )
-    _add_json(solve)
-    solve.set_defaults(run=cmd_solve)
-
-    learn = commands.add_parser("learn", help="Q-learning through the lab's go() interface")
-    learn.add_argument(
-        "--env",
-        choices=["table", "sim"],
-        default="table",
-        help="learn against the abstract table or the MuJoCo sim (default: table)",
-    )
-    learn.add_argument(
-        "--method",
-        choices=["q", "model"],
-        default="q",
-        help="q: Q-learning; model: identify the sim's tables and solve them "
-        "(sim only) (default: q)",
-    )
-    _add_reward(learn)
-    learn.add_argument(
-        "--steps",
-        type=_number(int, validate.steps),
-        default=None,
-        help="actions to take (default: 10000 on the table, 3000 in the sim)",
-    )
-    learn.add_argument(
-        "--eta",
-        type=_number(float, validate.eta),
-        default=None,
-        help="learning rate in (0, 1] (default: 0.5 on the table, 0.3 in the sim)",
-    )
-    _add_gamma(learn)
-    learn.add_argument(
-        "--epsilon",
-        type=_number(float, validate.epsilon),
-        default=None,
-        help="exploration rate in [0, 1] (default: 0.3 on the table, 0.1 in the sim)",
-    )
-    learn.add_argument(
-        "--epsilon-final",
-        type=_number(float, validate.epsilon),
-        default=None,
-        help="let epsilon fall linearly to this over the run "
-        "(default: constant on the table, 0 in the sim)",
-    )
-    learn.add_argument(
-        "--q0",
-        type=_number(float, lambda q: validate.real(q, "q0", -1e6, 1e6)),
-        default=None,
-        help="initial Q values; optimism explores (default: 0 on the table, 1 in the sim)",
-    )
-    learn.add_argument(
-        "--seed",
-        type=_number(int, validate.seed),
-        default=None,
-        help="random seed (default: fresh entropy)",
-    )
-    learn.add_argument(
-        "--start", type=_number(int, validate.state), default=0, help="start state (default: 0)"
-    )
-    learn.add_argument("--out", metavar="FILE", help="save the policy and Q table as JSON")
-    _add_sim_settings(learn)
-    _add_json(learn)
-    learn.set_defaults(run=cmd_learn)
-
-    check = commands.add_parser("check", help="every (state, action) in the sim vs the table")
-    _add_sim_settings(check)
-    _add_json(check)
-    check.set_defaults(run=cmd_check)
-
-    walk = commands.add_parser("walk", help="run a policy in the sim, continuously")
-    _add_policy_source(walk, "walk")
-    walk.add_argument(
-        "--cycles",
-        type=_number(int, validate.positive_int_arg("cycles")),
-        default=20,
-        help="gait cycles to walk (default: 20)",
-    )
-    walk.add_argument(
-        "--start", type=_number(int, validate.state), default=1, help="start state (default: 1)"
-    )
-    _add_sim_settings(walk)
-    _add_json(walk)
-    walk.set_defaults(run=cmd_walk)
-
-    video = commands.add_parser("video", help="render a gait offscreen to MP4 or GIF")
-    _add_policy_source(video, "film")
-    video.add_argument(
-        "--seconds",
-        type=_number(float, validate.duration_arg("seconds", 3600)),
-        default=10.0,
-        help="sim seconds to film (default: 10)",
-    )
-    video.add_argument(
-        "--out", default="walk.mp4", help="output file, .mp4 or .gif (default: walk.mp4)"
-    )
-    for name, default, what in (
-        ("width", 640, "frame width in pixels"),
-        ("height", 480, "frame height in pixels"),
-        ("fps", 30, "frames per second of sim time"),
-    ):
-        video.add_argument(
-            f"--{name}",
-            type=_number(int, validate.positive_int_arg(name)),
-            default=default,
-            help=f"{what} (default: {default})",
-        )
-    video.add_argument("--camera", default="side", help="camera name (default: side)")
-    _add_sim_settings(video)
-    _add_json(video)
-    video.set_defaults(run=cmd_video)
-
-    demo = commands.add_parser("demo", help="the whole story in under a minute")
-    demo.add_argument(
-        "--out-dir", default="mjwalker-out", help="where to write (default: mjwalker-out)"
-    )
-    demo.set_defaults(run=cmd_demo)
-    return parser
+COMMANDS = {
+    "solve": cmd_solve,
+    "learn": cmd_learn,
+    "check": cmd_check,
+    "walk": cmd_walk,
+    "video": cmd_video,
+    "demo": cmd_demo,
+}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     from mjwalker.render import use_egl_by_default
 
     use_egl_by_default()  # before anything imports mujoco
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    args = arguments.build_parser().parse_args(argv)
     try:
-        return args.run(args)
+        return COMMANDS[args.command](args)
     except MjwalkerError as error:
         print(f"mjwalker {args.command}: error: {error}", file=sys.stderr)
         return EXIT_USAGE

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -37,7 +37,9 @@ class TableLearning:
     """Q-learning on the abstract table, next to policy iteration on the same rewards."""
 
     result: solvers.QLearningResult
+    settings: solvers.QSettings
     gamma: float
+    seed: int | None
     wall_s: float  # s spent learning
     value: np.ndarray  # exact value of the learnt policy
     optimal_value: np.ndarray  # policy iteration's
@@ -48,6 +50,24 @@ class TableLearning:
     def value_gap(self) -> float:
         """How far the learnt policy's value falls short of the optimum, at most."""
         return float(np.max(self.optimal_value - self.value))
+
+    def summary(self) -> dict:
+        """The figures for JSON (``mjwalker learn --json``)."""
+        return {
+            "env": "table",
+            "steps": self.result.steps,
+            "policy": self.result.policy.tolist(),
+            "Q": self.result.Q.tolist(),
+            "eta": self.settings.eta,
+            "gamma": self.gamma,
+            "epsilon": self.settings.epsilon,
+            "seed": self.seed,
+            "cycle": self.gait.cycle,
+            "reward_per_step": self.gait.reward_per_step,
+            "optimal_reward_per_step": self.optimal_gait.reward_per_step,
+            "value_gap": self.value_gap,
+            "wall_s": self.wall_s,
+        }
 
 
 def learn_on_table(
@@ -76,7 +96,9 @@ def learn_on_table(
     optimal_policy, optimal_value = solvers.policy_iteration(table.TRANS, rew, gamma)
     return TableLearning(
         result=result,
+        settings=settings,
         gamma=gamma,
+        seed=seed,
         wall_s=wall_s,
         value=solvers.evaluate(result.policy, table.TRANS, rew, gamma),
         optimal_value=optimal_value,
@@ -96,6 +118,7 @@ class SimLearning:
     transitions: int  # sim transitions spent learning
     wall_s: float  # s spent learning
     gamma: float
+    seed: int | None
     settings: SimSettings
     q_settings: solvers.QSettings | None  # Q-learning's (None for model identification)
     result: solvers.QLearningResult | None  # Q-learning's (None for model identification)
@@ -112,6 +135,32 @@ class SimLearning:
     def gait(self) -> solvers.Gait:
         """The learnt policy's cycle on the table, from the state gaits are measured from."""
         return solvers.gait_cycle(self.policy, table.TRANS, trials.EVALUATION_START)
+
+    def summary(self) -> dict:
+        """The figures for JSON (``mjwalker learn --env sim --json``), once measured."""
+        payload = {
+            "env": "sim",
+            "method": self.method,
+            "steps": self.transitions,  # the same count as "transitions", kept for compatibility
+            "transitions": self.transitions,
+            "wall_s": self.wall_s,
+            "policy": self.policy.tolist(),
+            "Q": self.Q.tolist(),
+            "gamma": self.gamma,
+            "seed": self.seed,
+            "cycle": self.gait.cycle,
+            "speed": self.walked.speed,
+            "falls": self.walked.falls,
+            "table_walk_speed": self.reference.speed,
+            "speed_ratio": self.speed_ratio,
+        }
+        if self.model is not None:
+            payload["differences"] = self.model.differences()
+        else:
+            q = self.q_settings
+            payload.update(eta=q.eta, epsilon=q.epsilon, epsilon_final=q.epsilon_final, q0=q.q0)
+        payload["settings"] = asdict(self.settings)
+        return payload
 
 
 def learn_in_sim(
@@ -168,6 +217,7 @@ def learn_in_sim(
         transitions=transitions,
         wall_s=wall_s,
         gamma=gamma,
+        seed=seed,
         settings=walker.settings,
         q_settings=q_settings if method == "q" else None,
         result=result,

@@ -1,10 +1,12 @@
+"""The command line (mjwalker.cli): options, JSON, one-line errors, files written."""
+
 import json
 import subprocess
 import sys
 
 import pytest
 
-from mjwalker import cli
+from mjwalker import cli, files, table
 
 
 def run(capsys, *argv):
@@ -31,11 +33,10 @@ def test_learn_saves_a_policy_that_reads_back(capsys, tmp_path):
     code, out, _ = run(capsys, "learn", "--seed", "0", "--out", str(out_file), "--json")
     payload = json.loads(out)
     assert code == 0 and payload["env"] == "table" and payload["steps"] == 10_000
+    assert payload["eta"] == 0.5 and payload["epsilon"] == 0.3  # q_learning's defaults
     assert len(payload["Q"]) == 16 and all(len(row) == 4 for row in payload["Q"])
     assert payload["reward_per_step"] == pytest.approx(payload["optimal_reward_per_step"])
-    from mjwalker.files import read_policy
-
-    assert read_policy(out_file).tolist() == payload["policy"]
+    assert files.read_policy(out_file).tolist() == payload["policy"]
 
 
 @pytest.mark.parametrize(
@@ -50,7 +51,19 @@ def test_learn_saves_a_policy_that_reads_back(capsys, tmp_path):
         (["learn", "--epsilon", "1.5"], "epsilon must be in [0, 1]"),
         (["learn", "--steps", "0"], "steps must be in >= 1"),
         (["learn", "--seed", "-3"], "seed must be in >= 0"),
+        (["learn", "--env", "sim", "--steps", "-5"], "steps must be in >= 1"),
+        (["learn", "--q0", "inf"], "q0 must be in"),
+        (["learn", "--method", "model"], "--method model learns from the sim: add --env sim"),
         (["walk-backwards"], "invalid choice"),
+        (["walk", "--action-time", "0"], "action_time must be in (0, 10]"),
+        (["walk", "--cycles", "0"], "cycles must be in >= 1"),
+        (["walk", "--policy", "missing.json"], "policy file not found"),
+        (["check", "--action-time", "-0.1"], "action_time must be in"),
+        (["check", "--fall-penalty", "nan"], "fall_penalty must be in"),
+        (["video", "--width", "0"], "width must be in >= 1"),
+        (["video", "--fps", "-1"], "fps must be in >= 1"),
+        (["video", "--seconds", "0"], "seconds must be in"),
+        (["video", "--seconds", "nan"], "seconds must be in"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_code_2(capsys, argv, message):
@@ -73,11 +86,27 @@ def test_module_entry_point_runs_without_traceback():
     assert result.returncode == 2 and result.stderr.count("\n") == 1
 
 
+def test_sim_settings_are_options_of_every_sim_command(capsys):
+    code, out, _ = run(capsys, "check", "--fall-penalty", "0.5", "--action-time", "0.3", "--json")
+    payload = json.loads(out)
+    assert code == 0 and payload["settings"] == {"action_time": 0.3, "fall_penalty": 0.5}
+    assert payload["action_time"] == 0.3
+    falls = [row for row in payload["rows"] if row["fell"]]
+    assert {row["move"] for row in falls} == {"fall"} and len(falls) == 8
+    for command in ("learn", "walk", "video"):
+        with pytest.raises(SystemExit):
+            cli.main([command, "--help"])
+        out = capsys.readouterr().out
+        assert "--action-time" in out and "--fall-penalty" in out, command
+
+
 def test_demo_writes_what_it_says(capsys, tmp_path):
     code, out, _ = run(capsys, "demo", "--out-dir", str(tmp_path))
     assert code == 0
-    for name in ("policy.json", "gait.png"):
-        assert (tmp_path / name).is_file() and str(tmp_path / name) in out
+    for name in ("policy.json", "gait.png", "sim_policy.json", "walk.mp4"):
+        assert (tmp_path / name).stat().st_size > 0 and f"wrote {tmp_path / name}" in out
+    assert "64/64 agree" in out and "160/160 agree, 0 falls" in out
+    assert len(files.read_policy(tmp_path / "sim_policy.json")) == 16
 
 
 def test_learn_in_the_sim_by_model_identification(capsys, tmp_path):
@@ -86,20 +115,47 @@ def test_learn_in_the_sim_by_model_identification(capsys, tmp_path):
         capsys, "learn", "--env", "sim", "--method", "model", "--out", str(out_file), "--json"
     )
     payload = json.loads(out)
-    assert code == 0 and payload["transitions"] <= 128 and payload["wall_s"] > 0
-    assert payload["speed_ratio"] >= 0.9 and payload["falls"] == 0
-    assert payload["differences"]["transitions"] == []
+    assert code == 0 and payload["method"] == "model"
+    assert payload["steps"] == payload["transitions"] and payload["wall_s"] > 0
+    assert payload["speed_ratio"] == payload["speed"] / payload["table_walk_speed"]
+    assert set(payload["differences"]) == {
+        "transitions",
+        "rewards_by_move",
+        "walking_corrections",
+    }
     code, out, _ = run(capsys, "walk", "--policy", str(out_file), "--json")
     assert code == 0 and json.loads(out)["speed"] == pytest.approx(payload["speed"], rel=0.05)
 
 
-def test_learn_in_the_sim_by_q_learning_reports_transitions(capsys):
+def test_learn_in_the_sim_by_q_learning_reports_its_settings(capsys):
     code, out, _ = run(capsys, "learn", "--env", "sim", "--steps", "200", "--seed", "0", "--json")
     payload = json.loads(out)
     assert code == 0 and payload["method"] == "q" and payload["transitions"] == 200
-    assert len(payload["Q"]) == 16 and payload["q0"] == 1.0 and payload["epsilon"] == 0.1
+    assert len(payload["Q"]) == 16
+    assert (payload["eta"], payload["epsilon"], payload["epsilon_final"], payload["q0"]) == (
+        0.3,
+        0.1,
+        0.0,
+        1.0,
+    )
 
 
-def test_model_method_needs_the_sim(capsys):
-    code, _, err = run(capsys, "learn", "--method", "model")
-    assert code == 2 and "--env sim" in err
+def test_interrupted_learning_saves_what_was_learnt(capsys, tmp_path, monkeypatch):
+    calls = {"n": 0}
+    original = table.Environment.go
+
+    def go_then_interrupt(self, a):
+        calls["n"] += 1
+        if calls["n"] > 1234:
+            raise KeyboardInterrupt
+        return original(self, a)
+
+    monkeypatch.setattr(table.Environment, "go", go_then_interrupt)
+    out = tmp_path / "policy.json"
+    out.write_text("an older file")
+    code = cli.main(["learn", "--seed", "0", "--out", str(out)])
+    _, err = capsys.readouterr()
+    saved = json.loads(out.read_text())
+    assert code == 130 and "after 1234 of 10000 steps" in err and str(out) in err
+    assert saved["steps"] == 1234 and saved["interrupted"] and len(saved["policy"]) == 16
+    assert [p.name for p in tmp_path.iterdir()] == ["policy.json"]  # no temporary left

@@ -54,10 +54,25 @@ def test_policy_round_trip(tmp_path):
     np.testing.assert_array_equal(files.read_policy(path), np.arange(16) % 4)
 
 
-def test_policy_with_bad_action_is_rejected(tmp_path):
-    path = tmp_path / "p.json"
-    path.write_text(json.dumps({"policy": [0] * 15 + [4]}))
-    with pytest.raises(InvalidFileError, match=r"action must be in 0\.\.3, got 4"):
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        (None, "not found"),
+        ("", "empty"),
+        ("{", "malformed JSON"),
+        ('{"Q": []}', 'no "policy" key'),
+        ("[0, 1, 2]", "16 actions"),
+        (json.dumps({"policy": [0] * 15 + [4]}), r"action must be in 0\.\.3, got 4"),
+        (json.dumps([0] * 15 + [1.5]), "integer"),
+        ("[0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, NaN]", "integer"),
+        (json.dumps({"policy": "0" * 16}), "list of 16"),
+    ],
+)
+def test_malformed_policy_files(tmp_path, content, message):
+    path = tmp_path / "policy.json"
+    if content is not None:
+        path.write_text(content)
+    with pytest.raises(InvalidFileError, match=message):
         files.read_policy(path)
 
 

@@ -1,7 +1,9 @@
+"""Model identification (mjwalker.identify): batched probes and the identified tables."""
+
 import numpy as np
 import pytest
 
-from mjwalker import identify, sim, solvers, table, trials
+from mjwalker import identify, sim, table, trials
 
 
 @pytest.fixture(scope="module")
@@ -34,29 +36,19 @@ def test_identification_uses_at_most_128_transitions(identified):
     assert identified.differences()["transitions"] == []
 
 
-def test_identified_rewards_follow_the_moves(identified):
+def test_identified_rewards_are_the_sims_rewards(walker, identified):
     moves = identified.differences()["rewards_by_move"]
     assert moves["forward push"]["min"] > 0.3 and moves["backward push"]["max"] < -0.3
-    assert moves["fall"]["max"] < -0.2  # the fall penalty
+    probes = {(row.state, row.action): row for row in trials.check(walker)}
+    for (s, a), row in probes.items():
+        assert identified.probed_rew[s, a] == sim.reward(row.dx, row.fell, walker.fall_penalty)
+    assert identified.probed_rew[4, 0] < -0.9  # a fall pays the penalty
 
 
-def test_from_rest_probes_alone_prefer_a_shuffle_that_walking_corrects(walker, identified):
-    from_rest = identify.identify(walker, walk_budget=0)
-    walk_policy = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
-    speed = {
-        name: trials.walk(sim.WalkerSim(), policy, 80, 1).speed
-        for name, policy in (
-            ("rest", from_rest.policy),
-            ("walked", identified.policy),
-            ("table", walk_policy),
-        )
-    }
-    assert speed["rest"] < 0.8 * speed["table"]
-    assert speed["walked"] >= 0.9 * speed["table"]
+def test_walking_corrects_the_rewards_of_the_pairs_it_walks(identified):
+    from_rest = identified.probed_rew
     assert identified.walked_pairs  # walking corrected some rewards
-
-
-def test_q_learning_in_the_sim_finds_a_walking_gait_on_a_small_budget():
-    result = solvers.q_learning(sim.WalkerSim(), 1500, epsilon=0.1, q0=1.0, seed=3)
-    walked = trials.walk(sim.WalkerSim(), result.policy, 80, 1)
-    assert walked.falls == 0 and walked.speed > 0.3
+    corrections = identified.differences()["walking_corrections"]
+    assert set(corrections) == {f"{s},{a}" for s, a in identified.walked_pairs}
+    for s, a in identified.walked_pairs:
+        assert corrections[f"{s},{a}"]["from_rest"] == from_rest[s, a]

@@ -1,15 +1,15 @@
+"""WalkerSim and its rules (mjwalker.sim): settings, rest, one action, falls, reward, faults."""
+
 import subprocess
 import sys
-import zipfile
-from pathlib import Path
 
-import mujoco
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
-from mjwalker import sim, solvers, table, trials
-from mjwalker.errors import InvalidArgumentError, ModelNotFoundError
-from mjwalker.table import Move
+from mjwalker import sim, table
+from mjwalker.errors import InvalidArgumentError, PhysicsError
 
 CROUCH_STATES = {5, 6, 9, 10}  # both legs up: the body rests on its bent legs
 
@@ -19,71 +19,51 @@ def walker():
     return sim.WalkerSim()
 
 
-@pytest.fixture(scope="module")
-def rows(walker):
-    return trials.check(walker)
+def test_settings_are_checked_once_and_taken_by_keyword():
+    assert sim.SimSettings() == sim.SimSettings(action_time=0.25, fall_penalty=1.0)
+    walker = sim.WalkerSim(fall_penalty=0.5, action_time=0.2)
+    assert walker.settings == sim.SimSettings(action_time=0.2, fall_penalty=0.5)
+    assert walker.n_substeps == 100  # 0.2 s at the model's 2 ms
+    changed = sim.SimSettings.of(walker.settings, fall_penalty=2)
+    assert changed.fall_penalty == 2.0 and type(changed.fall_penalty) is float
 
 
-def test_model_compiles_with_named_elements_radians_and_implicitfast():
-    model = sim.load_model()
-    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    names = {model.joint(i).name for i in range(model.njnt)}
-    assert names == {"rootx", "rootz", "right_hip", "right_knee", "left_hip", "left_knee"}
-    assert [model.actuator(i).name for i in range(model.nu)] == [
-        "right_hip",
-        "right_knee",
-        "left_hip",
-        "left_knee",
-    ]
-    assert np.all(np.abs(model.jnt_range) < np.pi)  # radians, not degrees
-    assert all(model.geom(i).name for i in range(model.ngeom))
-    assert all(model.body(i).name for i in range(1, model.nbody))
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"action_time": 0}, "action_time must be in"),
+        ({"action_time": 11}, "action_time must be in"),
+        ({"fall_penalty": float("nan")}, "fall_penalty must be in"),
+        ({"fall_penalty": "1"}, "fall_penalty must be a number"),
+        ({"friction": 1.0}, "unknown sim setting 'friction': use one of action_time, fall_pen"),
+    ],
+)
+def test_bad_settings_are_rejected(changes, message):
+    with pytest.raises(InvalidArgumentError, match=message):
+        sim.WalkerSim(**changes)
 
 
-def test_home_keyframe_stands_in_state_3():
-    model = sim.load_model()
-    data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
-    mujoco.mj_forward(model, data)
-    body = sim.Body(model, data)
-    assert sim.discretise(body.joint_angles()) == 3
-    np.testing.assert_allclose(body.foot_heights(), 0.0, atol=2e-3)
+def test_bad_start_state_is_rejected():
+    with pytest.raises(InvalidArgumentError, match="state"):
+        sim.WalkerSim(state=16)
 
 
-def test_missing_model_is_a_clear_error(tmp_path):
-    with pytest.raises(ModelNotFoundError, match="not found"):
-        sim.load_model(tmp_path / "nope.xml")
-
-
-@pytest.mark.parametrize("state", range(16))
-def test_pose_targets_discretise_back_to_their_state(state):
-    targets = np.concatenate([sim.pose_targets(p) for p in table.decode(state)])
-    assert sim.discretise(targets) == state
-
-
-def test_discretisation_thresholds():
-    forward_down = sim.joint_targets(0.05, 0.0)
-    back_down = sim.joint_targets(-0.05, 0.0)
-    assert sim.leg_pose(*forward_down) is table.Pose.DOWN_FORWARD
-    assert sim.leg_pose(*back_down) is table.Pose.DOWN_BACK
-    just_up = (0.2 + sim.UP_THRESHOLD + 0.01, -2 * (sim.UP_THRESHOLD + 0.01))
-    just_down = (0.2 + sim.UP_THRESHOLD - 0.01, -2 * (sim.UP_THRESHOLD - 0.01))
-    assert sim.leg_pose(*just_up) is table.Pose.UP_FORWARD
-    assert sim.leg_pose(*just_down) is table.Pose.DOWN_FORWARD
-    # A down leg mid-stroke bends most, and still reads as down.
-    assert sim.down_bend(0.0) < sim.UP_THRESHOLD < sim.UP_BEND
-
-
-def test_down_leg_keeps_the_hip_level_through_a_stroke():
-    for leg_angle in np.linspace(-sim.LEG_ANGLE, sim.LEG_ANGLE, 9):
-        bend = sim.down_bend(leg_angle)
-        height = 2 * sim.LINK_LENGTH * np.cos(bend) * np.cos(leg_angle)
-        assert height == pytest.approx(sim.STAND_HEIGHT)
+def test_fall_rule_and_reward():
+    assert sim.is_down(sim.FALL_HEIGHT - 0.01) and sim.is_down(0.49, torso_contact=True)
+    assert not sim.is_down(sim.FALL_HEIGHT + 0.01)
+    assert [sim.fall_edge(was, now) for was in (False, True) for now in (False, True)] == [
+        False,
+        True,
+        False,
+        False,
+    ]  # only standing -> down is a fall: staying down is not
+    assert sim.reward(0.4, False, 1.0) == 0.4 and sim.reward(0.4, True, 1.0) == pytest.approx(-0.6)
+    assert sim.fall_term(False, 1.0) == 0.0 and sim.fall_term(True, 0.3) == -0.3
 
 
 @pytest.mark.parametrize("state", range(16))
 def test_reset_rests_on_the_floor(walker, state):
-    walker.reset(state)
+    assert walker.reset(state) == state and walker.last is None and walker.info == {}
     feet, torso = walker.body.floor_contacts()
     assert walker.state == state and not torso
     for leg, pose in enumerate(table.decode(state)):
@@ -92,82 +72,32 @@ def test_reset_rests_on_the_floor(walker, state):
         else:
             assert feet[leg] == (not pose.up)
     assert (walker.body.torso_z() < sim.FALL_HEIGHT) == (state in CROUCH_STATES)
+    assert walker.body.torso_x() == pytest.approx(0.0, abs=1e-12)
 
 
-def test_all_64_transitions_agree_with_the_table(rows):
-    assert [(r.state, r.action) for r in rows if r.sim != r.expected] == []
-
-
-def dx_of(rows, move):
-    return {(r.state, r.action): r.dx for r in rows if r.move == move.value}
-
-
-def test_forward_pushes_move_forward(rows):
-    assert min(dx_of(rows, Move.FORWARD_PUSH).values()) >= 0.15
-
-
-def test_backward_pushes_move_back(rows):
-    assert max(dx_of(rows, Move.BACKWARD_PUSH).values()) <= -0.15
-
-
-def test_lifts_and_lowers_barely_move_the_body(rows):
-    for move in (Move.LIFT, Move.LOWER):
-        standing = {k: dx for k, dx in dx_of(rows, move).items() if k[0] not in CROUCH_STATES}
-        assert max(map(abs, standing.values())) < 0.05, move
-
-
-def test_every_fall_pair_is_reported_as_a_fall_and_nothing_else_is(rows):
-    falls = {(r.state, r.action) for r in rows if r.fell}
-    assert falls == set(table.pairs_of(Move.FALL))
-
-
-def test_what_the_sim_does_where_the_table_story_differs(rows):
-    """Both-down slides and the both-up crouch are not still, as the table pretends."""
-    slides = dx_of(rows, Move.SLIDE)
-    # From a split stance, sweeping the front foot back pushes the body forward (the back foot
-    # slides), and sweeping the back foot forward pushes it back.
-    assert slides[(3, 1)] > 0.15 and slides[(12, 3)] > 0.15
-    assert slides[(3, 3)] < -0.15 and slides[(12, 1)] < -0.15
-    # With both feet together, a slide only shuffles the body.
-    assert all(abs(slides[(s, a)]) < 0.15 for s in (0, 15) for a in (1, 3))
-    # Lowering a leg out of the crouch stands the body up on it and tips it along the leg.
-    lowers = dx_of(rows, Move.LOWER)
-    assert all(abs(lowers[(s, a)]) > 0.05 for s in CROUCH_STATES for a in (0, 2))
-
-
-@pytest.fixture(scope="module")
-def walk_policy():
-    return solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
-
-
-def test_walk_gait_walks_continuously(walker, walk_policy):
-    walked = trials.walk(walker, walk_policy, trials.transitions_for(walk_policy, 1, 20), 1)
-    assert walked.transitions == 160 and walked.forward_pushes == 40
-    assert walked.agree == walked.transitions and walked.falls == 0
-    assert walked.distance_per_push >= 0.25
-    assert not any(w.number for w in walker.data.warning)
-
-
-def test_same_inputs_give_bit_identical_results(walk_policy):
-    first, second = sim.WalkerSim(), sim.WalkerSim()
-    a = trials.walk(first, walk_policy, 40, 1)
-    b = trials.walk(second, walk_policy, 40, 1)
-    assert a.dx == b.dx and first.data.qpos.tobytes() == second.data.qpos.tobytes()
-    again = trials.walk(first, walk_policy, 40, 1)  # a reset restores the same rest state
-    assert again.dx == a.dx
-
-
-def test_info_describes_the_transition(walker):
+def test_a_push_is_described_by_last():
+    walker = sim.WalkerSim()
     walker.reset(7)
-    state, reward = walker.go(1)
-    info = walker.info
-    assert state == info["next_state"] == info["expected"] == 4
-    assert reward == pytest.approx(info["dx"]) and info["x"] == pytest.approx(info["dx"])
-    assert info["foot_contacts"] == (True, False) and not info["fell"]
-    walker.go(2)  # lower the left leg
+    state, reward = walker.go(1)  # the right leg pushes: 7 -> 4
+    moved = walker.last
+    assert isinstance(moved, sim.Transition)
+    assert (moved.state, moved.action, moved.next_state, moved.expected) == (7, 1, 4, 4)
+    assert state == 4 and reward == moved.reward == moved.dx > 0.3
+    assert moved.torso_x == pytest.approx(walker.body.torso_x()) == pytest.approx(moved.dx)
+    assert moved.torso_z == walker.body.torso_z() > sim.FALL_HEIGHT
+    assert moved.foot_contacts == (True, False) and not (moved.fell or moved.fallen)
+    assert walker.info["dx"] == moved.dx and walker.info["x"] == moved.torso_x  # the old dict
+
+
+def test_a_fall_costs_the_penalty_once():
+    walker = sim.WalkerSim(fall_penalty=0.7)
     walker.reset(4)
-    _, reward = walker.go(0)  # lift the last down leg: a fall
-    assert walker.info["fell"] and reward == pytest.approx(walker.info["dx"] - walker.fall_penalty)
+    _, reward = walker.go(0)  # lift the last down leg: 4 -> 5, a fall into the crouch
+    fall = walker.last
+    assert fall.fell and fall.fallen and fall.torso_z < sim.FALL_HEIGHT
+    assert reward == sim.reward(fall.dx, True, 0.7)
+    _, reward = walker.go(1)  # swinging a leg in the crouch: still down, no second fall
+    assert walker.last.fallen and not walker.last.fell and reward == walker.last.dx
 
 
 @pytest.mark.parametrize("bad", [4, -1, 0.5, None, "1", True])
@@ -177,37 +107,73 @@ def test_bad_actions_are_rejected(walker, bad):
         walker.go(bad)
 
 
-def test_bad_settings_are_rejected():
-    with pytest.raises(InvalidArgumentError, match="action_time"):
-        sim.WalkerSim(action_time=0)
-    with pytest.raises(InvalidArgumentError, match="state"):
-        sim.WalkerSim(state=16)
-
-
-def test_models_ship_inside_the_wheel(tmp_path):
-    subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pip",
-            "wheel",
-            "--no-deps",
-            "-q",
-            "-w",
-            str(tmp_path),
-            str(Path(__file__).resolve().parent.parent),
-        ],
-        check=True,
-        capture_output=True,
-    )
-    (wheel,) = tmp_path.glob("mjwalker-*.whl")
-    names = zipfile.ZipFile(wheel).namelist()
-    assert {"mjwalker/models/scene.xml", "mjwalker/models/walker.xml"} <= set(names)
-
-
 def test_random_reset_draws_a_standing_state_from_the_seed(walker):
     drawn = [walker.reset("random", seed=seed) for seed in range(12)]
     assert set(drawn) <= set(sim.STANDING_STATES) and len(set(drawn)) > 3
     assert walker.reset("random", seed=5) == walker.reset("random", seed=5)
     with pytest.raises(InvalidArgumentError, match="state"):
         walker.reset("anywhere")
+
+
+def break_physics(walker):
+    walker.data.qvel[:] = np.nan  # MuJoCo will warn and reset the data
+
+
+def test_physics_fault_is_a_specific_error_and_blocks_until_reset(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working folder on warnings
+    walker = sim.WalkerSim(1)
+    break_physics(walker)
+    with pytest.raises(PhysicsError, match="MuJoCo warned mjWARN_BADQVEL.*reset"):
+        walker.go(1)
+    with pytest.raises(PhysicsError, match="reset\\(\\) the sim first"):
+        walker.go(1)
+    walker.reset(1)
+    assert walker.go(1) == (2, walker.last.dx)
+
+
+@settings(
+    max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(start=st.integers(0, 15), sequence=st.lists(st.integers(0, 3), min_size=1, max_size=25))
+def test_sim_agrees_with_the_table_on_every_non_fall_transition(walker, start, sequence):
+    state = walker.reset(start)
+    for a in sequence:
+        next_state, reward = walker.go(a)
+        assert np.isfinite(reward)
+        if not walker.last.fell:
+            assert next_state == table.TRANS[state][a]
+        state = next_state
+
+
+def test_a_reset_restores_the_same_rest_state(walker):
+    def run():
+        walker.reset(1)
+        return [walker.go(a)[1] for a in (1, 0, 2, 1, 3, 2, 0, 3)]
+
+    first = run()
+    qpos = walker.data.qpos.tobytes()
+    assert run() == first and walker.data.qpos.tobytes() == qpos
+
+
+FINGERPRINT = """
+import hashlib, numpy as np
+from mjwalker import sim, solvers, table, trials
+walker = sim.WalkerSim()
+parts = [
+    solvers.q_learning(table.Environment(), 3000, seed=7).Q.tobytes(),
+    solvers.q_learning(sim.WalkerSim(), 150, seed=7).Q.tobytes(),
+    repr(trials.check(walker)).encode(),
+    np.array(trials.walk(walker, trials.table_walk_policy(), 40, 1).dx).tobytes(),
+]
+print(hashlib.sha256(b"".join(parts)).hexdigest())
+"""
+
+
+def test_same_seed_gives_bit_identical_results_across_processes():
+    prints = [
+        subprocess.run(
+            [sys.executable, "-c", FINGERPRINT], capture_output=True, text=True, check=True
+        ).stdout
+        for _ in range(2)
+    ]
+    assert prints[0] == prints[1] and len(prints[0].strip()) == 64

@@ -1,5 +1,7 @@
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from mjwalker import solvers, table
 from mjwalker.errors import InvalidArgumentError
@@ -17,11 +19,20 @@ def mirrored(cycle):
     return [table.encode(table.decode(s)[::-1]) for s in cycle]
 
 
-def test_policy_iteration_satisfies_bellman_optimality():
-    policy, value = solvers.policy_iteration(table.TRANS, WALK, 0.9)
-    q = WALK + 0.9 * value[np.array(table.TRANS)]
-    np.testing.assert_allclose(value, q.max(axis=1), atol=1e-8)
-    np.testing.assert_allclose(value, solvers.evaluate(policy, table.TRANS, WALK, 0.9), atol=1e-8)
+rewards = st.lists(st.floats(-10, 10, allow_nan=False), min_size=64, max_size=64)
+
+
+@settings(max_examples=40, deadline=None)
+@given(values=rewards, gamma=st.floats(0.05, 0.95))
+def test_policy_iteration_satisfies_bellman_optimality(values, gamma):
+    rew = np.array(values).reshape(16, 4)
+    policy, value = solvers.policy_iteration(table.TRANS, rew, gamma)
+    q = rew + gamma * value[np.array(table.TRANS)]
+    scale = 1 + np.abs(rew).max() / (1 - gamma)
+    np.testing.assert_allclose(value, q.max(axis=1), atol=1e-8 * scale)
+    np.testing.assert_allclose(value, q[np.arange(16), policy], atol=1e-8 * scale)
+    exact = solvers.evaluate(policy, table.TRANS, rew, gamma)
+    np.testing.assert_allclose(value, exact, atol=1e-8 * scale)
 
 
 @pytest.mark.parametrize("start", range(16))
@@ -127,6 +138,17 @@ def test_progress_callback_counts_every_step():
 def test_q_learning_rejects_bad_hyperparameters(option, value, message):
     with pytest.raises(InvalidArgumentError, match=message):
         solvers.q_learning(table.Environment(), 10, **{option: value})
+
+
+def test_q_learning_interrupt_raises_unless_asked_to_stop():
+    class Interrupting(table.Environment):
+        def go(self, a):
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        solvers.q_learning(Interrupting(), 10)
+    result = solvers.q_learning(Interrupting(), 10, stop_on_interrupt=True)
+    assert result.interrupted and result.steps == 0 and result.states.tolist() == [0]
 
 
 def test_q_learning_rejects_zero_steps():

@@ -1,5 +1,7 @@
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from mjwalker import table
 from mjwalker.errors import InvalidArgumentError
@@ -52,6 +54,9 @@ def test_every_action_changes_one_leg_and_is_its_own_inverse():
                 b != a for a, b in zip(table.decode(state), table.decode(after), strict=True)
             ]
             assert changed == [action < 2, action >= 2]
+            leg = action // 2
+            move = (leg, table.decode(state)[leg], table.decode(after)[leg])
+            assert table.leg_move(state, action) == table.LEG_MOVES[state][action] == move
 
 
 def test_quadruped_rules_generalise():
@@ -106,6 +111,14 @@ def test_environment_rejects_bad_actions(bad):
     with pytest.raises(InvalidArgumentError, match="action"):
         env.go(bad)
     assert env.state == 0
+
+
+@given(start=st.integers(0, 15), sequence=st.lists(st.integers(0, 3), min_size=1, max_size=40))
+def test_environment_follows_the_table_and_the_reward_matrix(start, sequence):
+    env = table.Environment(start)
+    for a in sequence:
+        state = env.state
+        assert env.go(a) == (table.TRANS[state][a], table.REWARDS["walk"][state, a])
 
 
 def test_environment_accepts_numpy_integers():

@@ -1,0 +1,224 @@
+"""The ``mjwalker`` command line's argument parser: every command's options, checked by the
+package's own checks (:mod:`mjwalker.validate`, :class:`mjwalker.sim.SimSettings`), with one-line
+errors (exit code 2). The commands themselves are in :mod:`mjwalker.cli`.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from dataclasses import fields
+from typing import Any
+
+from mjwalker import table, validate
+from mjwalker.errors import MjwalkerError
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line (usage stays available through --help)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _number(kind: Callable[[str], Any], check: Callable[[Any], Any]) -> Callable[[str], Any]:
+    """An argparse type that parses with ``kind`` and validates with the shared validation layer."""
+
+    def parse(text: str) -> Any:
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a {kind.__name__}: {text!r}") from None
+        try:
+            return check(value)
+        except MjwalkerError as error:
+            raise argparse.ArgumentTypeError(str(error)) from None
+
+    return parse
+
+
+def _add_reward(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--reward",
+        default=table.DEFAULT_REWARD,
+        metavar="PRESET|FILE",
+        help=f"reward preset ({', '.join(table.REWARDS)}) or a .json/.csv file of 16 rows of 4 "
+        f"numbers (default: {table.DEFAULT_REWARD})",
+    )
+
+
+def _add_gamma(parser: argparse.ArgumentParser, default: float = 0.9) -> None:
+    parser.add_argument(
+        "--gamma",
+        type=_number(float, validate.gamma),
+        default=default,
+        help=f"discount factor in (0, 1) (default: {default})",
+    )
+
+
+def _add_sim_settings(parser: argparse.ArgumentParser) -> None:
+    """One option per field of :class:`mjwalker.sim.SimSettings` (``--action-time``, ...)."""
+    from mjwalker.sim import SimSettings
+
+    for setting in fields(SimSettings):
+        parser.add_argument(
+            f"--{setting.name.replace('_', '-')}",
+            type=_number(float, setting.metadata["check"]),
+            default=setting.default,
+            help=f"{setting.metadata['help']} (default: {setting.default})",
+        )
+
+
+# Q-learning's options: (parse, check, what), their defaults from mjwalker.learning per --env.
+Q_OPTIONS = {
+    "steps": (int, validate.steps, "actions to take"),
+    "eta": (float, validate.eta, "learning rate in (0, 1]"),
+    "epsilon": (float, validate.epsilon, "exploration rate in [0, 1]"),
+    "epsilon_final": (float, validate.epsilon, "let epsilon fall linearly to this over the run"),
+    "q0": (
+        float,
+        lambda q: validate.real(q, "q0", -1e6, 1e6),
+        "initial Q values; optimism explores",
+    ),
+}
+
+
+def _add_q_settings(parser: argparse.ArgumentParser) -> None:
+    from mjwalker import learning
+
+    def shown(value: float | None) -> str:
+        return "constant" if value is None else f"{value:g}"
+
+    for name, (kind, check, what) in Q_OPTIONS.items():
+        on_table = shown(getattr(learning.q_settings("table"), name))
+        in_sim = shown(getattr(learning.q_settings("sim"), name))
+        parser.add_argument(
+            f"--{name.replace('_', '-')}",
+            type=_number(kind, check),
+            default=None,
+            help=f"{what} (default: {on_table} on the table, {in_sim} in the sim)",
+        )
+
+
+def _add_policy_source(parser: argparse.ArgumentParser, verb: str) -> None:
+    source = parser.add_mutually_exclusive_group()
+    source.add_argument(
+        "--reward",
+        default=table.DEFAULT_REWARD,
+        metavar="PRESET|FILE",
+        help=f"solve this reward on the table and {verb} its policy (default: walk)",
+    )
+    source.add_argument("--policy", metavar="FILE", help="a policy JSON (from learn --out)")
+
+
+def _add_json(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="print JSON instead of a report")
+
+
+def sim_settings(args: argparse.Namespace) -> Any:
+    """The :class:`mjwalker.sim.SimSettings` the options give."""
+    from mjwalker.sim import SimSettings
+
+    return SimSettings(**{field.name: getattr(args, field.name) for field in fields(SimSettings)})
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="mjwalker", description="Teach a two-legged robot to walk with tabular RL."
+    )
+    commands = parser.add_subparsers(
+        dest="command", required=True, metavar="COMMAND", parser_class=_Parser
+    )
+
+    solve = commands.add_parser("solve", help="policy iteration on the abstract table")
+    _add_reward(solve)
+    _add_gamma(solve)
+    solve.add_argument(
+        "--start",
+        type=_number(int, validate.state),
+        default=0,
+        help="start state of the shown gait (default: 0)",
+    )
+    _add_json(solve)
+
+    learn = commands.add_parser("learn", help="Q-learning through the lab's go() interface")
+    learn.add_argument(
+        "--env",
+        choices=["table", "sim"],
+        default="table",
+        help="learn against the abstract table or the MuJoCo sim (default: table)",
+    )
+    learn.add_argument(
+        "--method",
+        choices=["q", "model"],
+        default="q",
+        help="q: Q-learning; model: identify the sim's tables and solve them "
+        "(sim only) (default: q)",
+    )
+    _add_reward(learn)
+    _add_gamma(learn)
+    _add_q_settings(learn)
+    learn.add_argument(
+        "--seed",
+        type=_number(int, validate.seed),
+        default=None,
+        help="random seed (default: fresh entropy)",
+    )
+    learn.add_argument(
+        "--start", type=_number(int, validate.state), default=0, help="start state (default: 0)"
+    )
+    learn.add_argument("--out", metavar="FILE", help="save the policy and Q table as JSON")
+    _add_sim_settings(learn)
+    _add_json(learn)
+
+    check = commands.add_parser("check", help="every (state, action) in the sim vs the table")
+    _add_sim_settings(check)
+    _add_json(check)
+
+    walk = commands.add_parser("walk", help="run a policy in the sim, continuously")
+    _add_policy_source(walk, "walk")
+    walk.add_argument(
+        "--cycles",
+        type=_number(int, validate.positive_int_arg("cycles")),
+        default=20,
+        help="gait cycles to walk (default: 20)",
+    )
+    walk.add_argument(
+        "--start", type=_number(int, validate.state), default=1, help="start state (default: 1)"
+    )
+    _add_sim_settings(walk)
+    _add_json(walk)
+
+    video = commands.add_parser("video", help="render a gait offscreen to MP4 or GIF")
+    _add_policy_source(video, "film")
+    video.add_argument(
+        "--seconds",
+        type=_number(float, validate.duration_arg("seconds", 3600)),
+        default=10.0,
+        help="sim seconds to film (default: 10)",
+    )
+    video.add_argument(
+        "--out", default="walk.mp4", help="output file, .mp4 or .gif (default: walk.mp4)"
+    )
+    for name, default, what in (
+        ("width", 640, "frame width in pixels"),
+        ("height", 480, "frame height in pixels"),
+        ("fps", 30, "frames per second of sim time"),
+    ):
+        video.add_argument(
+            f"--{name}",
+            type=_number(int, validate.positive_int_arg(name)),
+            default=default,
+            help=f"{what} (default: {default})",
+        )
+    video.add_argument("--camera", default="side", help="camera name (default: side)")
+    _add_sim_settings(video)
+    _add_json(video)
+
+    demo = commands.add_parser("demo", help="the whole story in under a minute")
+    demo.add_argument(
+        "--out-dir", default="mjwalker-out", help="where to write (default: mjwalker-out)"
+    )
+    return parser

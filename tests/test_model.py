@@ -1,0 +1,99 @@
+"""The MJCF model itself (models/), checked the MuJoCo Menagerie way."""
+
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from mjwalker import sim
+from mjwalker.errors import ModelNotFoundError
+
+
+@pytest.fixture
+def model():
+    return sim.load_model()
+
+
+def test_model_compiles_with_named_elements_radians_and_implicitfast(model):
+    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    names = {model.joint(i).name for i in range(model.njnt)}
+    assert names == {"rootx", "rootz", "right_hip", "right_knee", "left_hip", "left_knee"}
+    assert [model.actuator(i).name for i in range(model.nu)] == [
+        "right_hip",
+        "right_knee",
+        "left_hip",
+        "left_knee",
+    ]
+    assert np.all(np.abs(model.jnt_range) < np.pi)  # radians, not degrees
+    assert all(model.geom(i).name for i in range(model.ngeom))
+    assert all(model.body(i).name for i in range(1, model.nbody))
+
+
+def warnings_raised(data) -> list[str]:
+    return [mujoco.mjtWarning(i).name for i in np.flatnonzero(data.warning.number)]
+
+
+def test_random_controls_over_every_actuator_range_raise_no_warning(model, tmp_path, monkeypatch):
+    """Menagerie's model test: from every keyframe, step with random controls drawn over each
+    actuator's full ctrlrange (and with each actuator at both ends), and fail on any warning."""
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working folder on warnings
+    assert model.actuator_ctrllimited.all() and model.nkey >= 1
+    low, high = model.actuator_ctrlrange.T
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(0)
+    for key in range(model.nkey):
+        mujoco.mj_resetDataKeyframe(model, data, key)
+        controls = [rng.uniform(low, high) for _ in range(100)]
+        for actuator in range(model.nu):
+            for end in (low, high):
+                ctrl = data.ctrl.copy()
+                ctrl[actuator] = end[actuator]
+                controls.append(ctrl)
+        for ctrl in controls:
+            data.ctrl[:] = ctrl
+            mujoco.mj_step(model, data, 20)
+            assert not warnings_raised(data), (
+                f"keyframe {model.key(key).name}: MuJoCo warned {', '.join(warnings_raised(data))}"
+            )
+
+
+def test_home_keyframe_stands_in_state_3(model):
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    mujoco.mj_forward(model, data)
+    body = sim.Body(model, data)
+    assert sim.discretise(body.joint_angles()) == 3
+    np.testing.assert_allclose(body.foot_heights(), 0.0, atol=2e-3)
+    # STAND_HEIGHT is the hip's height over the centre of a down leg's foot
+    foot_centres = body.foot_heights() + sim.FOOT_RADIUS
+    np.testing.assert_allclose(body.torso_z() - foot_centres, sim.STAND_HEIGHT, atol=2e-3)
+
+
+def test_missing_model_is_a_clear_error(tmp_path):
+    with pytest.raises(ModelNotFoundError, match="not found"):
+        sim.load_model(tmp_path / "nope.xml")
+
+
+def test_models_ship_inside_the_wheel(tmp_path):
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            "-q",
+            "-w",
+            str(tmp_path),
+            str(Path(__file__).resolve().parent.parent),
+        ],
+        check=True,
+        capture_output=True,
+    )
+    (wheel,) = tmp_path.glob("mjwalker-*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    assert {"mjwalker/models/scene.xml", "mjwalker/models/walker.xml"} <= set(names)

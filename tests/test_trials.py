@@ -1,0 +1,85 @@
+"""The body against the table (mjwalker.trials): the 64-pair check and continuous walks."""
+
+import pytest
+
+from mjwalker import sim, table, trials
+from mjwalker.table import Move
+
+CROUCH_STATES = {5, 6, 9, 10}
+
+
+@pytest.fixture(scope="module")
+def walker():
+    return sim.WalkerSim()
+
+
+@pytest.fixture(scope="module")
+def rows(walker):
+    return trials.check(walker)
+
+
+def test_all_64_transitions_agree_with_the_table(rows):
+    assert len(rows) == 64 and trials.agreement(rows) == 64
+    assert [(r.state, r.action) for r in rows if r.sim != r.expected] == []
+
+
+def test_rows_name_their_move_typed_and_in_json(rows):
+    assert all(row.move is table.classify(row.state, row.action) for row in rows)
+    assert rows[0].summary()["move"] == rows[0].move.value == "lift"
+
+
+def dx_of(rows, move):
+    return {(r.state, r.action): r.dx for r in rows if r.move is move}
+
+
+def test_forward_pushes_move_forward(rows):
+    assert min(dx_of(rows, Move.FORWARD_PUSH).values()) >= 0.15
+
+
+def test_backward_pushes_move_back(rows):
+    assert max(dx_of(rows, Move.BACKWARD_PUSH).values()) <= -0.15
+
+
+def test_lifts_and_lowers_barely_move_the_body(rows):
+    for move in (Move.LIFT, Move.LOWER):
+        standing = {k: dx for k, dx in dx_of(rows, move).items() if k[0] not in CROUCH_STATES}
+        assert max(map(abs, standing.values())) < 0.05, move
+
+
+def test_every_fall_pair_is_reported_as_a_fall_and_nothing_else_is(rows):
+    falls = {(r.state, r.action) for r in rows if r.fell}
+    assert falls == set(table.pairs_of(Move.FALL))
+
+
+def test_what_the_sim_does_where_the_table_story_differs(rows):
+    """Both-down slides and the both-up crouch are not still, as the table pretends."""
+    slides = dx_of(rows, Move.SLIDE)
+    # From a split stance, sweeping the front foot back pushes the body forward (the back foot
+    # slides), and sweeping the back foot forward pushes it back.
+    assert slides[(3, 1)] > 0.15 and slides[(12, 3)] > 0.15
+    assert slides[(3, 3)] < -0.15 and slides[(12, 1)] < -0.15
+    # With both feet together, a slide only shuffles the body.
+    assert all(abs(slides[(s, a)]) < 0.15 for s in (0, 15) for a in (1, 3))
+    # Lowering a leg out of the crouch stands the body up on it and tips it along the leg.
+    lowers = dx_of(rows, Move.LOWER)
+    assert all(abs(lowers[(s, a)]) > 0.05 for s in CROUCH_STATES for a in (0, 2))
+
+
+def test_walk_gait_walks_continuously(walker):
+    walked = trials.walk_cycles(walker, trials.table_walk_policy(), 20, 1)
+    assert walked.transitions == 160 and walked.forward_pushes == 40
+    assert walked.agree == walked.transitions and walked.falls == 0
+    assert walked.distance_per_push >= 0.25
+    assert walked.distance == pytest.approx(sum(walked.dx))
+    assert walked.speed == pytest.approx(walked.distance / (160 * walker.action_time))
+    assert not any(w.number for w in walker.data.warning)
+
+
+def test_gait_cache_walks_each_table_path_once():
+    gaits = trials.GaitCache()
+    policy = trials.table_walk_policy()
+    other = policy.copy()
+    other[0] = (policy[0] + 1) % 4  # state 0 is off the walk's path from state 1
+    first = gaits.measure(policy)
+    assert gaits.measure(other) is first and len(gaits) == 1
+    assert first == trials.measure_gait(policy)
