@@ -1,6 +1,7 @@
 import os
 
-# Before any test module imports mujoco, which fixes its GL backend at import: headless EGL.
+# The one place tests pick the GL backend: before any test module imports mujoco, which fixes its
+# backend at import, headless EGL.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from hypothesis import settings

@@ -1,6 +1,4 @@
-import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported, as in tests/test_envs.py
+"""The dm_env environment (mjwalker.dm)."""
 
 import dm_env
 import numpy as np
@@ -68,6 +66,28 @@ def test_physics_measurements():
     assert physics.torso_height() > sim.FALL_HEIGHT
     assert physics.joint_angles().shape == (4,) and physics.foot_heights().shape == (2,)
     assert not physics.fallen()
+
+
+def test_settings_are_checked_as_walker_sim_checks_them():
+    task = mjwalker.dm.load(action_time=0.3).task
+    assert task.settings == sim.SimSettings(action_time=0.3) and task.action_time == 0.3
+    for bad, message in (
+        ({"fall_penalty": -1}, "fall_penalty"),
+        ({"wind": 2}, "unknown sim setting 'wind'"),
+    ):
+        with pytest.raises(InvalidArgumentError, match=message):
+            mjwalker.dm.load(**bad)
+
+
+def test_a_physics_fault_ends_the_episode(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working folder on warnings
+    env = mjwalker.dm.load(seed=0)
+    first = env.reset()
+    env.physics.data.qvel[:] = np.nan
+    step = env.step(1)
+    assert step.last() and step.discount == 0.0 and step.reward == 0.0
+    assert step.observation["state"] == first.observation["state"]
+    assert env.step(1).first()  # the next step starts a new episode
 
 
 @pytest.mark.parametrize("action", [4, 1.5, np.array([0, 1]), "2"])

@@ -1,6 +1,4 @@
-import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported, for offscreen rendering
+"""The Gymnasium environments (mjwalker.envs)."""
 
 import gymnasium as gym
 import numpy as np
@@ -72,11 +70,13 @@ def test_walk_policy_walks_in_the_sim(sim_env):
     for _ in range(40):
         state, reward, terminated, truncated, info = sim_env.step(WALK[state])
         assert not (terminated or truncated)
+        assert info["x_position"] - xs[-1] == pytest.approx(info["reward_forward"], abs=1e-12)
+        assert reward == info["reward_forward"] + info["reward_fall"]  # the terms add up
+        assert info["expected_state"] == state and not info["fell"]
         xs.append(info["x_position"])
         total += reward
     assert total > 0
     assert xs[-1] > xs[len(xs) // 2] > xs[0]
-    assert info["reward_forward"] == info["dx"] and info["reward_fall"] == 0.0
 
 
 def test_a_fall_terminates(sim_env):
@@ -85,7 +85,7 @@ def test_a_fall_terminates(sim_env):
     assert terminated and info["fell"] and info["fallen"]
     assert info["expected_state"] == 5
     assert info["reward_fall"] == -mjwalker.sim.DEFAULT_FALL_PENALTY
-    assert reward == pytest.approx(info["dx"] + info["reward_fall"])
+    assert reward == info["reward_forward"] + info["reward_fall"]
 
 
 def test_random_start_states_stand(sim_env):
@@ -97,13 +97,14 @@ def test_random_start_states_stand(sim_env):
     )
 
 
-@pytest.mark.parametrize("action", [4, -1, 1.0, "0", True])
+@pytest.mark.parametrize("action", [4, -1, 1.0, "0", True, None, float("nan")])
 def test_bad_actions_raise(sim_env, action):
     sim_env.reset()
-    with pytest.raises(InvalidArgumentError):
+    with pytest.raises(InvalidArgumentError, match="action"):
         sim_env.unwrapped.step(action)
     table_env = gym.make(mjwalker.envs.TABLE_ID).unwrapped
-    with pytest.raises(InvalidArgumentError):
+    table_env.reset(seed=0)
+    with pytest.raises(InvalidArgumentError, match="action"):
         table_env.step(action)
 
 
@@ -116,11 +117,30 @@ def test_bad_actions_raise(sim_env, action):
         {"height": 10_000},
         {"camera": "top"},
         {"fall_penalty": float("nan")},
+        {"wind": 5.0},
     ],
 )
 def test_bad_sim_arguments_raise(kwargs):
     with pytest.raises(InvalidArgumentError):
         mjwalker.envs.WalkerSimEnv(**kwargs)
+
+
+def test_sim_settings_pass_through_to_the_sim():
+    env = gym.make(mjwalker.envs.SIM_ID, action_time=0.3, fall_penalty=0.4)
+    assert env.unwrapped.sim.settings == mjwalker.sim.SimSettings(action_time=0.3, fall_penalty=0.4)
+    env.reset(options={"state": 4})
+    assert env.step(0)[4]["reward_fall"] == -0.4
+    env.close()
+
+
+def test_a_physics_fault_ends_the_episode_on_the_last_good_observation(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working folder on warnings
+    env = gym.make(mjwalker.envs.SIM_ID)
+    obs, _ = env.reset(seed=0, options={"state": 1})
+    env.unwrapped.sim.data.qvel[:] = np.nan
+    obs2, reward, terminated, truncated, info = env.step(1)
+    assert terminated and not truncated and reward == 0.0 and obs2 == obs
+    assert "mjWARN_BADQVEL" in info["fault"] and env.observation_space.contains(obs2)
 
 
 def test_sim_rgb_render():

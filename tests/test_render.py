@@ -1,7 +1,6 @@
+"""Offscreen rendering and video (mjwalker.render)."""
+
 import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported
-
 import subprocess
 import sys
 

@@ -1,7 +1,14 @@
+"""The scripts in scripts/, run on tiny settings."""
+
+import importlib.util
 import json
 import subprocess
 import sys
 from pathlib import Path
+
+import numpy as np
+
+from mjwalker.sim import WalkerSim
 
 SCRIPTS = Path(__file__).resolve().parent.parent / "scripts"
 
@@ -39,3 +46,46 @@ def test_benchmarks_run_on_tiny_settings(tmp_path):
         assert "target" in result.stdout and out.stat().st_size > 0, script
     figures = json.loads((tmp_path / "bench.py.json").read_text())
     assert {"sim loop: go() vs raw mj_step", "rendering: lean vs default"} <= set(figures)
+
+
+def load_script(name):
+    spec = importlib.util.spec_from_file_location(name, SCRIPTS / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_short_soak_is_healthy(tmp_path):
+    report_path = tmp_path / "soak.json"
+    subprocess.run(
+        [sys.executable, str(SCRIPTS / "soak.py"), "--transitions", "1500", "--json", report_path],
+        check=True,
+        capture_output=True,
+        cwd=tmp_path,
+    )
+    report = json.loads(report_path.read_text())
+    assert report["transitions"] == 1500 and report["faults"] == report["warnings"] == 0
+    assert report["non_fall_agree"] == report["non_fall_transitions"] > 1000
+    assert report["falls"] > 0  # random actions do fall, and the sim reports it
+
+
+def test_soak_counts_the_faults_and_warnings_it_meets(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working folder on warnings
+    walker = WalkerSim()
+    go = walker.go
+
+    def go_breaking_on_the_30th(action):
+        if go_breaking_on_the_30th.calls == 30:
+            walker.data.qvel[:] = np.nan  # MuJoCo warns mjWARN_BADQVEL on the next step
+        go_breaking_on_the_30th.calls += 1
+        return go(action)
+
+    go_breaking_on_the_30th.calls = 0
+    walker.go = go_breaking_on_the_30th
+    report = load_script("soak").soak(100, seed=0, walker=walker)
+    assert report["faults"] == 1 and report["warnings"] >= 1
+    assert list(report["fault_messages"]) == [
+        "MuJoCo warned mjWARN_BADQVEL: reset() the sim; if it recurs, use a shorter timestep or "
+        "gentler gains in the model"
+    ]
+    assert report["agree"] == 99  # every other transition went on after the reset

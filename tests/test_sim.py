@@ -35,7 +35,7 @@ def test_settings_are_checked_once_and_taken_by_keyword():
         ({"action_time": 11}, "action_time must be in"),
         ({"fall_penalty": float("nan")}, "fall_penalty must be in"),
         ({"fall_penalty": "1"}, "fall_penalty must be a number"),
-        ({"friction": 1.0}, "unknown sim setting 'friction': use one of action_time, fall_pen"),
+        ({"wind": 1.0}, "unknown sim setting 'wind': use one of action_time, "),
     ],
 )
 def test_bad_settings_are_rejected(changes, message):
@@ -123,7 +123,7 @@ def test_physics_fault_is_a_specific_error_and_blocks_until_reset(tmp_path, monk
     monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working folder on warnings
     walker = sim.WalkerSim(1)
     break_physics(walker)
-    with pytest.raises(PhysicsError, match="MuJoCo warned mjWARN_BADQVEL.*reset"):
+    with pytest.raises(PhysicsError, match=r"MuJoCo warned mjWARN_BADQVEL.*reset"):
         walker.go(1)
     with pytest.raises(PhysicsError, match="reset\\(\\) the sim first"):
         walker.go(1)
