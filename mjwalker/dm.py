@@ -69,7 +69,7 @@ def _action(action: object) -> int:
     return validate.action(action)
 
 
-class Walk(base.Task):
+class Walk(base.Task, sim.SettingsView):
     """Walk forward by the abstract robot's actions.
 
     - Action: ``DiscreteArray(4)``: 0 right up/down, 1 right back/forward, 2 left up/down,
@@ -101,14 +101,6 @@ class Walk(base.Task):
         self.terminate_on_fall = bool(terminate_on_fall)
         self._x_before = 0.0
         self._was_down = self._fell = False
-
-    @property
-    def action_time(self) -> float:
-        return self.settings.action_time
-
-    @property
-    def fall_penalty(self) -> float:
-        return self.settings.fall_penalty
 
     def initialize_episode(self, physics: Physics) -> None:
         physics.rest_in(sim.start_state(self.start_state, self.random))

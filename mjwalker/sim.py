@@ -109,6 +109,20 @@ class SimSettings:
         return replace(settings or cls(), **changes)
 
 
+class SettingsView:
+    """Read-only shortcuts to the fields of ``self.settings`` that most users read."""
+
+    settings: SimSettings
+
+    @property
+    def action_time(self) -> float:
+        return self.settings.action_time
+
+    @property
+    def fall_penalty(self) -> float:
+        return self.settings.fall_penalty
+
+
 def model_dir() -> Path:
     """The folder with ``scene.xml`` and ``walker.xml``: ``mjwalker/models`` in an installed
     package, or the top-level ``models/`` of a source checkout (and an editable install)."""
@@ -303,7 +317,7 @@ class Transition:
     reward: float
 
 
-class WalkerSim:
+class WalkerSim(SettingsView):
     """The MuJoCo biped with the lab's interface: ``state`` and ``go(a) -> (state, reward)``.
 
     ``reward`` is the forward torso displacement in metres, minus ``fall_penalty`` when the action
@@ -342,14 +356,6 @@ class WalkerSim:
         self.np_random = np.random.default_rng()
         self.last: Transition | None = None
         self.reset()
-
-    @property
-    def action_time(self) -> float:
-        return self.settings.action_time
-
-    @property
-    def fall_penalty(self) -> float:
-        return self.settings.fall_penalty
 
     @property
     def info(self) -> dict:
