@@ -412,6 +412,7 @@ class WalkerSim(SettingsView):
 
         next_state = discretise(self.body.joint_angles())
         x = self.body.torso_x()
+        dx = x - x_before
         feet, torso_contact = self.body.floor_contacts()
         fallen = self.body.is_down(torso_contact)
         fell = fall_edge(self._fallen, fallen)
@@ -421,14 +422,14 @@ class WalkerSim(SettingsView):
             action=a,
             next_state=next_state,
             expected=table.TRANS[state][a],
-            dx=x - x_before,
+            dx=dx,
             torso_x=x,
             torso_z=self.body.torso_z(),
             fell=fell,
             fallen=fallen,
             foot_contacts=(feet[0], feet[1]),
             torso_contact=torso_contact,
-            reward=reward(x - x_before, fell, self.fall_penalty),
+            reward=reward(dx, fell, self.fall_penalty),
         )
         self._state = next_state
         return next_state, self.last.reward
