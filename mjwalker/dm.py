@@ -16,6 +16,7 @@ import collections
 import dm_env
 import numpy as np
 from dm_control import mujoco
+from dm_control.mujoco import wrapper
 from dm_control.rl import control
 from dm_control.suite import base
 from dm_env import specs
@@ -225,6 +226,7 @@ def load(
 ) -> Environment:
     """The walk environment: ``Walk(**task_kwargs)`` seeded with ``seed``, ``time_limit``
     actions per episode. ``task_kwargs`` take the :class:`mjwalker.sim.SimSettings` fields too."""
-    physics = Physics.from_xml_path(str(sim.model_dir() / "scene.xml"))
     task = Walk(random=validate.seed(seed), **task_kwargs)
+    # The model WalkerSim loads, so that both sims always step the same physics.
+    physics = Physics.from_model(wrapper.MjModel(sim.load_model()))
     return Environment(physics, task, time_limit)
