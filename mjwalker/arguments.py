@@ -113,6 +113,10 @@ def _add_policy_source(parser: argparse.ArgumentParser, verb: str) -> None:
     source.add_argument("--policy", metavar="FILE", help="a policy JSON (from learn --out)")
 
 
+def _add_plot(parser: argparse.ArgumentParser, what: str) -> None:
+    parser.add_argument("--plot", metavar="FILE.png", help=f"draw {what} into a PNG")
+
+
 def _add_json(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print JSON instead of a report")
 
@@ -141,6 +145,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=0,
         help="start state of the shown gait (default: 0)",
     )
+    _add_plot(solve, "the 16 states with the policy's actions and values")
     _add_json(solve)
 
     learn = commands.add_parser("learn", help="Q-learning through the lab's go() interface")
@@ -171,6 +176,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     learn.add_argument("--out", metavar="FILE", help="save the policy and Q table as JSON")
     _add_sim_settings(learn)
+    _add_plot(learn, "the learning curve and the Q table")
     _add_json(learn)
 
     check = commands.add_parser("check", help="every (state, action) in the sim vs the table")
@@ -216,6 +222,34 @@ def build_parser() -> argparse.ArgumentParser:
     video.add_argument("--camera", default="side", help="camera name (default: side)")
     _add_sim_settings(video)
     _add_json(video)
+
+    view = commands.add_parser("view", help="watch or drive the robot in MuJoCo's viewer")
+    _add_policy_source(view, "walk")
+    view.add_argument(
+        "--manual",
+        action="store_true",
+        help="drive it yourself: arrow keys Right/Down/Left/Up take actions 0/1/2/3, "
+        "Enter resets; each transition is printed",
+    )
+    view.add_argument(
+        "--seconds",
+        type=_number(float, validate.duration_arg("seconds", 24 * 3600)),
+        default=None,
+        help="close the viewer after this many seconds (default: when you close it)",
+    )
+    view.add_argument(
+        "--speed",
+        type=_number(float, lambda x: validate.real(x, "speed", 0.01, 100.0)),
+        default=1.0,
+        help="sim time per second of wall time (default: 1, real time)",
+    )
+    view.add_argument(
+        "--start",
+        type=_number(int, validate.state),
+        default=None,
+        help="start state (default: 1 for a policy, 0 with --manual)",
+    )
+    _add_sim_settings(view)
 
     demo = commands.add_parser("demo", help="the whole story in under a minute")
     demo.add_argument(

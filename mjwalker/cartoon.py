@@ -94,7 +94,7 @@ def _short(state: int, action: int) -> str:
 
 # The PNG strip draws the body's own pose geometry (mjwalker.poses), in leg lengths: thigh and
 # shin are each half a leg.
-_COLOURS = {"right": "#d62728", "left": "#1f77b4"}
+LEG_COLOURS = {"right": "#d62728", "left": "#1f77b4"}
 
 
 def _leg_points(pose: table.Pose, hip_z: float) -> list[tuple[float, float]]:
@@ -117,7 +117,7 @@ def draw(ax, state: int, title: str | None = None) -> None:
     ax.add_patch(Rectangle((-0.25, hip_z), 0.5, 0.18, color="0.55"))
     for name, pose in zip(table.LEG_NAMES, leg_poses, strict=True):
         xs, zs = zip(*_leg_points(pose, hip_z), strict=True)
-        ax.plot(xs, zs, "-o", color=_COLOURS[name], linewidth=3, markersize=3, label=name)
+        ax.plot(xs, zs, "-o", color=LEG_COLOURS[name], linewidth=3, markersize=3, label=name)
     if title:
         ax.set_title(title, fontsize=9)
     ax.set(xlim=(-0.8, 0.8), ylim=(-0.05, 1.35), aspect="equal")

@@ -1,4 +1,5 @@
-"""The ``mjwalker`` command line: ``solve``, ``learn``, ``check``, ``walk``, ``video`` and ``demo``.
+"""The ``mjwalker`` command line: ``solve``, ``learn``, ``check``, ``walk``, ``video``, ``view``
+and ``demo``.
 
 It parses options and prints reports; the work is done by the package (:mod:`mjwalker.learning`,
 :mod:`mjwalker.trials`, :mod:`mjwalker.render`, ...). Every command prints a human report by
@@ -55,7 +56,39 @@ def _gait_report(gait: solvers.Gait) -> str:
     )
 
 
+CURVE_WINDOW = 100  # steps the learning curves average over
+
+
+def _check_plot(args: argparse.Namespace) -> None:
+    """Refuse a bad --plot name before the work starts."""
+    if args.plot:
+        from mjwalker import plots
+
+        plots.check_png(args.plot)
+
+
+def _plot(args: argparse.Namespace, draw: Callable[[], Any]) -> None:
+    """Write ``draw()``'s figure to ``--plot``, when given."""
+    if args.plot:
+        from mjwalker import plots
+
+        plots.save(draw(), args.plot)
+
+
+def _policy_grid(policy: Any, value: Any, start: int, rew: Any, title: str) -> Any:
+    from mjwalker import plots
+
+    return plots.policy_grid(policy, value, start=start, rew=rew, title=title)
+
+
+def _learning_plot(q: Any, curve: Any, title: str, **reference: Any) -> Any:
+    from mjwalker import plots
+
+    return plots.learning(q, curve, window=CURVE_WINDOW, title=title, **reference)
+
+
 def cmd_solve(args: argparse.Namespace) -> int:
+    _check_plot(args)
     rew = table.rewards(args.reward)
     policy, value = solvers.policy_iteration(table.TRANS, rew, args.gamma)
     gait = solvers.gait_cycle(policy, table.TRANS, args.start, rew)
@@ -68,12 +101,14 @@ def cmd_solve(args: argparse.Namespace) -> int:
         "cycle_actions": gait.actions,
         "reward_per_step": gait.reward_per_step,
     }
+    title = f"policy iteration, reward {args.reward}, gamma {args.gamma}"
+    _plot(args, lambda: _policy_grid(policy, value, args.start, rew, title))
     _emit(
         args,
         payload,
         lambda: (
-            f"policy iteration, reward {args.reward}, gamma {args.gamma}\n"
-            f"{_policy_table(policy, value)}\n\n{_gait_report(gait)}"
+            f"{title}\n{_policy_table(policy, value)}\n\n{_gait_report(gait)}"
+            + (f"\nwrote {args.plot}" if args.plot else "")
         ),
     )
     return 0
@@ -132,6 +167,16 @@ def _learn_table(args: argparse.Namespace, q: solvers.QSettings) -> int:
             gamma=args.gamma,
             reward=str(args.reward),
         )
+    _plot(
+        args,
+        lambda: _learning_plot(
+            result.Q,
+            result.reward_rate(CURVE_WINDOW),
+            f"Q-learning on the table, reward {args.reward}: eta {q.eta}, "
+            f"gamma {args.gamma}, epsilon {q.epsilon}, seed {args.seed}",
+            optimal_rate=learnt.optimal_gait.reward_per_step,
+        ),
+    )
 
     def report() -> str:
         verdict = (
@@ -149,8 +194,7 @@ def _learn_table(args: argparse.Namespace, q: solvers.QSettings) -> int:
             f"policy iteration's gait: {learnt.optimal_gait.reward_per_step:.3f} reward/step; "
             f"the learned policy is {verdict}",
         ]
-        if args.out:
-            lines.append(f"wrote {args.out}")
+        lines.extend(f"wrote {path}" for path in (args.out, args.plot) if path)
         return "\n".join(lines)
 
     _emit(args, payload, report)
@@ -185,6 +229,19 @@ def _learn_sim(args: argparse.Namespace, q: solvers.QSettings) -> int:
             steps=learnt.transitions,
             gamma=args.gamma,
         )
+    _plot(
+        args,
+        lambda: _learning_plot(
+            learnt.Q,
+            None if learnt.result is None else learnt.result.reward_rate(CURVE_WINDOW),
+            f"model identification in the sim, gamma {args.gamma}"
+            if learnt.method == "model"
+            else f"Q-learning in the sim, gamma {args.gamma}, seed {args.seed}",
+            unit="m",
+            optimal_rate=reference.distance / reference.transitions,
+            optimal_label="the table's walk gait",
+        ),
+    )
 
     def report() -> str:
         how = "model identification" if args.method == "model" else "Q-learning"
@@ -207,8 +264,7 @@ def _learn_sim(args: argparse.Namespace, q: solvers.QSettings) -> int:
                     f"  {move:<13} reward {stats['min']:+.3f} .. {stats['max']:+.3f} "
                     f"(mean {stats['mean']:+.3f})"
                 )
-        if args.out:
-            lines.append(f"wrote {args.out}")
+        lines.extend(f"wrote {path}" for path in (args.out, args.plot) if path)
         return "\n".join(lines)
 
     _emit(args, payload, report)
@@ -218,6 +274,7 @@ def _learn_sim(args: argparse.Namespace, q: solvers.QSettings) -> int:
 def cmd_learn(args: argparse.Namespace) -> int:
     from mjwalker import learning
 
+    _check_plot(args)
     if args.env == "table" and args.method == "model":
         raise validate.InvalidArgumentError("--method model learns from the sim: add --env sim")
     q = learning.q_settings(args.env, **{name: getattr(args, name) for name in arguments.Q_OPTIONS})
@@ -336,6 +393,26 @@ def cmd_video(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_view(args: argparse.Namespace) -> int:
+    from mjwalker import viewer
+
+    policy, source = (None, "your keys") if args.manual else _policy_from(args)
+    start = args.start if args.start is not None else (0 if args.manual else 1)
+    shown = viewer.view(
+        policy,
+        seconds=args.seconds,
+        speed=args.speed,
+        start=start,
+        settings=arguments.sim_settings(args),
+        report=lambda line: print(line, flush=True),
+    )
+    print(
+        f"{source}: {shown.transitions} actions in {shown.wall_s:.1f} s, {shown.falls} falls, "
+        f"{shown.distance:+.2f} m walked"
+    )
+    return 0
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     from mjwalker import learning, render, trials
     from mjwalker.sim import WalkerSim
@@ -394,8 +471,32 @@ def cmd_demo(args: argparse.Namespace) -> int:
         f"{recorded['distance']:.2f} m walked"
     )
     strip_path = cartoon.save_strip(gait.cycle + gait.cycle[:1], out_dir / "gait.png", gait.actions)
+    from mjwalker import plots
+
+    rew = table.REWARDS[table.DEFAULT_REWARD]
+    grid_path = plots.save(
+        _policy_grid(
+            policy,
+            solvers.evaluate(policy, table.TRANS, rew, 0.9),
+            0,
+            rew,
+            "policy iteration, reward walk, gamma 0.9",
+        ),
+        out_dir / "policy_grid.png",
+    )
+    learning_path = plots.save(
+        _learning_plot(
+            learnt.Q,
+            learnt.reward_rate(CURVE_WINDOW),
+            f"Q-learning on the table, reward walk, {learnt.steps} steps, seed 0",
+            optimal_rate=on_table.optimal_gait.reward_per_step,
+        ),
+        out_dir / "learning.png",
+    )
     print(f"\nwrote {policy_path} (learned policy and Q table)")
     print(f"wrote {strip_path} (cartoon strip of the gait)")
+    print(f"wrote {grid_path} (the 16 states with the policy's actions and values, gait marked)")
+    print(f"wrote {learning_path} (Q-learning's learning curve and Q table)")
     print(f"wrote {sim_policy_path} (policy and Q table learnt in the sim)")
     print(f"wrote {video_path} (video of the learnt gait walking in MuJoCo)")
     return 0
@@ -407,14 +508,23 @@ COMMANDS = {
     "check": cmd_check,
     "walk": cmd_walk,
     "video": cmd_video,
+    "view": cmd_view,
     "demo": cmd_demo,
 }
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from mjwalker.render import use_egl_by_default
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # Before anything imports mujoco (building the parser does): the viewer's window wants GLFW,
+    # everything else renders offscreen.
+    if argv[:1] == ["view"]:
+        from mjwalker.viewer import use_glfw
 
-    use_egl_by_default()  # before anything imports mujoco
+        use_glfw()
+    else:
+        from mjwalker.render import use_egl_by_default
+
+        use_egl_by_default()
     args = arguments.build_parser().parse_args(argv)
     try:
         return COMMANDS[args.command](args)

@@ -4,9 +4,10 @@ and ``load()``, which returns a ``dm_env.Environment``.
 One environment step is one abstract action, done as :meth:`mjwalker.sim.WalkerSim.go` does it:
 the moving leg's joint targets are eased in over ``sim.EASE_CHUNKS`` control updates, then held
 for the rest of the action time. dm_control's ``control.Environment`` steps the physics a fixed
-number of substeps with one control per step, so an action does not fit it; ``Environment`` here
-keeps its contract (``Task`` hooks, reset on the step after the last, discount 0 on termination
-and 1 at the time limit) and lets ``Walk.before_step`` drive the physics through the action.
+number of substeps with one control per step, so an action does not fit its ``step()``;
+``Environment`` here is a ``control.Environment`` that keeps its contract (``Task`` hooks, reset
+on the step after the last, discount 0 on termination and 1 at the time limit) and lets
+``Walk.before_step`` drive the physics through the action.
 """
 
 from __future__ import annotations
@@ -155,27 +156,27 @@ class Walk(base.Task, sim.SettingsView):
         return 0.0 if self.terminate_on_fall and self._fell else None
 
 
-class Environment(dm_env.Environment):
-    """A ``dm_env.Environment`` of a physics and a task whose ``before_step`` does a whole action.
+class Environment(control.Environment):
+    """A ``control.Environment`` of a physics and a task whose ``before_step`` does a whole action.
 
     ``step()`` calls the task's ``before_step``, ``after_step``, ``get_reward``,
     ``get_observation`` and ``get_termination``; an episode ends on termination (discount 0)
     or after ``time_limit`` steps (discount 1), and the step after its last starts a new one.
+    Being a ``control.Environment``, it is what dm_control's clients expect, e.g. shimmy's
+    ``DmControlCompatibilityV0`` (Gymnasium's dm_control wrapper).
     """
 
     def __init__(self, physics: Physics, task: Walk, time_limit: int = DEFAULT_TIME_LIMIT):
-        self._physics, self._task = physics, task
+        ease_substeps, hold_substeps = task.substeps(physics)
+        # control_timestep() is then one action's sim time; the task's before_step steps it.
+        super().__init__(
+            physics,
+            task,
+            n_sub_steps=sim.EASE_CHUNKS * ease_substeps + hold_substeps,
+            legacy_step=False,
+        )
         self.time_limit = validate.positive_int(time_limit, "time_limit")
         self._steps = 0
-        self._reset_next_step = True
-
-    @property
-    def physics(self) -> Physics:
-        return self._physics
-
-    @property
-    def task(self) -> Walk:
-        return self._task
 
     def reset(self) -> dm_env.TimeStep:
         self._reset_next_step = False
@@ -208,17 +209,6 @@ class Environment(dm_env.Environment):
             timestep = dm_env.transition(reward, observation)
         self._reset_next_step = timestep.last()
         return timestep
-
-    def action_spec(self) -> specs.DiscreteArray:
-        return self._task.action_spec(self._physics)
-
-    def observation_spec(self) -> collections.OrderedDict:
-        return self._task.observation_spec(self._physics)
-
-    def control_timestep(self) -> float:
-        """Simulated seconds per step (one action)."""
-        ease_substeps, hold_substeps = self._task.substeps(self._physics)
-        return self._physics.timestep() * (sim.EASE_CHUNKS * ease_substeps + hold_substeps)
 
 
 def load(

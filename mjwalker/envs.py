@@ -191,7 +191,9 @@ class WalkerSimEnv(gym.Env):
              terminate_on_fall=True, start_state=0, width=640, height=480, camera="side")
     ```
     - ``render_mode``: None or "rgb_array" (an ``(height, width, 3)`` uint8 frame; needs an
-      OpenGL context, e.g. ``MUJOCO_GL=egl``).
+      OpenGL context, e.g. ``MUJOCO_GL=egl``). The renderer is made on the first ``render()``
+      and works from any thread that calls it; the env pickles and deep-copies (a copy makes its
+      own renderer), so vector envs work with every start method.
     - ``action_time``, ``fall_penalty``, and any other field of ``mjwalker.sim.SimSettings``:
       the sim's settings, passed to ``WalkerSim`` (simulated seconds per action; subtracted from
       the reward when the body falls).
@@ -227,8 +229,11 @@ class WalkerSimEnv(gym.Env):
         self.camera = render.check_camera(model, camera)
         self.observation_space = spaces.Discrete(table.N_STATES)
         self.action_space = spaces.Discrete(table.N_ACTIONS)
+        # made on the first render(), so that building the env makes no GL context
         self._renderer = (
-            render.renderer(model, self.width, self.height) if render_mode == "rgb_array" else None
+            render.ThreadRenderer(model, self.width, self.height, self.camera)
+            if render_mode == "rgb_array"
+            else None
         )
 
     def reset(
@@ -262,8 +267,7 @@ class WalkerSimEnv(gym.Env):
         if self._renderer is None:
             _warn_no_render_mode(self)
             return None
-        self._renderer.update_scene(self.sim.data, camera=self.camera)
-        return self._renderer.render()
+        return self._renderer.render(self.sim.data)
 
     def close(self) -> None:
         if self._renderer is not None:

@@ -26,3 +26,7 @@ class PhysicsError(MjwalkerError, RuntimeError):
 
 class RenderError(MjwalkerError, RuntimeError):
     """No OpenGL context could be created for offscreen rendering."""
+
+
+class DisplayError(MjwalkerError, RuntimeError):
+    """No window can be opened for MuJoCo's interactive viewer (no display, or none reachable)."""

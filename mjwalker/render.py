@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import subprocess
+import threading
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -217,3 +218,64 @@ class Mp4Writer:
             message = self._process.stderr.read().decode(errors="replace").strip()
         if error_type is None and self._process.returncode:
             raise RenderError(f"ffmpeg could not write the video: {message.splitlines()[-1:]}")
+
+
+class ThreadRenderer:
+    """Offscreen frames of a model's data, for an environment's ``render()``.
+
+    An OpenGL context is current in one thread at a time, so the ``mujoco.Renderer`` is made on
+    the first ``render()`` inside a thread of its own, which does all the GL work: any thread may
+    call ``render()``. Nothing GL-related is made before then, so an environment built in one
+    process (Gymnasium's vector envs build one in the parent) and used in a forked or spawned one
+    never carries a GL context over. Pickling and copying drop the renderer, and a copy makes
+    its own on its first frame; so does a forked child, whose copy of the parent's context
+    cannot be used.
+    """
+
+    def __init__(self, model, width: int, height: int, camera: str | int = DEFAULT_CAMERA):
+        self.model, self.width, self.height = model, width, height
+        self.camera = check_camera(model, camera)
+        self.__setstate__({})
+
+    def render(self, data) -> np.ndarray:
+        """An ``(height, width, 3)`` uint8 frame of ``data`` from the camera."""
+        return self._thread().submit(self._render, data).result()
+
+    def _thread(self):
+        """The GL thread, started on first use (one, even when threads race to the first
+        frame), and again in a forked child, where the parent's is not running."""
+        with self._starting:
+            if self._pid != os.getpid():
+                self._gl_thread = self._renderer = None
+                self._pid = os.getpid()
+            if self._gl_thread is None:
+                from concurrent.futures import ThreadPoolExecutor
+
+                self._gl_thread = ThreadPoolExecutor(1, thread_name_prefix="mjwalker-gl")
+            return self._gl_thread
+
+    def _render(self, data) -> np.ndarray:
+        if self._renderer is None:
+            self._renderer = renderer(self.model, self.width, self.height)
+        self._renderer.update_scene(data, camera=self.camera)
+        return self._renderer.render()
+
+    def close(self) -> None:
+        if self._gl_thread is not None and self._pid == os.getpid():
+            if self._renderer is not None:
+                self._gl_thread.submit(self._renderer.close).result()
+            self._gl_thread.shutdown()
+        self._gl_thread = self._renderer = None
+
+    def __getstate__(self) -> dict:
+        return {
+            name: value
+            for name, value in self.__dict__.items()
+            if name in ("model", "width", "height", "camera")
+        }
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._gl_thread = self._renderer = None
+        self._starting = threading.Lock()
+        self._pid = os.getpid()

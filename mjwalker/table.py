@@ -98,6 +98,8 @@ N_ACTIONS = len(TRANS[0])
 LEG_MOVES = tuple(
     tuple(leg_move(state, action) for action in range(N_ACTIONS)) for state in range(N_STATES)
 )
+# What each action does, by action number (the lab's Table 1)
+ACTION_NAMES = ("right up/down", "right back/forward", "left up/down", "left back/forward")
 
 
 class Move(enum.Enum):

@@ -103,7 +103,14 @@ def test_sim_settings_are_options_of_every_sim_command(capsys):
 def test_demo_writes_what_it_says(capsys, tmp_path):
     code, out, _ = run(capsys, "demo", "--out-dir", str(tmp_path))
     assert code == 0
-    for name in ("policy.json", "gait.png", "sim_policy.json", "walk.mp4"):
+    for name in (
+        "policy.json",
+        "gait.png",
+        "policy_grid.png",
+        "learning.png",
+        "sim_policy.json",
+        "walk.mp4",
+    ):
         assert (tmp_path / name).stat().st_size > 0 and f"wrote {tmp_path / name}" in out
     assert "64/64 agree" in out and "160/160 agree, 0 falls" in out
     assert len(files.read_policy(tmp_path / "sim_policy.json")) == 16

@@ -35,7 +35,7 @@ def test_experiments_run_end_to_end_on_tiny_settings(tmp_path):
 
 
 def test_benchmarks_run_on_tiny_settings(tmp_path):
-    for script in ("bench.py", "bench_learning.py"):
+    for script in ("bench.py", "bench_learning.py", "bench_clients.py"):
         out = tmp_path / f"{script}.json"
         result = subprocess.run(
             [sys.executable, str(SCRIPTS / script), "--quick", "--json", str(out)],

@@ -1,0 +1,41 @@
+"""notebooks/lab.ipynb runs top to bottom, as a student would run it from a fresh install."""
+
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+NOTEBOOK = Path(__file__).resolve().parent.parent / "notebooks" / "lab.ipynb"
+
+
+@pytest.fixture(scope="module")
+def stored():
+    return nbformat.read(NOTEBOOK, as_version=4)
+
+
+def test_the_notebook_is_stored_without_outputs(stored):
+    nbformat.validate(stored)
+    for cell in stored.cells:
+        if cell.cell_type == "code":
+            assert cell.outputs == [] and cell.execution_count is None, cell.source[:60]
+
+
+def test_the_notebook_runs_top_to_bottom_and_shows_the_video(stored, tmp_path):
+    notebook = nbformat.from_dict(stored)
+    # any error in any cell raises CellExecutionError, naming the cell
+    NotebookClient(
+        notebook, timeout=300, kernel_name="python3", resources={"metadata": {"path": tmp_path}}
+    ).execute()
+    outputs = [output for cell in notebook.cells for output in cell.get("outputs", [])]
+    assert not [output for output in outputs if output.output_type == "error"]
+    videos = [
+        output.data["text/html"]
+        for output in outputs
+        if "text/html" in output.get("data", {}) and "<video" in output.data["text/html"]
+    ]
+    assert len(videos) == 1 and "data:video/mp4;base64," in videos[0]
+    assert len(videos[0]) > 10_000  # the MP4 itself, embedded
+    pictures = [output for output in outputs if "image/png" in output.get("data", {})]
+    assert len(pictures) >= 6
+    assert (tmp_path / "lab-out" / "walk.mp4").stat().st_size > 10_000

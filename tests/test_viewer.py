@@ -1,0 +1,136 @@
+"""``mjwalker view`` in MuJoCo's viewer, under a virtual X server (Xvfb), as a user sees it."""
+
+import colorsys
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from PIL import Image, ImageGrab
+
+from mjwalker import sim
+
+XVFB, XDOTOOL = shutil.which("Xvfb"), shutil.which("xdotool")
+# CI installs both (.ci/run); elsewhere the window tests need them installed
+needs_x = pytest.mark.skipif(
+    not (XVFB and XDOTOOL) and not os.environ.get("CI"),
+    reason="needs Xvfb and xdotool (Debian: apt-get install xvfb xdotool)",
+)
+TRANSITION = re.compile(
+    r"state\s+(\d+)\s+action (\d) \(.*\)\s+->\s+state\s+(\d+)\s+dx ([+-]\d+\.\d+) m\s+fall (yes|no)"
+)
+
+
+@pytest.fixture(scope="module")
+def display():
+    """A fresh Xvfb display, its number chosen by Xvfb itself."""
+    read, write = os.pipe()
+    server = subprocess.Popen(
+        [XVFB, "-displayfd", str(write), "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
+        pass_fds=(write,),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    os.close(write)
+    with os.fdopen(read) as announced:
+        number = announced.readline().strip()
+    assert number.isdigit(), "Xvfb did not start"
+    yield f":{number}"
+    server.terminate()
+    server.wait(10)
+
+
+def start_view(display, *argv):
+    """``mjwalker view`` on ``display``, once it says its window is open. The tests' MUJOCO_GL
+    (egl) is passed on: view has to pick GLFW itself."""
+    viewer = subprocess.Popen(
+        [sys.executable, "-m", "mjwalker", "view", *argv],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "DISPLAY": display},
+    )
+    opened = viewer.stdout.readline()
+    assert "viewer is open" in opened, viewer.communicate(timeout=30)
+    return viewer
+
+
+def screenshot(display):
+    return np.asarray(ImageGrab.grab(xdisplay=display).convert("RGB"))
+
+
+def leg_mask(image, geom):
+    """Pixels of the colour of ``geom`` (its hue, saturated) as models/walker.xml gives it."""
+    hue, saturation, _ = colorsys.rgb_to_hsv(*sim.load_model().geom(geom).rgba[:3])
+    hsv = np.asarray(Image.fromarray(image).convert("HSV"), dtype=float) / 255
+    distance = np.abs(hsv[..., 0] - hue)
+    distance = np.minimum(distance, 1 - distance)  # hue is an angle
+    return (distance < 0.04) & (hsv[..., 1] > 0.8 * saturation) & (hsv[..., 2] > 0.25)
+
+
+@needs_x
+def test_view_shows_the_robot_walking(display):
+    viewer = start_view(display, "--seconds", "3")
+    time.sleep(0.7)
+    first = screenshot(display)
+    time.sleep(1.0)
+    second = screenshot(display)
+    out, err = viewer.communicate(timeout=60)
+    assert viewer.returncode == 0, err
+    for shot in (first, second):
+        assert leg_mask(shot, "right_thigh").sum() > 200  # the right leg, red
+        assert leg_mask(shot, "left_thigh").sum() > 200  # the left leg, blue
+    # the legs moved between the two screenshots (not only the overlay's numbers)
+    assert (leg_mask(first, "right_thigh") != leg_mask(second, "right_thigh")).sum() > 100
+    actions, falls, distance = re.search(
+        r"(\d+) actions in [\d.]+ s, (\d+) falls, ([+-][\d.]+) m walked", out
+    ).groups()
+    assert int(actions) > 0 and int(falls) == 0 and float(distance) > 0
+
+
+@needs_x
+def test_view_manual_takes_the_keys_pressed(display):
+    viewer = start_view(display, "--manual", "--seconds", "4")
+    keyboard = {**os.environ, "DISPLAY": display}
+    for key in ("Right", "Down", "Return", "Left", "Down"):
+        subprocess.run([XDOTOOL, "key", key], env=keyboard, check=True)
+        time.sleep(0.1)
+    out, err = viewer.communicate(timeout=60)
+    assert viewer.returncode == 0, err
+    lines = out.splitlines()
+    taken = [
+        tuple(map(int, match.groups()[:3]))
+        for match in map(TRANSITION.search, lines)
+        if match is not None
+    ]
+    # from state 0: lift the right leg, swing it forward; reset; lift the left leg, then the
+    # right leg's back/forward in state 4, which is the table's backward push of the left foot
+    assert taken == [(0, 0, 1), (1, 1, 2), (0, 2, 4), (4, 1, 7)]
+    assert lines.index("reset: state 0") == 2  # after the first two transitions
+    assert [match.group(5) for match in map(TRANSITION.search, lines) if match] == ["no"] * 4
+
+
+def run_view(environment):
+    return subprocess.run(
+        [sys.executable, "-m", "mjwalker", "view", "--seconds", "1"],
+        capture_output=True,
+        text=True,
+        env=environment,
+        timeout=60,
+    )
+
+
+def test_view_without_a_display_says_so_in_one_line():
+    done = run_view({k: v for k, v in os.environ.items() if k != "DISPLAY"})
+    assert done.returncode == 2 and done.stderr.count("\n") == 1
+    assert "DISPLAY" in done.stderr and "Xvfb" in done.stderr
+
+
+def test_view_with_an_unreachable_display_says_so_in_one_line():
+    done = run_view({**os.environ, "DISPLAY": ":4321"})
+    assert done.returncode == 2 and done.stderr.count("\n") == 1
+    assert "DISPLAY=:4321" in done.stderr and "Xvfb" in done.stderr
