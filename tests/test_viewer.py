@@ -134,3 +134,22 @@ def test_view_with_an_unreachable_display_says_so_in_one_line():
     done = run_view({**os.environ, "DISPLAY": ":4321"})
     assert done.returncode == 2 and done.stderr.count("\n") == 1
     assert "DISPLAY=:4321" in done.stderr and "Xvfb" in done.stderr
+
+
+@needs_x
+def test_view_selects_glfw_before_mujoco_loads_whatever_mujoco_gl_says(display):
+    code = (
+        "from mjwalker import cli\n"
+        "assert cli.main(['view', '--seconds', '0.3']) == 0\n"
+        "import mujoco\n"
+        "print(mujoco.GLContext.__module__)\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "DISPLAY": display, "MUJOCO_GL": "egl"},
+        timeout=60,
+        check=True,
+    )
+    assert done.stdout.splitlines()[-1] == "mujoco.glfw"
