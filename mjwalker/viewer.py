@@ -49,9 +49,10 @@ def use_glfw() -> None:
 
 
 def check_display() -> str:
-    """The X display the viewer's window opens on; ``DisplayError`` when there is none."""
-    display = os.environ.get("DISPLAY", "")
-    if not display:
+    """The display the viewer's window opens on; ``DisplayError`` when there is none. (macOS and
+    Windows open windows without a ``DISPLAY``.)"""
+    display = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY", "")
+    if not display and sys.platform not in ("darwin", "win32"):
         raise DisplayError(
             "no display for the viewer's window: set DISPLAY, or on a machine without one run "
             "it under Xvfb (e.g. xvfb-run -a mjwalker view)"
@@ -145,13 +146,19 @@ class Viewer:
 
         walker = self.walker
         before = set(threading.enumerate())
-        self._handle = mujoco.viewer.launch_passive(
-            walker.model,
-            walker.data,
-            key_callback=self.keys.put,
-            show_left_ui=False,
-            show_right_ui=False,
-        )
+        try:
+            self._handle = mujoco.viewer.launch_passive(
+                walker.model,
+                walker.data,
+                key_callback=self.keys.put,
+                show_left_ui=False,
+                show_right_ui=False,
+            )
+        except RuntimeError as error:  # on macOS: not run under mjpython
+            raise DisplayError(
+                f"MuJoCo's viewer cannot start here ({error}); on macOS run: "
+                "mjpython -m mjwalker view"
+            ) from None
         window_threads = set(threading.enumerate()) - before
         opened = time.perf_counter()
         if seconds is not None:
