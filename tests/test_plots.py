@@ -69,3 +69,14 @@ def test_a_plot_name_must_end_in_png(tmp_path, capsys):
     assert capsys.readouterr().err.count("\n") == 1 and not list(tmp_path.iterdir())
     with pytest.raises(InvalidArgumentError):
         plots.save(plots.learning(np.zeros((16, 4))), tmp_path / "q.svg")
+
+
+def test_learn_in_the_sim_plots_metres_per_step_against_the_table_gait(tmp_path, capsys):
+    curve = tmp_path / "sim.png"
+    argv = ["learn", "--env", "sim", "--steps", "200", "--seed", "0", "--plot", str(curve)]
+    assert cli.main(argv) == 0
+    assert f"wrote {curve}" in capsys.readouterr().out
+    assert np.asarray(Image.open(curve).convert("RGB")).shape == (620, 1120, 3)
+    model = tmp_path / "model.png"  # model identification has no learning curve: the Q table alone
+    assert cli.main(["learn", "--env", "sim", "--method", "model", "--plot", str(model)]) == 0
+    assert np.asarray(Image.open(model).convert("RGB")).shape == (620, 600, 3)
