@@ -2,7 +2,7 @@
 and ``load()``, which returns a ``dm_env.Environment``.
 
 One environment step is one abstract action, done as :meth:`mjwalker.sim.WalkerSim.go` does it:
-the moving leg's joint targets are eased in over ``sim.EASE_CHUNKS`` control updates, then held
+the moving leg's joint targets are eased in (:func:`mjwalker.sim.action_steps`), then held
 for the rest of the action time. dm_control's ``control.Environment`` steps the physics a fixed
 number of substeps with one control per step, so an action does not fit its ``step()``;
 ``Environment`` here is a ``control.Environment`` that keeps its contract (``Task`` hooks, reset
@@ -13,6 +13,7 @@ on the step after the last, discount 0 on termination and 1 at the time limit) a
 from __future__ import annotations
 
 import collections
+import copy
 
 import dm_env
 import numpy as np
@@ -103,9 +104,11 @@ class Walk(base.Task, sim.SettingsView):
         self.terminate_on_fall = bool(terminate_on_fall)
         self._x_before = 0.0
         self._was_down = self._fell = False
+        self._state = 0  # the state last read, with the sensor noise of ``joint_noise``
 
     def initialize_episode(self, physics: Physics) -> None:
-        physics.rest_in(sim.start_state(self.start_state, self.random))
+        self._state = sim.start_state(self.start_state, self.random)
+        physics.rest_in(self._state)
         self._note_start(physics)
         super().initialize_episode(physics)
 
@@ -114,16 +117,17 @@ class Walk(base.Task, sim.SettingsView):
 
     def before_step(self, action: object, physics: Physics) -> None:
         """Do the whole action: ease the moving leg's targets in, then hold them."""
-        leg, start_pose, end_pose = sim.leg_move(physics.state(), _action(action))
+        leg, start_pose, end_pose = sim.leg_move(self._state, _action(action))
         self._note_start(physics)
-        physics.body.move_leg(leg, start_pose, end_pose, self.substeps(physics), physics.step)
+        physics.body.move_leg(leg, start_pose, end_pose, self.steps(physics), physics.step)
 
-    def substeps(self, physics: Physics) -> tuple[int, int]:
-        """Physics steps per easing chunk and of the final hold, as WalkerSim takes them."""
-        return sim.action_substeps(self.action_time, physics.timestep())
+    def steps(self, physics: Physics) -> sim.ActionSteps:
+        """The physics steps of an action, as WalkerSim takes them."""
+        return sim.action_steps(self.action_time, physics.timestep())
 
     def after_step(self, physics: Physics) -> None:
         self._fell = sim.fall_edge(self._was_down, physics.fallen())
+        self._state = sim.read_state(physics.joint_angles(), self.settings.joint_noise, self.random)
         super().after_step(physics)
 
     def fault(self, physics: Physics) -> str:
@@ -143,7 +147,7 @@ class Walk(base.Task, sim.SettingsView):
 
     def get_observation(self, physics: Physics) -> collections.OrderedDict:
         return collections.OrderedDict(
-            state=np.array(physics.state(), dtype=np.int32),
+            state=np.array(self._state, dtype=np.int32),
             torso_x=np.array(physics.torso_x()),
             torso_height=np.array(physics.torso_height()),
             joint_angles=physics.joint_angles(),
@@ -167,12 +171,11 @@ class Environment(control.Environment):
     """
 
     def __init__(self, physics: Physics, task: Walk, time_limit: int = DEFAULT_TIME_LIMIT):
-        ease_substeps, hold_substeps = task.substeps(physics)
         # control_timestep() is then one action's sim time; the task's before_step steps it.
         super().__init__(
             physics,
             task,
-            n_sub_steps=sim.EASE_CHUNKS * ease_substeps + hold_substeps,
+            n_sub_steps=task.steps(physics).total,
             legacy_step=False,
         )
         self.time_limit = validate.positive_int(time_limit, "time_limit")
@@ -217,6 +220,9 @@ def load(
     """The walk environment: ``Walk(**task_kwargs)`` seeded with ``seed``, ``time_limit``
     actions per episode. ``task_kwargs`` take the :class:`mjwalker.sim.SimSettings` fields too."""
     task = Walk(random=validate.seed(seed), **task_kwargs)
-    # The model WalkerSim loads, so that both sims always step the same physics.
-    physics = Physics.from_model(wrapper.MjModel(sim.load_model()))
+    # The model WalkerSim loads, with the same physics variations, so both sims step the same.
+    nominal = sim.load_model()
+    model = copy.copy(nominal)
+    sim.set_physics(model, task.settings, nominal)
+    physics = Physics.from_model(wrapper.MjModel(model))
     return Environment(physics, task, time_limit)

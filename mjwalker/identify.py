@@ -19,7 +19,6 @@ from mujoco import rollout
 from mjwalker import solvers, table, validate
 from mjwalker.sim import (
     WalkerSim,
-    discretise,
     ease_schedule,
     fall_edge,
     is_down,
@@ -39,12 +38,12 @@ def _controls(sim: WalkerSim, state: int, action: int) -> np.ndarray:
     leg_ctrl = sim.body.leg_ctrl
     targets = np.zeros(sim.model.nu)
     targets[leg_ctrl] = np.concatenate([pose_targets(pose) for pose in table.decode(state)])
-    ease_substeps, hold_substeps = sim.substeps
+    steps = sim.steps
     rows = []
-    for chunk in ease_schedule(start_pose, end_pose):
+    for chunk in ease_schedule(start_pose, end_pose, steps.chunks):
         targets[leg_ctrl[2 * leg : 2 * leg + 2]] = chunk
-        rows.extend([targets.copy()] * ease_substeps)
-    rows.extend([targets.copy()] * hold_substeps)
+        rows.extend([targets.copy()] * steps.chunk)
+    rows.extend([targets.copy()] * steps.hold)
     return np.array(rows)
 
 
@@ -118,7 +117,7 @@ class BatchProber:
             action,
             table.classify(state, action),
             table.TRANS[state][action],
-            discretise(qpos[body.leg_qpos]),
+            self.sim.read_state(qpos[body.leg_qpos]),
             body.torso_x(qpos) - body.torso_x(qpos0),
             fall_edge(start[2], is_down(body.torso_z(qpos))),
         )

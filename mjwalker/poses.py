@@ -30,7 +30,6 @@ UP_BEND = 0.8  # rad, knee bend a of an up leg: the foot rises about 0.13 m
 UP_THRESHOLD = 0.55  # rad, a leg bent more than this is up (a down leg bends at most 0.38 rad)
 # m, height of the hip over the centre of a down leg's foot (the foot's bottom is FOOT_RADIUS lower)
 STAND_HEIGHT = 2 * LINK_LENGTH * math.cos(DOWN_BEND) * math.cos(LEG_ANGLE)
-EASE_CHUNKS = 12  # control updates while easing a leg from one pose to the next
 
 
 def down_bend(leg_angle: float) -> float:
@@ -61,7 +60,7 @@ def pose_targets(pose: int) -> tuple[float, float]:
 
 
 @cache
-def ease_schedule(start_pose: int, end_pose: int, chunks: int = EASE_CHUNKS) -> np.ndarray:
+def ease_schedule(start_pose: int, end_pose: int, chunks: int) -> np.ndarray:
     """``(chunks, 2)`` hip/knee targets easing a leg from one pose to another (cosine ramp)."""
     (th0, up0), (th1, up1) = pose_geometry(start_pose), pose_geometry(end_pose)
     weights = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, chunks + 1) / chunks)

@@ -6,9 +6,15 @@ Poses
 
 Actions
     An action (:func:`leg_move`: which leg, from which pose to which) eases that leg's joint targets
-    in along a cosine ramp in ``EASE_CHUNKS`` control updates over ``EASE_FRACTION`` of
-    ``action_time``, then holds them for the rest of ``action_time`` before the state is read back.
-    Jumping the targets instead makes strokes slip.
+    in along a cosine ramp over ``EASE_FRACTION`` of ``action_time``, moving them every
+    ``CONTROL_PERIOD`` (:func:`action_steps`), then holds them for the rest of ``action_time``
+    before the state is read back. The ramp is slow enough for the push to be quasi-static: the
+    stance foot stays put and the body moves as far as the leg's stroke carries it
+    (:mod:`mjwalker.fidelity` measures it).
+
+Physics variations
+    :class:`SimSettings` also holds the timestep, friction, mass and servo-stiffness factors,
+    slope and joint-reading noise; :func:`set_physics` applies them to the loaded model.
 
 Falls and reward
     The torso's height and its floor contact say whether the body is standing or down
@@ -20,6 +26,7 @@ Falls and reward
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, fields, replace
@@ -33,7 +40,6 @@ from mjwalker import table, validate
 from mjwalker.errors import InvalidArgumentError, ModelNotFoundError, PhysicsError
 from mjwalker.poses import (  # noqa: F401  (the pose geometry, re-exported for sim users)
     DOWN_BEND,
-    EASE_CHUNKS,
     FOOT_RADIUS,
     LEG_ANGLE,
     LINK_LENGTH,
@@ -53,9 +59,14 @@ from mjwalker.table import leg_move  # noqa: F401  (the action's leg move, defin
 # m, torso origin (hip) height below which the body is down; standing: 0.49, crouching: 0.36. The
 # torso's underside is at its origin, so a torso touching the floor is always below this too.
 FALL_HEIGHT = 0.42
-EASE_FRACTION = 0.8  # of action_time spent easing targets in; the rest holds them
-DEFAULT_ACTION_TIME = 0.25  # s of sim time per action
-SETTLE_TIME = 0.3  # s the body rests after being put into a state by reset()
+# An action eases its targets in over EASE_FRACTION of action_time, moving them every
+# CONTROL_PERIOD, then holds them. At 0.8 s a push (the hip's 0.36 m stroke) peaks at about 0.6 g
+# of torso acceleration, well inside what friction 1 gives, so the stance foot stays put; a few
+# big target steps instead would jerk the body.
+DEFAULT_ACTION_TIME = 0.8  # s of sim time per action
+EASE_FRACTION = 0.9
+CONTROL_PERIOD = 0.002  # s between target updates while easing
+SETTLE_TIME = 0.5  # s the body rests after being put into a state by reset()
 # Subtracted from the reward (m of displacement) when the body falls: worth more than two pushes,
 # so that gaits which fall and drag the crouched body along do not pay.
 DEFAULT_FALL_PENALTY = 1.0
@@ -91,6 +102,34 @@ class SimSettings:
         lambda value: validate.real(value, "fall_penalty", 0.0, 1e6),
         "reward subtracted when an action takes the body from standing to down",
     )
+    # Physics variations; None means the model's own value.
+    timestep: float | None = _setting(
+        None,
+        lambda value: _or_none(value, lambda v: validate.real(v, "timestep", 1e-5, 0.01)),
+        "physics timestep in s",
+    )
+    friction: float | None = _setting(
+        None,
+        lambda value: _or_none(value, lambda v: validate.real(v, "friction", 0.05, 5.0)),
+        "sliding friction of the feet and the floor",
+    )
+    torso_mass_scale: float = _setting(
+        1.0, lambda value: _scale(value, "torso_mass_scale"), "torso mass and inertia factor"
+    )
+    leg_mass_scale: float = _setting(
+        1.0, lambda value: _scale(value, "leg_mass_scale"), "leg mass and inertia factor"
+    )
+    kp_scale: float = _setting(1.0, lambda value: _scale(value, "kp_scale"), "servo stiffness factor")
+    slope: float = _setting(
+        0.0,
+        lambda value: validate.real(value, "slope", -30.0, 30.0),
+        "floor slope in degrees, + uphill (as tilted gravity)",
+    )
+    joint_noise: float = _setting(
+        0.0,
+        lambda value: validate.real(value, "joint_noise", 0.0, 0.5),
+        "std (rad) of Gaussian noise on the joint reading before discretisation",
+    )
 
     def __post_init__(self) -> None:
         for setting in fields(self):
@@ -107,6 +146,54 @@ class SimSettings:
                 f"unknown sim setting {unknown[0]!r}: use one of {', '.join(names)}"
             )
         return replace(settings or cls(), **changes)
+
+
+def _or_none(value: Any, check: Callable[[Any], Any]) -> Any:
+    return None if value is None else check(value)
+
+
+def _scale(value: Any, name: str) -> float:
+    return validate.real(value, name, 0.1, 10.0)
+
+
+# The ranges of domain randomisation and of the robustness target (a SimSettings field each).
+VARIATION_RANGES: dict[str, tuple[float, float]] = {
+    "friction": (0.6, 1.5),
+    "torso_mass_scale": (0.7, 1.3),
+    "leg_mass_scale": (0.7, 1.3),
+    "kp_scale": (0.7, 1.3),
+    "slope": (-5.0, 5.0),  # degrees, + uphill
+    "joint_noise": (0.02, 0.02),  # rad, std of the joint reading
+}
+
+
+def draw_variation(rng: np.random.Generator) -> dict[str, float]:
+    """One physics variation drawn uniformly from VARIATION_RANGES with ``rng``."""
+    return {name: float(rng.uniform(low, high)) for name, (low, high) in VARIATION_RANGES.items()}
+
+
+LEG_BODIES = [f"{leg}_{part}" for leg in table.LEG_NAMES for part in ("thigh", "shin")]
+
+
+def set_physics(model: mujoco.MjModel, settings: SimSettings, nominal: mujoco.MjModel) -> None:
+    """Give ``model`` the physics variations of ``settings``, each relative to ``nominal`` (the
+    model as loaded), so that setting them again never compounds."""
+    model.opt.timestep = settings.timestep or nominal.opt.timestep
+    tilt = math.radians(settings.slope)  # uphill: gravity leans back, against walking forward
+    g = float(np.linalg.norm(nominal.opt.gravity))
+    model.opt.gravity[:] = (-g * math.sin(tilt), 0.0, -g * math.cos(tilt))
+    for name in ("floor", *(f"{leg}_foot" for leg in table.LEG_NAMES)):
+        geom = model.geom(name).id
+        given = settings.friction
+        model.geom_friction[geom, 0] = nominal.geom_friction[geom, 0] if given is None else given
+    scales = {"torso": settings.torso_mass_scale} | dict.fromkeys(LEG_BODIES, settings.leg_mass_scale)
+    for name, scale in scales.items():
+        body = model.body(name).id
+        model.body_mass[body] = nominal.body_mass[body] * scale
+        model.body_inertia[body] = nominal.body_inertia[body] * scale
+    # A position servo's force is kp (target - q) - kv qdot: gain kp, bias -kp q.
+    model.actuator_gainprm[:, 0] = nominal.actuator_gainprm[:, 0] * settings.kp_scale
+    model.actuator_biasprm[:, 1] = nominal.actuator_biasprm[:, 1] * settings.kp_scale
 
 
 class SettingsView:
@@ -261,25 +348,53 @@ class Body:
         leg: int,
         start_pose: int,
         end_pose: int,
-        substeps: tuple[int, int],
+        steps: ActionSteps,
         advance: Callable[[int], None],
     ) -> None:
-        """One action: ease ``leg``'s targets from one pose to the next, then hold them.
-
-        ``substeps`` is (steps per easing chunk, steps of the hold); ``advance(n)`` steps physics.
-        """
-        ease_substeps, hold_substeps = substeps
-        for targets in ease_schedule(start_pose, end_pose):
+        """One action: ease ``leg``'s targets from one pose to the next, then hold them;
+        ``advance(n)`` steps physics ``n`` times."""
+        for targets in ease_schedule(start_pose, end_pose, steps.chunks):
             self.set_joint_targets(leg, targets)
-            advance(ease_substeps)
-        advance(hold_substeps)
+            advance(steps.chunk)
+        advance(steps.hold)
 
 
-def action_substeps(action_time: float, timestep: float) -> tuple[int, int]:
-    """Physics steps per easing chunk and of the final hold, for ``action_time`` seconds."""
-    n_substeps = max(EASE_CHUNKS + 1, round(action_time / timestep))
-    ease_substeps = round(EASE_FRACTION * n_substeps) // EASE_CHUNKS
-    return ease_substeps, n_substeps - EASE_CHUNKS * ease_substeps
+@dataclass(frozen=True)
+class ActionSteps:
+    """How an action is stepped: ``chunks`` target updates ``chunk`` physics steps apart, then a
+    hold of ``hold`` steps."""
+
+    chunk: int
+    chunks: int
+    hold: int
+
+    @property
+    def total(self) -> int:
+        return self.chunk * self.chunks + self.hold
+
+
+def action_steps(action_time: float, timestep: float) -> ActionSteps:
+    """The physics steps of an action of ``action_time`` seconds at ``timestep``."""
+    total = round(action_time / timestep)
+    chunk = max(1, round(CONTROL_PERIOD / timestep))
+    chunks = round(EASE_FRACTION * total) // chunk
+    if chunks < 2 or total - chunk * chunks < 1:
+        shortest = (2 * chunk + 1) * timestep / EASE_FRACTION
+        raise InvalidArgumentError(
+            f"action_time {action_time:g} s is too short to ease a leg at a {timestep * 1e3:g} ms "
+            f"physics step: use at least {math.ceil(shortest * 1e3) / 1e3:g} s"
+        )
+    return ActionSteps(chunk, chunks, total - chunk * chunks)
+
+
+def read_state(
+    joint_angles: np.ndarray, noise: float, rng: np.random.Generator | np.random.RandomState
+) -> int:
+    """The state read from joint angles after Gaussian reading noise of std ``noise`` (rad),
+    drawn with ``rng``: the sensor model of both sims."""
+    if noise:
+        joint_angles = joint_angles + rng.normal(0.0, noise, np.shape(joint_angles))
+    return discretise(joint_angles)
 
 
 def physics_fault(body: Body) -> str:
@@ -328,8 +443,13 @@ class WalkerSim(SettingsView):
         state: start state (0..15) that ``reset()`` returns to by default.
         model_path: an MJCF scene to load instead of the packaged ``models/scene.xml``.
         settings: a :class:`SimSettings` (default: the defaults), changed by any keyword argument
-            named after one of its fields: ``action_time`` (sim seconds per action, default 0.25),
-            ``fall_penalty`` (reward subtracted for a fall, default 1.0).
+            named after one of its fields: ``action_time`` (sim seconds per action, default 0.8),
+            ``fall_penalty`` (reward subtracted for a fall, default 1.0), and the physics
+            variations ``timestep`` (s) and ``friction`` (feet and floor; None: the model's),
+            ``torso_mass_scale``, ``leg_mass_scale``, ``kp_scale`` (factors, default 1),
+            ``slope`` (degrees, + uphill, as tilted gravity) and ``joint_noise`` (std in rad of
+            Gaussian noise added to the joint reading before discretisation, drawn from
+            ``np_random``).
     """
 
     n_states = table.N_STATES
@@ -344,18 +464,32 @@ class WalkerSim(SettingsView):
         **changes: Any,
     ):
         self.start_state = validate.state(state)
-        self.settings = SimSettings.of(settings, **changes)
         self.model = load_model(model_path)
+        self._nominal = copy.copy(self.model)
         self.data = mujoco.MjData(self.model)
         self.body = Body(self.model, self.data)
-        # physics steps per easing chunk and of the final hold
-        self.substeps = action_substeps(self.action_time, self.model.opt.timestep)
-        self.n_substeps = EASE_CHUNKS * self.substeps[0] + self.substeps[1]
-        self._rested: dict[int, np.ndarray] = {}
         self._observer: Callable[[], None] | None = None
         self.np_random = np.random.default_rng()
-        self.last: Transition | None = None
+        self.configure(settings, **changes)
+
+    def configure(self, settings: SimSettings | None = None, **changes: Any) -> None:
+        """Change the settings (``settings``, then any field given by keyword; unchanged fields
+        keep their current values) and reset the sim into its start state."""
+        settings = SimSettings.of(settings or getattr(self, "settings", None), **changes)
+        steps = action_steps(settings.action_time, settings.timestep or self._nominal.opt.timestep)
+        set_physics(self.model, settings, self._nominal)
+        self.settings, self.steps = settings, steps
+        self._rested: dict[int, np.ndarray] = {}
         self.reset()
+
+    @property
+    def n_substeps(self) -> int:
+        """Physics steps per action."""
+        return self.steps.total
+
+    @property
+    def slope(self) -> float:
+        return self.settings.slope
 
     @property
     def info(self) -> dict:
@@ -407,10 +541,10 @@ class WalkerSim(SettingsView):
         state = self._state
         leg, start_pose, end_pose = table.LEG_MOVES[state][a]
         x_before = self.body.torso_x()
-        self.body.move_leg(leg, start_pose, end_pose, self.substeps, self._advance)
+        self.body.move_leg(leg, start_pose, end_pose, self.steps, self._advance)
         self._check_physics()
 
-        next_state = discretise(self.body.joint_angles())
+        next_state = self.read_state(self.body.joint_angles())
         x = self.body.torso_x()
         dx = x - x_before
         feet, torso_contact = self.body.floor_contacts()
@@ -433,6 +567,11 @@ class WalkerSim(SettingsView):
         )
         self._state = next_state
         return next_state, self.last.reward
+
+    def read_state(self, joint_angles: np.ndarray) -> int:
+        """The state the sim reads from joint angles (:func:`read_state`, noise from
+        ``np_random``)."""
+        return read_state(joint_angles, self.settings.joint_noise, self.np_random)
 
     def watch(self, observer: Callable[[], None] | None, period: float = 1 / 30) -> None:
         """Call ``observer()`` every ``period`` seconds of sim time while acting (e.g. to record

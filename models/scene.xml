@@ -20,8 +20,9 @@
 
   <worldbody>
     <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true" diffuse="0.6 0.6 0.6"/>
+    <!-- friction and solref as on the feet (walker.xml says why) -->
     <geom name="floor" type="plane" size="50 2 0.05" pos="48 0 0" material="grid"
-          contype="1" conaffinity="1"/>
+          contype="1" conaffinity="1" friction="1 0.005 0.0001" solref="0.005 1"/>
     <camera name="overview" pos="1.5 -5 1.5" xyaxes="1 0 0 0 0.3 1"/>
   </worldbody>
 </mujoco>

@@ -11,13 +11,24 @@
 <mujoco model="mjwalker biped">
   <compiler angle="radian" autolimits="true"/>
 
-  <option timestep="0.002" integrator="implicitfast"/>
+  <!-- Contact, chosen by measurement (mjwalker fidelity, README "Physical fidelity"):
+       - friction 1 on the feet and on the floor (scene.xml), since MuJoCo takes the larger of the two;
+       - an elliptic cone with impratio 10 makes the friction constraint stiffer than the normal one:
+         a stance foot creeps 1.7 mm per push, against 3.1 mm at impratio 1 and 8.2 mm with the
+         pyramidal cone;
+       - solref 5 ms (on feet and floor; MuJoCo mixes the two) against the default 20 ms keeps feet
+         within 0.6 mm of the floor surface instead of 3.3 mm.
+       A 1 ms step converges: halving it twice moves the walk's speed by under 0.1%. At 2 ms a
+       stance foot chatters 8 mm per push. -->
+  <option timestep="0.001" integrator="implicitfast" cone="elliptic" impratio="10"/>
 
   <default>
     <default class="walker">
       <geom contype="0" conaffinity="0" group="2" rgba="0.7 0.5 0.3 1"/>
       <joint damping="0.5" armature="0.01"/>
-      <position kp="600" kv="10" forcerange="-150 150"/>
+      <!-- Stiff enough that a stance leg sags under the body by under 0.01 rad, damped enough
+           that the servo does not overshoot when a push starts. -->
+      <position kp="1500" kv="35" forcerange="-150 150"/>
       <default class="hip">
         <joint range="-1.5 1.5"/>
         <position ctrlrange="-1.5 1.5"/>
@@ -34,9 +45,9 @@
       </default>
       <default class="foot">
         <!-- Only feet (and the torso) touch the floor. Light legs under a heavy torso keep the
-             reaction of a swinging leg small; high friction keeps strokes from slipping. -->
+             reaction of a swinging leg small. -->
         <geom type="sphere" size="0.03" pos="0 0 -0.25" mass="0.05" contype="1" conaffinity="1"
-              condim="3" friction="2 0.02 0.002" group="2"/>
+              condim="3" friction="1 0.005 0.0001" solref="0.005 1" group="2"/>
       </default>
     </default>
   </default>

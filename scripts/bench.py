@@ -90,9 +90,9 @@ def sim_loop(transitions: int, repeats: int) -> None:
     state = 1
     for action in actions:
         leg, start_pose, end_pose = sim.leg_move(state, action)
-        chunks.append((leg, sim.ease_schedule(start_pose, end_pose)))
+        chunks.append((leg, sim.ease_schedule(start_pose, end_pose, walker.steps.chunks)))
         state = table.TRANS[state][action]
-    ease_steps, hold_steps = walker.substeps
+    ease_steps, hold_steps = walker.steps.chunk, walker.steps.hold
     model, data, body = walker.model, walker.data, walker.body
 
     def through_go() -> None:

@@ -1,0 +1,385 @@
+"""The sim as a measuring instrument: does the body walk by physics, and do its numbers hold?
+
+A down leg at angle ``+-th`` can carry the hip at most its *kinematic stroke* over a foot that stays
+put (:func:`stroke`); a push that goes further is flight or sliding. So every physics step of a
+trial is watched (:class:`StepLog`): whether a foot touches the floor, how deep a foot sinks into
+it, how fast each touching foot slides, how hard the torso accelerates. :func:`measure` reports
+those figures for the ``check`` and the continuous walk of the default body; :func:`convergence`
+walks again with the timestep halved and halved again; :func:`sweep` and :func:`random_variations`
+vary the physics (friction, masses, servo stiffness, slope, sensor noise) and see what still walks.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from mjwalker import table, trials
+from mjwalker.sim import FALL_HEIGHT, WalkerSim, draw_variation
+
+GRAVITY = 9.81  # m/s^2
+WALK_TRANSITIONS = 160  # 20 cycles of the table's 8-action walk
+CROUCH_STATES = [s for s in range(table.N_STATES) if all(p.up for p in table.decode(s))]
+
+
+
+def stroke(model: mujoco.MjModel) -> float:
+    """The hip's travel over one forward push with a fixed foot, from the model's geometry (m).
+
+    The leg joints are put at the down&forward and the down&back targets and the hip's horizontal
+    offset from the foot centre is read off the model's kinematics; a sphere foot also rolls, which
+    carries the hip a further ``radius x`` the shin's rotation.
+    """
+    from mjwalker.poses import pose_targets
+    from mjwalker.sim import Body
+
+    data = mujoco.MjData(model)
+    body = Body(model, data)
+    hip, foot = model.body("right_thigh").id, model.geom("right_foot").id
+    offsets, shin_angles = [], []
+    for pose in (table.Pose.DOWN_FORWARD, table.Pose.DOWN_BACK):
+        targets = pose_targets(pose)
+        data.qpos[body.leg_qpos[:2]] = targets
+        mujoco.mj_kinematics(model, data)
+        offsets.append(data.xpos[hip, 0] - data.geom_xpos[foot, 0])
+        shin_angles.append(sum(targets))  # the shin's pitch: hip angle plus knee angle
+    radius = model.geom_size[foot, 0]
+    return float(offsets[1] - offsets[0] + radius * (shin_angles[0] - shin_angles[1]))
+
+
+class StepLog:
+    """An observer for :meth:`WalkerSim.watch` that records every physics step: feet on the floor,
+    the deepest foot penetration, each foot's sliding speed at its contact point, torso height and
+    forward acceleration."""
+
+    def __init__(self, walker: WalkerSim):
+        self.walker = walker
+        model = walker.model
+        self._floor = model.geom("floor").id
+        self._feet = np.array([model.geom(f"{leg}_foot").id for leg in table.LEG_NAMES])
+        self._radius = model.geom_size[self._feet, 0]
+        self._velocity = np.zeros(6)
+        self.on_floor: list[tuple[bool, bool]] = []
+        self.slip_speed: list[tuple[float, float]] = []  # m/s, signed, 0 for a foot in the air
+        self.penetration: list[float] = []  # m, deepest foot below the floor surface (>= 0)
+        self.torso_z: list[float] = []
+        self.torso_acceleration: list[float] = []  # m/s^2, forward
+
+    def __call__(self) -> None:
+        model, data, body = self.walker.model, self.walker.data, self.walker.body
+        pairs = data.contact.geom[: data.ncon]
+        with_floor = (pairs == self._floor).any(axis=1)
+        on_floor, slip, depth = [], [], 0.0
+        for foot, radius in zip(self._feet.tolist(), self._radius, strict=True):
+            touching = with_floor & (pairs == foot).any(axis=1)
+            on_floor.append(bool(touching.any()))
+            if touching.any():
+                depth = max(depth, -float(data.contact.dist[: data.ncon][touching].min()))
+                # the foot's velocity at its lowest point: centre velocity + omega x (0, 0, -r)
+                mujoco.mj_objectVelocity(
+                    model, data, mujoco.mjtObj.mjOBJ_GEOM, foot, self._velocity, 0
+                )
+                slip.append(float(self._velocity[3] - radius * self._velocity[1]))
+            else:
+                slip.append(0.0)
+        self.on_floor.append((on_floor[0], on_floor[1]))
+        self.slip_speed.append((slip[0], slip[1]))
+        self.penetration.append(depth)
+        self.torso_z.append(body.torso_z())
+        self.torso_acceleration.append(float(data.qacc[body.rootx]))
+
+    def __len__(self) -> int:
+        return len(self.on_floor)
+
+
+@dataclass(frozen=True)
+class PushFigures:
+    """What the forward pushes of a trial did, against the kinematic stroke."""
+
+    count: int
+    stroke_ratio_mean: float  # distance per push / stroke
+    stroke_ratio_min: float
+    stroke_ratio_max: float
+    slip_max: float  # m, the stance foot's sliding distance during a push (path length), worst push
+    slip_net_max: float  # m, the stance foot's net displacement during a push, worst push
+    peak_acceleration: float  # m/s^2, the torso's, over all pushes
+    friction_use: float  # peak_acceleration / (friction g): below 1 or the foot must slide
+
+
+@dataclass(frozen=True)
+class TrialFigures:
+    transitions: int
+    agree: int
+    falls: int
+    falls_as_table: bool  # exactly the table's fall pairs fell (check) / no fall (walk)
+    distance: float  # m
+    speed: float  # m/s
+    flight_steps: int  # physics steps with no foot on the floor
+    physics_steps: int
+    penetration_max: float  # m
+    torso_z_min: float  # m
+    pushes: PushFigures
+
+
+def _watched(walker: WalkerSim, run) -> tuple[object, StepLog]:
+    """``run()`` with every physics step logged."""
+    log = StepLog(walker)
+    walker.watch(log, walker.model.opt.timestep)
+    try:
+        return run(), log
+    finally:
+        walker.watch(None)
+
+
+def _push_figures(
+    walker: WalkerSim, log: StepLog, pushes: list[tuple[int, int, float]]
+) -> PushFigures:
+    """``pushes``: (action index, leg, dx) of each forward push; every action takes
+    ``walker.n_substeps`` physics steps, and resets take none."""
+    dt, length, n = walker.model.opt.timestep, stroke(walker.model), walker.n_substeps
+    slip = np.array(log.slip_speed)
+    acceleration = np.abs(np.array(log.torso_acceleration))
+    paths, nets, peaks = [], [], []
+    for index, leg, _ in pushes:
+        steps = slice(index * n, (index + 1) * n)
+        paths.append(float(np.abs(slip[steps, leg]).sum() * dt))
+        nets.append(abs(float(slip[steps, leg].sum() * dt)))
+        peaks.append(float(acceleration[steps].max()))
+    ratios = [dx / length for _, _, dx in pushes]
+    friction = float(walker.model.geom("floor").friction[0])
+    return PushFigures(
+        count=len(pushes),
+        stroke_ratio_mean=float(np.mean(ratios)),
+        stroke_ratio_min=min(ratios),
+        stroke_ratio_max=max(ratios),
+        slip_max=max(paths),
+        slip_net_max=max(nets),
+        peak_acceleration=max(peaks),
+        friction_use=max(peaks) / (friction * GRAVITY * math.cos(math.radians(walker.slope))),
+    )
+
+
+def check_trial(walker: WalkerSim) -> TrialFigures:
+    """The 64-pair check from rest (:func:`mjwalker.trials.check`), every physics step watched.
+    Flight is not counted here: a fall lifts both feet by design."""
+    rows, log = _watched(walker, lambda: trials.check(walker))
+    pushes = [
+        (i, row.action // 2, row.dx)
+        for i, row in enumerate(rows)
+        if row.move is table.Move.FORWARD_PUSH
+    ]
+    falls = {(row.state, row.action) for row in rows if row.fell}
+    return TrialFigures(
+        transitions=len(rows),
+        agree=sum(row.sim == row.expected for row in rows),
+        falls=len(falls),
+        falls_as_table=falls == set(table.pairs_of(table.Move.FALL)),
+        distance=float("nan"),
+        speed=float("nan"),
+        flight_steps=0,
+        physics_steps=len(log),
+        penetration_max=max(log.penetration),
+        torso_z_min=float("nan"),
+        pushes=_push_figures(walker, log, pushes),
+    )
+
+
+def walk_trial(
+    walker: WalkerSim, policy: object = None, transitions: int = WALK_TRANSITIONS, start: int = 1
+) -> TrialFigures:
+    """The table's walk gait (or ``policy``) walked continuously, every physics step watched."""
+    policy = trials.table_walk_policy() if policy is None else policy
+    walked, log = _watched(walker, lambda: trials.walk(walker, policy, transitions, start))
+    pushes = [
+        (i, action // 2, dx)
+        for i, (state, action, dx) in enumerate(
+            zip(walked.states, walked.actions, walked.dx, strict=False)
+        )
+        if table.classify(state, action) is table.Move.FORWARD_PUSH
+    ]
+    return TrialFigures(
+        transitions=walked.transitions,
+        agree=walked.agree,
+        falls=walked.falls,
+        falls_as_table=walked.falls == 0,
+        distance=walked.distance,
+        speed=walked.speed,
+        flight_steps=sum(not any(feet) for feet in log.on_floor),
+        physics_steps=len(log),
+        penetration_max=max(log.penetration),
+        torso_z_min=min(log.torso_z),
+        pushes=_push_figures(walker, log, pushes),
+    )
+
+
+def crouch_height(walker: WalkerSim) -> float:
+    """The highest torso of the four both-legs-up states at rest (m)."""
+    heights = []
+    for state in CROUCH_STATES:
+        walker.reset(state)
+        heights.append(walker.body.torso_z())
+    return max(heights)
+
+
+@dataclass(frozen=True)
+class Fidelity:
+    stroke: float  # m
+    geometric_speed: float  # m/s, the walk's pushes times the stroke over its sim time
+    check: TrialFigures
+    walk: TrialFigures
+    crouch_height: float  # m
+    fall_height: float  # m
+    walk_margin: float  # m, lowest torso height of the walk above the fall line
+    crouch_margin: float  # m, crouch rest height below the fall line
+    convergence: list[dict] = field(default_factory=list)
+    sweeps: dict[str, list[dict]] = field(default_factory=dict)
+    random: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        return asdict(self)
+
+
+def measure(**settings: object) -> Fidelity:
+    """The fidelity figures of a body (WalkerSim keywords), without convergence and sweeps."""
+    walker = WalkerSim(**settings)
+    length = stroke(walker.model)
+    checked, walked = check_trial(walker), walk_trial(walker)
+    crouch = crouch_height(walker)
+    return Fidelity(
+        stroke=length,
+        geometric_speed=walked.pushes.count * length / (walked.distance / walked.speed),
+        check=checked,
+        walk=walked,
+        crouch_height=crouch,
+        fall_height=FALL_HEIGHT,
+        walk_margin=walked.torso_z_min - FALL_HEIGHT,
+        crouch_margin=FALL_HEIGHT - crouch,
+    )
+
+
+def gait_figures(transitions: int = WALK_TRANSITIONS, **settings: object) -> dict:
+    """Check agreement and the walk's speed, agreement and falls for one physics variation."""
+    walker = WalkerSim(**settings)
+    rows = trials.check(walker)
+    walked = trials.walk(walker, trials.table_walk_policy(), transitions, 1)
+    return {
+        "check_agree": sum(row.sim == row.expected for row in rows),
+        "walk_agree": walked.agree,
+        "walk_transitions": walked.transitions,
+        "falls": walked.falls,
+        "speed": walked.speed,
+        "distance_per_push": walked.distance_per_push,
+    }
+
+
+def convergence(halvings: int = 2, transitions: int = WALK_TRANSITIONS) -> list[dict]:
+    """The walk and check at the model's timestep and at each halving of it."""
+    timestep = WalkerSim().model.opt.timestep
+    return [
+        {"timestep": timestep / 2**k, **gait_figures(transitions, timestep=timestep / 2**k)}
+        for k in range(halvings + 1)
+    ]
+
+
+# One setting varied at a time, well past the robustness ranges, to find where walking ends.
+SWEEPS: dict[str, list[float]] = {
+    "friction": [0.2, 0.3, 0.45, 0.6, 1.0, 1.5],
+    "torso_mass_scale": [0.5, 0.7, 1.0, 1.5, 2.0, 3.0],
+    "leg_mass_scale": [0.5, 0.7, 1.0, 1.5, 2.0, 3.0],
+    "kp_scale": [0.25, 0.4, 0.7, 1.0, 1.5, 2.0],
+    "slope": [-20.0, -10.0, -5.0, 0.0, 5.0, 10.0, 20.0],
+    "joint_noise": [0.0, 0.02, 0.05, 0.1, 0.2],
+}
+
+
+def sweep(
+    sweeps: dict[str, list[float]] = SWEEPS, transitions: int = 80
+) -> dict[str, list[dict]]:
+    """Vary one physics setting at a time over its values; the rest stay at the defaults."""
+    return {
+        name: [{"value": value, **gait_figures(transitions, **{name: value})} for value in values]
+        for name, values in sweeps.items()
+    }
+
+
+def random_variations(count: int, seed: int = 0) -> dict:
+    """``count`` seeded random variations: how many still agree 64/64, walk 160/160 without a fall,
+    and the spread of their speeds."""
+    rng = np.random.default_rng(seed)
+    runs = []
+    for i in range(count):
+        variation = draw_variation(rng)
+        runs.append({**variation, **gait_figures(seed=i, **variation)})
+    good = [
+        run
+        for run in runs
+        if run["check_agree"] == 64
+        and run["walk_agree"] == run["walk_transitions"]
+        and run["falls"] == 0
+    ]
+    speeds = [run["speed"] for run in runs]
+    return {
+        "count": count,
+        "passing": len(good),
+        "speed_min": min(speeds, default=float("nan")),
+        "speed_median": float(np.median(speeds)) if speeds else float("nan"),
+        "speed_max": max(speeds, default=float("nan")),
+        "runs": runs,
+    }
+
+
+def plot_map(report: Fidelity, path: str | Path) -> Path:
+    """The fidelity map: walk speed and agreement against each varied setting, as a PNG."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from mjwalker.files import atomic_path
+
+    names = list(report.sweeps)
+    fig = Figure(figsize=(3.2 * len(names), 3.4), dpi=100)
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(1, len(names), squeeze=False)[0]
+    for ax, name in zip(axes, names, strict=True):
+        runs = report.sweeps[name]
+        values = [run["value"] for run in runs]
+        ax.plot(values, [run["speed"] for run in runs], "o-", color="#1f77b4")
+        ax.axhline(report.geometric_speed, color="0.5", linestyle=":", linewidth=1)
+        ax.set(xlabel=name, ylim=(0, 1.3 * report.geometric_speed))
+        ax.set_ylabel("walk speed (m/s)", color="#1f77b4")
+        agreement = ax.twinx()
+        agreement.plot(
+            values,
+            [
+                (run["check_agree"] + run["walk_agree"]) / (64 + run["walk_transitions"])
+                for run in runs
+            ],
+            "s--",
+            color="#d62728",
+        )
+        agreement.set(ylim=(0, 1.05))
+        agreement.set_ylabel("agreement with the table", color="#d62728")
+        for run, value in zip(runs, values, strict=True):
+            if run["falls"]:
+                ax.annotate("falls", (value, run["speed"]), fontsize=7, color="#d62728")
+    fig.suptitle("mjwalker fidelity: the walk gait as each physics setting varies", fontsize=10)
+    fig.tight_layout()
+    with atomic_path(path) as temporary:
+        fig.savefig(temporary, format="png")
+    return Path(path)
+
+
+__all__ = [
+    "Fidelity",
+    "StepLog",
+    "check_trial",
+    "convergence",
+    "measure",
+    "random_variations",
+    "stroke",
+    "sweep",
+    "walk_trial",
+]
