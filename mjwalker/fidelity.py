@@ -26,7 +26,6 @@ WALK_TRANSITIONS = 160  # 20 cycles of the table's 8-action walk
 CROUCH_STATES = [s for s in range(table.N_STATES) if all(p.up for p in table.decode(s))]
 
 
-
 def stroke(model: mujoco.MjModel) -> float:
     """The hip's travel over one forward push with a fixed foot, from the model's geometry (m).
 
@@ -149,6 +148,8 @@ def _push_figures(
         paths.append(float(np.abs(slip[steps, leg]).sum() * dt))
         nets.append(abs(float(slip[steps, leg].sum() * dt)))
         peaks.append(float(acceleration[steps].max()))
+    if not pushes:
+        return PushFigures(0, *[float("nan")] * 7)
     ratios = [dx / length for _, _, dx in pushes]
     friction = float(walker.model.geom("floor").friction[0])
     return PushFigures(
@@ -296,9 +297,7 @@ SWEEPS: dict[str, list[float]] = {
 }
 
 
-def sweep(
-    sweeps: dict[str, list[float]] = SWEEPS, transitions: int = 80
-) -> dict[str, list[dict]]:
+def sweep(sweeps: dict[str, list[float]] = SWEEPS, transitions: int = 80) -> dict[str, list[dict]]:
     """Vary one physics setting at a time over its values; the rest stay at the defaults."""
     return {
         name: [{"value": value, **gait_figures(transitions, **{name: value})} for value in values]

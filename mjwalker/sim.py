@@ -119,7 +119,9 @@ class SimSettings:
     leg_mass_scale: float = _setting(
         1.0, lambda value: _scale(value, "leg_mass_scale"), "leg mass and inertia factor"
     )
-    kp_scale: float = _setting(1.0, lambda value: _scale(value, "kp_scale"), "servo stiffness factor")
+    kp_scale: float = _setting(
+        1.0, lambda value: _scale(value, "kp_scale"), "servo stiffness factor"
+    )
     slope: float = _setting(
         0.0,
         lambda value: validate.real(value, "slope", -30.0, 30.0),
@@ -186,7 +188,9 @@ def set_physics(model: mujoco.MjModel, settings: SimSettings, nominal: mujoco.Mj
         geom = model.geom(name).id
         given = settings.friction
         model.geom_friction[geom, 0] = nominal.geom_friction[geom, 0] if given is None else given
-    scales = {"torso": settings.torso_mass_scale} | dict.fromkeys(LEG_BODIES, settings.leg_mass_scale)
+    scales = {"torso": settings.torso_mass_scale} | dict.fromkeys(
+        LEG_BODIES, settings.leg_mass_scale
+    )
     for name, scale in scales.items():
         body = model.body(name).id
         model.body_mass[body] = nominal.body_mass[body] * scale

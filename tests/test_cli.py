@@ -3,10 +3,12 @@
 import json
 import subprocess
 import sys
+from dataclasses import asdict
 
 import pytest
 
 from mjwalker import cli, files, table
+from mjwalker.sim import SimSettings
 
 
 def run(capsys, *argv):
@@ -87,10 +89,14 @@ def test_module_entry_point_runs_without_traceback():
 
 
 def test_sim_settings_are_options_of_every_sim_command(capsys):
-    code, out, _ = run(capsys, "check", "--fall-penalty", "0.5", "--action-time", "0.3", "--json")
+    code, out, _ = run(
+        capsys, "check", "--fall-penalty", "0.5", "--action-time", "0.6", "--slope", "2", "--json"
+    )
     payload = json.loads(out)
-    assert code == 0 and payload["settings"] == {"action_time": 0.3, "fall_penalty": 0.5}
-    assert payload["action_time"] == 0.3
+    assert code == 0 and payload["settings"] == asdict(
+        SimSettings(action_time=0.6, fall_penalty=0.5, slope=2.0)
+    )
+    assert payload["action_time"] == 0.6
     falls = [row for row in payload["rows"] if row["fell"]]
     assert {row["move"] for row in falls} == {"fall"} and len(falls) == 8
     for command in ("learn", "walk", "video"):
@@ -98,6 +104,7 @@ def test_sim_settings_are_options_of_every_sim_command(capsys):
             cli.main([command, "--help"])
         out = capsys.readouterr().out
         assert "--action-time" in out and "--fall-penalty" in out, command
+        assert "--friction" in out and "--joint-noise" in out, command
 
 
 def test_demo_writes_what_it_says(capsys, tmp_path):

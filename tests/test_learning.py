@@ -26,12 +26,19 @@ def reference():
     return trials.measure_gait(trials.table_walk_policy())
 
 
-def test_model_identification_walks_like_the_table_gait_and_from_rest_probes_do_not(reference):
+def test_model_identification_finds_the_split_stance_scoot(reference):
     walked = learning.learn_in_sim("model", reference=reference)
     from_rest = learning.learn_in_sim("model", walk_budget=0, reference=reference)
     assert walked.transitions <= 128 and walked.model is not None and walked.result is None
-    assert walked.speed_ratio >= 0.9 and walked.walked.falls == 0
-    assert from_rest.speed_ratio < 0.8  # the probes alone prefer a shuffle
+    assert from_rest.transitions == 64
+    # In physics a both-down slide from a split stance drags the unloaded back foot: the 2-step
+    # scoot 0 -> 3 -> 0 outpaces the table's 8-step walk, and the probes from rest already see it.
+    for learnt in (walked, from_rest):
+        gait = solvers.gait_cycle(learnt.policy, table.TRANS, trials.EVALUATION_START)
+        assert {table.classify(s, a) for s, a in zip(gait.cycle, gait.actions, strict=True)} == {
+            table.Move.SLIDE
+        }
+        assert learnt.speed_ratio > 1.2 and learnt.walked.falls == 0
     q = walked.model.rew + 0.9 * walked.model.value[walked.model.trans]
     np.testing.assert_array_equal(walked.Q, q)
     np.testing.assert_array_equal(walked.policy, solvers.greedy(q))
@@ -41,7 +48,7 @@ def test_q_learning_in_the_sim_finds_a_walking_gait_on_a_small_budget(reference)
     settings = learning.q_settings("sim", steps=1500, epsilon_final=0.1)  # constant epsilon
     learnt = learning.learn_in_sim("q", q_settings=settings, seed=3, reference=reference)
     assert learnt.transitions == 1500 and learnt.result.steps == 1500
-    assert learnt.walked.falls == 0 and learnt.walked.speed > 0.3
+    assert learnt.walked.falls == 0 and learnt.walked.speed > 0.9 * reference.speed
     assert learnt.reference is reference
 
 

@@ -38,8 +38,8 @@ def test_down_leg_keeps_the_hip_level_through_a_stroke():
 
 
 def test_easing_starts_near_one_pose_and_ends_on_the_next():
-    schedule = poses.ease_schedule(table.Pose.DOWN_FORWARD, table.Pose.DOWN_BACK)
-    assert schedule.shape == (poses.EASE_CHUNKS, 2) and not schedule.flags.writeable
+    schedule = poses.ease_schedule(table.Pose.DOWN_FORWARD, table.Pose.DOWN_BACK, 12)
+    assert schedule.shape == (12, 2) and not schedule.flags.writeable
     np.testing.assert_allclose(schedule[-1], poses.pose_targets(table.Pose.DOWN_BACK))
     assert poses.leg_pose(*schedule[0]) is table.Pose.DOWN_FORWARD
 

@@ -18,7 +18,7 @@ WALK_POLICY = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).
 @pytest.fixture(scope="module")
 def video(tmp_path_factory):
     path = tmp_path_factory.mktemp("video") / "walk.mp4"
-    recorded = render.record_walk(WALK_POLICY, path, seconds=2.0, width=320, height=240, fps=15)
+    recorded = render.record_walk(WALK_POLICY, path, seconds=4.0, width=320, height=240, fps=8)
     return path, recorded
 
 
@@ -34,8 +34,8 @@ def read_frames(path, width, height):
 def test_video_has_the_frames_size_and_motion_asked_for(video):
     path, recorded = video
     frames = read_frames(path, 320, 240)
-    assert frames.shape == (30, 240, 320, 3) and recorded["frames"] == 30
-    assert recorded["distance"] > 0.5  # 2 s of the walk gait
+    assert frames.shape == (32, 240, 320, 3) and recorded["frames"] == 32
+    assert recorded["distance"] > 0.3  # 4 s of the walk gait: 5 actions, one push
     changes = np.abs(np.diff(frames.astype(int), axis=0)).mean(axis=(1, 2, 3))
     assert changes.min() > 0.05  # every frame differs from the last: the legs move
 

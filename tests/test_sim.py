@@ -20,10 +20,12 @@ def walker():
 
 
 def test_settings_are_checked_once_and_taken_by_keyword():
-    assert sim.SimSettings() == sim.SimSettings(action_time=0.25, fall_penalty=1.0)
+    assert sim.SimSettings() == sim.SimSettings(action_time=0.8, fall_penalty=1.0)
     walker = sim.WalkerSim(fall_penalty=0.5, action_time=0.2)
     assert walker.settings == sim.SimSettings(action_time=0.2, fall_penalty=0.5)
-    assert walker.n_substeps == 100  # 0.2 s at the model's 2 ms
+    assert walker.n_substeps == 200  # 0.2 s at the model's 1 ms
+    # targets move every 2 ms over 90% of the action, then hold
+    assert walker.steps == sim.ActionSteps(chunk=2, chunks=90, hold=20)
     changed = sim.SimSettings.of(walker.settings, fall_penalty=2)
     assert changed.fall_penalty == 2.0 and type(changed.fall_penalty) is float
 

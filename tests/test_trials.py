@@ -54,15 +54,20 @@ def test_every_fall_pair_is_reported_as_a_fall_and_nothing_else_is(rows):
 def test_what_the_sim_does_where_the_table_story_differs(rows):
     """Both-down slides and the both-up crouch are not still, as the table pretends."""
     slides = dx_of(rows, Move.SLIDE)
-    # From a split stance, sweeping the front foot back pushes the body forward (the back foot
-    # slides), and sweeping the back foot forward pushes it back.
-    assert slides[(3, 1)] > 0.15 and slides[(12, 3)] > 0.15
-    assert slides[(3, 3)] < -0.15 and slides[(12, 1)] < -0.15
-    # With both feet together, a slide only shuffles the body.
-    assert all(abs(slides[(s, a)]) < 0.15 for s in (0, 15) for a in (1, 3))
-    # Lowering a leg out of the crouch stands the body up on it and tips it along the leg.
+    # From a split stance, sweeping the front foot back carries the body a full stroke: the
+    # sweeping leg takes the weight and the unloaded back foot is dragged along. Sweeping the
+    # back foot forward drags the body back most of a stroke.
+    assert slides[(3, 1)] > 0.3 and slides[(12, 3)] > 0.3
+    assert slides[(3, 3)] < -0.2 and slides[(12, 1)] < -0.2
+    # From feet together, a foot sweeping forward slides itself; back, it shuffles the body.
+    assert all(-0.15 < slides[(0, a)] < 0 for a in (1, 3))
+    assert all(0 < slides[(15, a)] < 0.2 for a in (1, 3))
+    # Lowering a leg out of the crouch stands the body up on it and tips it along the leg, and
+    # swinging a leg in the crouch drags the body.
     lowers = dx_of(rows, Move.LOWER)
-    assert all(abs(lowers[(s, a)]) > 0.05 for s in CROUCH_STATES for a in (0, 2))
+    assert all(abs(lowers[(s, a)]) > 0.02 for s in CROUCH_STATES for a in (0, 2))
+    swings = dx_of(rows, Move.SWING)
+    assert all(abs(swings[(s, a)]) > 0.2 for s in CROUCH_STATES for a in (1, 3))
 
 
 def test_walk_gait_walks_continuously(walker):
