@@ -82,6 +82,14 @@ def _setting(default: Any, check: Callable[[Any], Any], help: str) -> Any:
     return field(default=default, metadata={"check": check, "help": help})
 
 
+def _or_none(value: Any, check: Callable[[Any], Any]) -> Any:
+    return None if value is None else check(value)
+
+
+def _scale(value: Any, name: str) -> float:
+    return validate.real(value, name, 0.1, 10.0)
+
+
 @dataclass(frozen=True)
 class SimSettings:
     """The sim's settings, each checked once, here. ``WalkerSim``, the dm_control task
@@ -148,14 +156,6 @@ class SimSettings:
                 f"unknown sim setting {unknown[0]!r}: use one of {', '.join(names)}"
             )
         return replace(settings or cls(), **changes)
-
-
-def _or_none(value: Any, check: Callable[[Any], Any]) -> Any:
-    return None if value is None else check(value)
-
-
-def _scale(value: Any, name: str) -> float:
-    return validate.real(value, name, 0.1, 10.0)
 
 
 # The ranges of domain randomisation and of the robustness target (a SimSettings field each).
