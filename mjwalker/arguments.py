@@ -67,7 +67,8 @@ def _add_sim_settings(parser: argparse.ArgumentParser) -> None:
             f"--{setting.name.replace('_', '-')}",
             type=_number(float, setting.metadata["check"]),
             default=setting.default,
-            help=f"{setting.metadata['help']} (default: {setting.default})",
+            help=f"{setting.metadata['help']} (default: "
+            f"{'the model' if setting.default is None else setting.default})",
         )
 
 
@@ -250,6 +251,20 @@ def build_parser() -> argparse.ArgumentParser:
         help="start state (default: 1 for a policy, 0 with --manual)",
     )
     _add_sim_settings(view)
+
+    fidelity = commands.add_parser(
+        "fidelity", help="measure the body as a physicist would: stroke, flight, slip, margins"
+    )
+    fidelity.add_argument(
+        "--variations",
+        type=_number(int, lambda n: validate.integer(n, "variations", 0, 1000)),
+        default=20,
+        help="random physics variations to walk (default: 20; 100 for the robustness target)",
+    )
+    fidelity.add_argument(
+        "--out-dir", default="fidelity-out", help="where to write (default: fidelity-out)"
+    )
+    _add_json(fidelity)
 
     demo = commands.add_parser("demo", help="the whole story in under a minute")
     demo.add_argument(

@@ -1,5 +1,5 @@
-"""The ``mjwalker`` command line: ``solve``, ``learn``, ``check``, ``walk``, ``video``, ``view``
-and ``demo``.
+"""The ``mjwalker`` command line: ``solve``, ``learn``, ``check``, ``walk``, ``video``, ``view``,
+``fidelity`` and ``demo``.
 
 It parses options and prints reports; the work is done by the package (:mod:`mjwalker.learning`,
 :mod:`mjwalker.trials`, :mod:`mjwalker.render`, ...). Every command prints a human report by
@@ -413,6 +413,21 @@ def cmd_view(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_fidelity(args: argparse.Namespace) -> int:
+    from mjwalker import fidelity
+
+    out_dir = Path(args.out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    report = fidelity.full(variations=args.variations)
+    payload = report.summary()
+    json_path = out_dir / "fidelity.json"
+    files.write_json(json_path, payload)
+    map_path = fidelity.plot_map(report, out_dir / "fidelity.png")
+    wrote = [f"wrote {json_path} (every figure)", f"wrote {map_path} (the fidelity map)"]
+    _emit(args, payload, lambda: "\n".join([*fidelity.summary_lines(report), "", *wrote]))
+    return 0
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     from mjwalker import learning, render, trials
     from mjwalker.sim import WalkerSim
@@ -509,6 +524,7 @@ COMMANDS = {
     "walk": cmd_walk,
     "video": cmd_video,
     "view": cmd_view,
+    "fidelity": cmd_fidelity,
     "demo": cmd_demo,
 }
 

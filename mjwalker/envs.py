@@ -166,7 +166,10 @@ class WalkerSimEnv(gym.Env):
     ## Starting State
     The body at rest on the floor at x = 0 in ``start_state`` (default 0), or in
     ``options={"state": s}`` of ``reset()``. ``"random"`` (either way) draws a standing state
-    (a leg down: not 5, 6, 9 or 10) with the environment's ``np_random``.
+    (a leg down: not 5, 6, 9 or 10) with the environment's ``np_random``. With ``randomise``,
+    every ``reset()`` also draws a new physics variation (domain randomisation) uniformly from
+    ``mjwalker.sim.VARIATION_RANGES``: friction 0.6-1.5, torso and leg mass x0.7-1.3, servo
+    stiffness x0.7-1.3, slope -5..+5 degrees, joint-reading noise std 0.02 rad.
 
     ## Rewards
     The forward displacement of the torso in metres during the action, minus ``fall_penalty``
@@ -183,20 +186,24 @@ class WalkerSimEnv(gym.Env):
     ``fell`` (the body went down during this action), ``fallen`` (it is down now),
     ``expected_state`` (the table's next state) and the reward's two terms, ``reward_forward``
     (``dx``) and ``reward_fall`` (``-fall_penalty`` on a fall, else 0.0), which add up to the
-    reward. ``reset()`` returns ``x_position`` and ``torso_z``.
+    reward. ``reset()`` returns ``x_position``, ``torso_z`` and, with ``randomise``,
+    ``variation`` (the drawn settings).
 
     ## Arguments
     ```python
-    gym.make("mjwalker/WalkerSim-v0", render_mode=None, action_time=0.25, fall_penalty=1.0,
-             terminate_on_fall=True, start_state=0, width=640, height=480, camera="side")
+    gym.make("mjwalker/WalkerSim-v0", render_mode=None, action_time=0.8, fall_penalty=1.0,
+             terminate_on_fall=True, start_state=0, randomise=False, width=640, height=480,
+             camera="side", friction=None, slope=0.0, ...)
     ```
     - ``render_mode``: None or "rgb_array" (an ``(height, width, 3)`` uint8 frame; needs an
       OpenGL context, e.g. ``MUJOCO_GL=egl``). The renderer is made on the first ``render()``
       and works from any thread that calls it; the env pickles and deep-copies (a copy makes its
       own renderer), so vector envs work with every start method.
-    - ``action_time``, ``fall_penalty``, and any other field of ``mjwalker.sim.SimSettings``:
-      the sim's settings, passed to ``WalkerSim`` (simulated seconds per action; subtracted from
-      the reward when the body falls).
+    - ``action_time``, ``fall_penalty`` and the physics variations ``timestep``, ``friction``,
+      ``torso_mass_scale``, ``leg_mass_scale``, ``kp_scale``, ``slope`` (degrees, + uphill) and
+      ``joint_noise`` (rad): the fields of ``mjwalker.sim.SimSettings``, passed to ``WalkerSim``.
+      The joint-reading noise is drawn from the environment's ``np_random``.
+    - ``randomise``: draw a new physics variation at every ``reset()``.
     - ``terminate_on_fall``: end the episode when the body falls.
     - ``start_state``: 0..15 or "random".
     - ``width``, ``height``: frame size in pixels, at most the model's offscreen size (1280x720).
@@ -217,11 +224,14 @@ class WalkerSimEnv(gym.Env):
         width: int = 640,
         height: int = 480,
         camera: str = render.DEFAULT_CAMERA,
+        randomise: bool = False,
         **settings: Any,
     ):
         self.render_mode = _check_render_mode(render_mode, self.metadata["render_modes"])
         self.start_state = sim.check_start_state(start_state)
         self.sim = sim.WalkerSim(**settings)
+        self.settings = self.sim.settings  # what randomise varies from
+        self.randomise = bool(randomise)
         self.terminate_on_fall = bool(terminate_on_fall)
         model = self.sim.model
         self.width = validate.integer(width, "width", 1, model.vis.global_.offwidth)
@@ -240,10 +250,15 @@ class WalkerSimEnv(gym.Env):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[int, dict[str, Any]]:
         super().reset(seed=seed)
+        self.sim.np_random = self.np_random  # the sim's reading noise follows the env's seed
+        info: dict[str, Any] = {}
+        if self.randomise:
+            info["variation"] = sim.draw_variation(self.np_random)
+            self.sim.configure(self.settings, **info["variation"])
         spec = (options or {}).get("state", self.start_state)
         state = self.sim.reset(sim.start_state(spec, self.np_random))
         body = self.sim.body
-        return state, {"x_position": body.torso_x(), "torso_z": body.torso_z()}
+        return state, {"x_position": body.torso_x(), "torso_z": body.torso_z(), **info}
 
     def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
         try:

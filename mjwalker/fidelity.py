@@ -12,7 +12,7 @@ vary the physics (friction, masses, servo stiffness, slope, sensor noise) and se
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import mujoco
@@ -99,14 +99,14 @@ class StepLog:
 class PushFigures:
     """What the forward pushes of a trial did, against the kinematic stroke."""
 
-    count: int
-    stroke_ratio_mean: float  # distance per push / stroke
-    stroke_ratio_min: float
-    stroke_ratio_max: float
-    slip_max: float  # m, the stance foot's sliding distance during a push (path length), worst push
-    slip_net_max: float  # m, the stance foot's net displacement during a push, worst push
-    peak_acceleration: float  # m/s^2, the torso's, over all pushes
-    friction_use: float  # peak_acceleration / (friction g): below 1 or the foot must slide
+    count: int  # the figures below are None when there was no push
+    stroke_ratio_mean: float | None  # torso displacement per push / stroke
+    stroke_ratio_min: float | None
+    stroke_ratio_max: float | None
+    slip_max: float | None  # m, worst push: path length the stance foot slid at its contact point
+    slip_net_max: float | None  # m, worst push: the stance foot contact point's net displacement
+    peak_acceleration: float | None  # m/s^2, the torso's, over all pushes
+    friction_use: float | None  # peak_acceleration / (friction g cos slope): < 1 or a foot slides
 
 
 @dataclass(frozen=True)
@@ -115,12 +115,12 @@ class TrialFigures:
     agree: int
     falls: int
     falls_as_table: bool  # exactly the table's fall pairs fell (check) / no fall (walk)
-    distance: float  # m
-    speed: float  # m/s
-    flight_steps: int  # physics steps with no foot on the floor
+    distance: float | None  # m (walks only)
+    speed: float | None  # m/s (walks only)
+    flight_steps: int  # physics steps with no foot on the floor (walks only)
     physics_steps: int
-    penetration_max: float  # m
-    torso_z_min: float  # m
+    penetration_max: float  # m, deepest foot below the floor surface
+    torso_z_min: float | None  # m (walks only)
     pushes: PushFigures
 
 
@@ -149,7 +149,7 @@ def _push_figures(
         nets.append(abs(float(slip[steps, leg].sum() * dt)))
         peaks.append(float(acceleration[steps].max()))
     if not pushes:
-        return PushFigures(0, *[float("nan")] * 7)
+        return PushFigures(0, *[None] * 7)
     ratios = [dx / length for _, _, dx in pushes]
     friction = float(walker.model.geom("floor").friction[0])
     return PushFigures(
@@ -179,12 +179,12 @@ def check_trial(walker: WalkerSim) -> TrialFigures:
         agree=sum(row.sim == row.expected for row in rows),
         falls=len(falls),
         falls_as_table=falls == set(table.pairs_of(table.Move.FALL)),
-        distance=float("nan"),
-        speed=float("nan"),
+        distance=None,
+        speed=None,
         flight_steps=0,
         physics_steps=len(log),
         penetration_max=max(log.penetration),
-        torso_z_min=float("nan"),
+        torso_z_min=None,
         pushes=_push_figures(walker, log, pushes),
     )
 
@@ -262,9 +262,13 @@ def measure(**settings: object) -> Fidelity:
     )
 
 
-def gait_figures(transitions: int = WALK_TRANSITIONS, **settings: object) -> dict:
-    """Check agreement and the walk's speed, agreement and falls for one physics variation."""
+def gait_figures(
+    transitions: int = WALK_TRANSITIONS, seed: int | None = None, **settings: object
+) -> dict:
+    """Check agreement and the walk's speed, agreement and falls for one physics variation;
+    ``seed`` seeds the sim's reading noise."""
     walker = WalkerSim(**settings)
+    walker.reset(seed=seed)
     rows = trials.check(walker)
     walked = trials.walk(walker, trials.table_walk_policy(), transitions, 1)
     return {
@@ -331,6 +335,69 @@ def random_variations(count: int, seed: int = 0) -> dict:
     }
 
 
+def full(variations: int = 20, seed: int = 0) -> Fidelity:
+    """Everything: the default body's figures, the timestep convergence, one-setting sweeps and
+    ``variations`` seeded random variations."""
+    report = measure()
+    return replace(
+        report,
+        convergence=convergence(),
+        sweeps=sweep(),
+        random=random_variations(variations, seed) if variations else {},
+    )
+
+
+def summary_lines(report: Fidelity) -> list[str]:
+    """The figures as a human report."""
+    check, walk = report.check, report.walk
+    mm = 1000.0
+    lines = [
+        f"kinematic stroke of a push (from the model): {report.stroke:.4f} m; the walk's "
+        f"geometric speed limit {report.geometric_speed:.4f} m/s",
+        f"check from rest: {check.agree}/{check.transitions} agree, falls "
+        f"{'exactly the table' if check.falls_as_table else 'NOT the table'}'s "
+        f"{check.falls}, a push moves {check.pushes.stroke_ratio_mean:.3f} x the stroke",
+        f"walk: {walk.agree}/{walk.transitions} agree, {walk.falls} falls, "
+        f"{walk.speed:.4f} m/s, {walk.distance / walk.pushes.count / report.stroke:.3f} x the "
+        f"stroke per push ({walk.pushes.stroke_ratio_mean:.3f} x during the pushes)",
+        f"  flight: {walk.flight_steps} of {walk.physics_steps} physics steps with no foot down",
+        f"  stance foot slip per push: {walk.pushes.slip_max * mm:.2f} mm slid, "
+        f"{walk.pushes.slip_net_max * mm:.2f} mm net",
+        f"  peak push acceleration {walk.pushes.peak_acceleration:.2f} m/s^2 = "
+        f"{walk.pushes.friction_use:.2f} of friction x g",
+        f"  deepest foot penetration: {max(check.penetration_max, walk.penetration_max) * mm:.2f}"
+        " mm (check and walk)",
+        f"margins: the walk's lowest torso is {report.walk_margin * mm:.0f} mm above the fall "
+        f"line ({report.fall_height} m), the crouch rests {report.crouch_margin * mm:.0f} mm below",
+    ]
+    for run in report.convergence:
+        lines.append(
+            f"timestep {run['timestep'] * mm:.3g} ms: {run['speed']:.4f} m/s, "
+            f"{run['distance_per_push']:.4f} m per push, check {run['check_agree']}/64, walk "
+            f"{run['walk_agree']}/{run['walk_transitions']}"
+        )
+    for name, runs in report.sweeps.items():
+        cells = ", ".join(
+            f"{run['value']:g}: {run['speed']:.3f}"
+            + (
+                ""
+                if run["check_agree"] == 64 and run["walk_agree"] == run["walk_transitions"]
+                else " (disagrees)"
+            )
+            + (f" ({run['falls']} falls)" if run["falls"] else "")
+            for run in runs
+        )
+        lines.append(f"sweep {name}: {cells}")
+    if report.random:
+        r = report.random
+        lines.append(
+            f"random variations: {r['passing']}/{r['count']} agree 64/64 and walk without a "
+            f"fall; speed {r['speed_min']:.4f} .. {r['speed_max']:.4f} m/s "
+            f"(median {r['speed_median']:.4f})"
+        )
+    return lines
+
+
 def plot_map(report: Fidelity, path: str | Path) -> Path:
     """The fidelity map: walk speed and agreement against each varied setting, as a PNG."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -339,10 +406,14 @@ def plot_map(report: Fidelity, path: str | Path) -> Path:
     from mjwalker.files import atomic_path
 
     names = list(report.sweeps)
-    fig = Figure(figsize=(3.2 * len(names), 3.4), dpi=100)
+    columns = 3
+    rows = -(-len(names) // columns)
+    fig = Figure(figsize=(4.0 * columns, 3.2 * rows), dpi=100)
     FigureCanvasAgg(fig)
-    axes = fig.subplots(1, len(names), squeeze=False)[0]
-    for ax, name in zip(axes, names, strict=True):
+    axes = fig.subplots(rows, columns, squeeze=False).ravel()
+    for ax in axes[len(names) :]:
+        ax.axis("off")
+    for ax, name in zip(axes, names, strict=False):
         runs = report.sweeps[name]
         values = [run["value"] for run in runs]
         ax.plot(values, [run["speed"] for run in runs], "o-", color="#1f77b4")
@@ -369,16 +440,3 @@ def plot_map(report: Fidelity, path: str | Path) -> Path:
     with atomic_path(path) as temporary:
         fig.savefig(temporary, format="png")
     return Path(path)
-
-
-__all__ = [
-    "Fidelity",
-    "StepLog",
-    "check_trial",
-    "convergence",
-    "measure",
-    "random_variations",
-    "stroke",
-    "sweep",
-    "walk_trial",
-]
