@@ -301,8 +301,10 @@ SWEEPS: dict[str, list[float]] = {
 }
 
 
-def sweep(sweeps: dict[str, list[float]] = SWEEPS, transitions: int = 80) -> dict[str, list[dict]]:
-    """Vary one physics setting at a time over its values; the rest stay at the defaults."""
+def sweep(sweeps: dict[str, list[float]] | None = None, transitions: int = 80) -> dict:
+    """Vary one physics setting at a time over its values (default: SWEEPS); the rest stay at
+    the defaults."""
+    sweeps = SWEEPS if sweeps is None else sweeps
     return {
         name: [{"value": value, **gait_figures(transitions, **{name: value})} for value in values]
         for name, values in sweeps.items()

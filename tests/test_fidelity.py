@@ -1,0 +1,153 @@
+"""The body measured as an instrument (mjwalker.fidelity): pushes within the legs' reach, no
+flight, feet on and not in the floor, margins, a converged timestep, and physics variations."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from mjwalker import cli, fidelity, poses, sim, trials
+from mjwalker.errors import InvalidArgumentError
+
+MM = 1e-3
+
+
+@pytest.fixture(scope="module")
+def measured():
+    return fidelity.measure()
+
+
+def test_stroke_is_the_hip_travel_over_a_fixed_rolling_foot():
+    # 2 x hip height over the foot centre x tan(th), plus the sphere rolling through 2 th
+    expected = 2 * poses.STAND_HEIGHT * math.tan(poses.LEG_ANGLE) + poses.FOOT_RADIUS * (
+        2 * poses.LEG_ANGLE
+    )
+    assert fidelity.stroke(sim.load_model()) == pytest.approx(expected, rel=1e-9)
+
+
+def test_pushes_move_the_body_as_far_as_the_leg_carries_it(measured):
+    walk, check = measured.walk, measured.check
+    assert check.pushes.count == 4 and walk.pushes.count == 40
+    for pushes in (check.pushes, walk.pushes):
+        assert 0.9 <= pushes.stroke_ratio_min <= pushes.stroke_ratio_max <= 1.02
+    per_push = walk.distance / walk.pushes.count / measured.stroke
+    assert 0.9 <= per_push <= 1.02
+    # quasi-static: the torso's peak acceleration is well inside what friction can give
+    assert walk.pushes.friction_use < 0.7
+
+
+def test_the_walk_never_leaves_the_ground_and_feet_neither_slide_nor_sink(measured):
+    walk = measured.walk
+    assert walk.agree == walk.transitions == 160 and walk.falls == 0
+    assert walk.physics_steps == 160 * 800 and walk.flight_steps == 0
+    assert walk.pushes.slip_max <= 5 * MM and walk.pushes.slip_net_max <= 1 * MM
+    assert max(walk.penetration_max, measured.check.penetration_max) <= 3 * MM
+
+
+def test_fall_margins(measured):
+    assert measured.check.agree == 64 and measured.check.falls_as_table
+    assert measured.walk_margin >= 30 * MM and measured.crouch_margin >= 30 * MM
+
+
+def test_halving_the_timestep_leaves_a_short_walk_where_it_was():
+    runs = fidelity.convergence(halvings=2, transitions=40)
+    assert [run["timestep"] for run in runs] == [1e-3, 5e-4, 2.5e-4]
+    for run in runs:
+        assert run["check_agree"] == 64 and run["walk_agree"] == 40 and run["falls"] == 0
+        for key in ("speed", "distance_per_push"):
+            assert run[key] == pytest.approx(runs[0][key], rel=0.03), key
+
+
+@pytest.mark.parametrize(
+    "variation",
+    [
+        {"friction": 0.6, "slope": 5.0, "torso_mass_scale": 1.3, "kp_scale": 0.7},
+        {"friction": 1.5, "slope": -5.0, "leg_mass_scale": 1.3, "kp_scale": 1.3},
+        {"torso_mass_scale": 0.7, "leg_mass_scale": 0.7, "joint_noise": 0.02},
+    ],
+)
+def test_corners_of_the_variation_ranges_still_walk(variation):
+    figures = fidelity.gait_figures(40, seed=0, **variation)
+    assert figures["check_agree"] == 64 and figures["walk_agree"] == 40 and figures["falls"] == 0
+
+
+def test_physics_settings_change_the_model_relative_to_the_model_as_loaded():
+    walker = sim.WalkerSim(friction=0.7, slope=10.0, torso_mass_scale=2.0, kp_scale=0.5)
+    model, nominal = walker.model, sim.load_model()
+    for name in ("floor", "right_foot", "left_foot"):
+        assert model.geom(name).friction[0] == 0.7
+    g = np.linalg.norm(nominal.opt.gravity)
+    np.testing.assert_allclose(
+        model.opt.gravity, [-g * math.sin(math.radians(10)), 0, -g * math.cos(math.radians(10))]
+    )
+    torso = model.body("torso").id
+    assert model.body_mass[torso] == 2 * nominal.body_mass[torso]
+    np.testing.assert_allclose(model.actuator_gainprm[:, 0], 0.5 * nominal.actuator_gainprm[:, 0])
+    walker.configure(torso_mass_scale=2.0)  # relative to the model as loaded: never compounds
+    assert model.body_mass[torso] == 2 * nominal.body_mass[torso]
+    assert walker.settings.friction == 0.7  # unchanged fields keep their values
+    walker.configure(sim.SimSettings())
+    assert model.geom("floor").friction[0] == nominal.geom("floor").friction[0]
+    np.testing.assert_array_equal(model.opt.gravity, nominal.opt.gravity)
+
+
+def test_timestep_setting_keeps_the_action_time():
+    walker = sim.WalkerSim(timestep=0.0005)
+    assert walker.model.opt.timestep == 0.0005 and walker.n_substeps == 1600
+    assert walker.steps.chunk == 4  # targets still move every 2 ms
+
+
+def test_an_action_too_short_for_the_timestep_names_the_minimum():
+    with pytest.raises(InvalidArgumentError, match=r"too short .* use at least 0\.0"):
+        sim.WalkerSim(action_time=0.003)
+
+
+def test_joint_noise_comes_from_the_seeded_generator():
+    def walk(seed):
+        walker = sim.WalkerSim(joint_noise=0.3)
+        walker.reset(1, seed=seed)
+        return trials.walk(walker, trials.table_walk_policy(), 24, 1)
+
+    assert walk(4).states == walk(4).states != walk(5).states
+    assert walk(4).agree < 24  # 0.3 rad of noise misreads some states
+
+
+def test_gymnasium_env_randomises_physics_at_each_reset():
+    import gymnasium as gym
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make("mjwalker/WalkerSim-v0", randomise=True, action_time=0.4)
+    check_env(env.unwrapped)
+    _, first = env.reset(seed=11)
+    _, second = env.reset()
+    _, again = env.reset(seed=11)
+    assert first["variation"] == again["variation"] != second["variation"]
+    for name, (low, high) in sim.VARIATION_RANGES.items():
+        assert low <= first["variation"][name] <= high
+    settings = env.unwrapped.sim.settings
+    assert settings.action_time == 0.4 and settings.friction == again["variation"]["friction"]
+    env.close()
+
+
+def test_dm_env_steps_the_varied_physics():
+    import mjwalker.dm
+
+    env = mjwalker.dm.load(seed=0, friction=0.8, slope=-3.0)
+    model = env.physics.model
+    assert model.geom_friction[model.name2id("floor", "geom"), 0] == 0.8
+    assert model.opt.gravity[0] > 0  # downhill: gravity leans forward
+    env.reset()
+    walker = sim.WalkerSim(0, friction=0.8, slope=-3.0)
+    assert env.step(1).reward == pytest.approx(walker.go(1)[1], abs=1e-9)
+
+
+def test_fidelity_command_writes_the_map_and_the_figures(capsys, tmp_path, monkeypatch):
+    monkeypatch.setattr(fidelity, "SWEEPS", {"friction": [0.5, 1.0]})
+    code = cli.main(["fidelity", "--variations", "1", "--out-dir", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert code == 0 and "kinematic stroke" in out and "random variations: 1/1" in out
+    figures = json.loads((tmp_path / "fidelity.json").read_text())
+    assert figures["walk"]["flight_steps"] == 0 and len(figures["convergence"]) == 3
+    assert [run["value"] for run in figures["sweeps"]["friction"]] == [0.5, 1.0]
+    assert (tmp_path / "fidelity.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
