@@ -30,7 +30,8 @@ def _number(kind: Callable[[str], Any], check: Callable[[Any], Any]) -> Callable
         try:
             value = kind(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"not a {kind.__name__}: {text!r}") from None
+            what = "an integer" if kind is int else "a number"
+            raise argparse.ArgumentTypeError(f"not {what}: {validate._describe(text)}") from None
         try:
             return check(value)
         except MjwalkerError as error:
@@ -74,7 +75,12 @@ def _add_sim_settings(parser: argparse.ArgumentParser) -> None:
 
 # Q-learning's options: (parse, check, what), their defaults from mjwalker.learning per --env.
 Q_OPTIONS = {
-    "steps": (int, validate.steps, "actions to take"),
+    "steps": (
+        int,
+        validate.steps,
+        f"actions to take, at most {validate.MAX_STEPS} on the table and "
+        f"{validate.MAX_SIM_STEPS} in the sim",
+    ),
     "eta": (float, validate.eta, "learning rate in (0, 1]"),
     "epsilon": (float, validate.epsilon, "exploration rate in [0, 1]"),
     "epsilon_final": (float, validate.epsilon, "let epsilon fall linearly to this over the run"),
@@ -188,9 +194,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_policy_source(walk, "walk")
     walk.add_argument(
         "--cycles",
-        type=_number(int, validate.positive_int_arg("cycles")),
+        type=_number(int, validate.positive_int_arg("cycles", validate.MAX_CYCLES)),
         default=20,
-        help="gait cycles to walk (default: 20)",
+        help=f"gait cycles to walk, at most {validate.MAX_CYCLES} (default: 20)",
     )
     walk.add_argument(
         "--start", type=_number(int, validate.state), default=1, help="start state (default: 1)"
@@ -202,23 +208,25 @@ def build_parser() -> argparse.ArgumentParser:
     _add_policy_source(video, "film")
     video.add_argument(
         "--seconds",
-        type=_number(float, validate.duration_arg("seconds", 3600)),
+        type=_number(float, validate.duration_arg("seconds", validate.MAX_SECONDS)),
         default=10.0,
-        help="sim seconds to film (default: 10)",
+        help=f"sim seconds to film, at most {validate.MAX_SECONDS:g} (default: 10)",
     )
     video.add_argument(
-        "--out", default="walk.mp4", help="output file, .mp4 or .gif (default: walk.mp4)"
+        "--out",
+        default="walk.mp4",
+        help="output file, .mp4 or .gif, or a device or FIFO (MP4) (default: walk.mp4)",
     )
-    for name, default, what in (
-        ("width", 640, "frame width in pixels"),
-        ("height", 480, "frame height in pixels"),
-        ("fps", 30, "frames per second of sim time"),
+    for name, default, high, what in (
+        ("width", 640, 1280, "frame width in pixels (MP4: rounded up to even)"),
+        ("height", 480, 720, "frame height in pixels (MP4: rounded up to even)"),
+        ("fps", 30, validate.MAX_FPS, "frames per second of sim time"),
     ):
         video.add_argument(
             f"--{name}",
-            type=_number(int, validate.positive_int_arg(name)),
+            type=_number(int, validate.positive_int_arg(name, high)),
             default=default,
-            help=f"{what} (default: {default})",
+            help=f"{what}, at most {high} (default: {default})",
         )
     video.add_argument("--camera", default="side", help="camera name (default: side)")
     _add_sim_settings(video)

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from mjwalker import poses, table, validate
-from mjwalker.files import atomic_path
+from mjwalker.files import output_path
 
 _WIDTH = 9
 _HIP = 4  # column of the hip in the text figure
@@ -158,6 +158,6 @@ def save_strip(
         *axes[0].get_legend_handles_labels(), loc="lower center", ncol=2, fontsize=7, frameon=False
     )
     fig.tight_layout(rect=(0, 0.08, 1, 1))
-    with atomic_path(path) as temporary:
+    with output_path(path) as temporary:
         fig.savefig(temporary, format="png")
     return Path(path)

@@ -11,19 +11,20 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import asdict
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from mjwalker import arguments, cartoon, files, solvers, table, validate
+from mjwalker import arguments, cartoon, files, signals, solvers, table, validate
 from mjwalker.arguments import EXIT_USAGE
 from mjwalker.errors import MjwalkerError
 
-EXIT_INTERRUPTED = 130
+EXIT_INTERRUPTED = 130  # 128 + SIGINT; SIGTERM and SIGHUP give 143 and 129
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE
 
 
 def _emit(args: argparse.Namespace, payload: dict[str, Any], report: Callable[[], str]) -> None:
@@ -81,10 +82,20 @@ def _policy_grid(policy: Any, value: Any, start: int, rew: Any, title: str) -> A
     return plots.policy_grid(policy, value, start=start, rew=rew, title=title)
 
 
-def _learning_plot(q: Any, curve: Any, title: str, **reference: Any) -> Any:
+def _learning_plot(
+    q: Any, result: solvers.QLearningResult | None, title: str, **reference: Any
+) -> Any:
     from mjwalker import plots
 
-    return plots.learning(q, curve, window=CURVE_WINDOW, title=title, **reference)
+    curve, steps = (None, None) if result is None else (result.reward_rate(CURVE_WINDOW), result)
+    return plots.learning(
+        q,
+        curve,
+        window=CURVE_WINDOW,
+        title=title,
+        steps=None if steps is None else steps.curve_steps(),
+        **reference,
+    )
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
@@ -171,7 +182,7 @@ def _learn_table(args: argparse.Namespace, q: solvers.QSettings) -> int:
         args,
         lambda: _learning_plot(
             result.Q,
-            result.reward_rate(CURVE_WINDOW),
+            result,
             f"Q-learning on the table, reward {args.reward}: eta {q.eta}, "
             f"gamma {args.gamma}, epsilon {q.epsilon}, seed {args.seed}",
             optimal_rate=learnt.optimal_gait.reward_per_step,
@@ -233,7 +244,7 @@ def _learn_sim(args: argparse.Namespace, q: solvers.QSettings) -> int:
         args,
         lambda: _learning_plot(
             learnt.Q,
-            None if learnt.result is None else learnt.result.reward_rate(CURVE_WINDOW),
+            learnt.result,
             f"model identification in the sim, gamma {args.gamma}"
             if learnt.method == "model"
             else f"Q-learning in the sim, gamma {args.gamma}, seed {args.seed}",
@@ -279,6 +290,10 @@ def cmd_learn(args: argparse.Namespace) -> int:
         raise validate.InvalidArgumentError("--method model learns from the sim: add --env sim")
     q = learning.q_settings(args.env, **{name: getattr(args, name) for name in arguments.Q_OPTIONS})
     args.steps = q.steps
+    if args.env == "sim":
+        validate.steps(q.steps, validate.MAX_SIM_STEPS)
+    if args.out:
+        files.check_output(args.out)  # before learning, not after
     return _learn_sim(args, q) if args.env == "sim" else _learn_table(args, q)
 
 
@@ -416,8 +431,8 @@ def cmd_view(args: argparse.Namespace) -> int:
 def cmd_fidelity(args: argparse.Namespace) -> int:
     from mjwalker import fidelity
 
-    out_dir = Path(args.out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = files.make_folder(args.out_dir)
+    files.check_output(out_dir / "fidelity.json")
     report = fidelity.full(variations=args.variations)
     payload = report.summary()
     json_path = out_dir / "fidelity.json"
@@ -432,8 +447,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from mjwalker import learning, render, trials
     from mjwalker.sim import WalkerSim
 
-    out_dir = Path(args.out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = files.make_folder(args.out_dir)
+    files.check_output(out_dir / "policy.json")
     policy = trials.table_walk_policy()
     gait = solvers.gait_cycle(policy, table.TRANS, 0, table.REWARDS[table.DEFAULT_REWARD])
     print("1. Policy iteration on the abstract table (reward 'walk', gamma 0.9):")
@@ -502,7 +517,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     learning_path = plots.save(
         _learning_plot(
             learnt.Q,
-            learnt.reward_rate(CURVE_WINDOW),
+            learnt,
             f"Q-learning on the table, reward walk, {learnt.steps} steps, seed 0",
             optimal_rate=on_table.optimal_gait.reward_per_step,
         ),
@@ -543,11 +558,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         use_egl_by_default()
     args = arguments.build_parser().parse_args(argv)
     try:
-        return COMMANDS[args.command](args)
+        with signals.handled():  # SIGTERM and SIGHUP end the command as Ctrl-C does
+            return COMMANDS[args.command](args)
     except MjwalkerError as error:
         print(f"mjwalker {args.command}: error: {error}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt as stop:
-        detail = f" {stop}" if str(stop) else ""
-        print(f"mjwalker {args.command}: interrupted{detail}", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        detail = f" {stop}" if str(stop) and not isinstance(stop, signals.Terminated) else ""
+        how = "interrupted" if signals.name() == "SIGINT" else f"stopped by {signals.name()}"
+        print(f"mjwalker {args.command}: {how}{detail}", file=sys.stderr)
+        return signals.exit_code()
+    except BrokenPipeError:  # e.g. piped into head: the reader left
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE

@@ -30,3 +30,15 @@ class RenderError(MjwalkerError, RuntimeError):
 
 class DisplayError(MjwalkerError, RuntimeError):
     """No window can be opened for MuJoCo's interactive viewer (no display, or none reachable)."""
+
+
+class OutputError(MjwalkerError, OSError):
+    """An output (policy, video, picture) could not be written: no space, read-only, bad name..."""
+
+
+class InvalidModelError(MjwalkerError, ValueError):
+    """An MJCF file that MuJoCo cannot load, or a model that is not the walker."""
+
+
+class ConcurrentUseError(MjwalkerError, RuntimeError):
+    """One WalkerSim was used from two threads at once; give each thread its own."""

@@ -405,7 +405,7 @@ def plot_map(report: Fidelity, path: str | Path) -> Path:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from mjwalker.files import atomic_path
+    from mjwalker.files import output_path
 
     names = list(report.sweeps)
     columns = 3
@@ -439,6 +439,6 @@ def plot_map(report: Fidelity, path: str | Path) -> Path:
                 ax.annotate("falls", (value, run["speed"]), fontsize=7, color="#d62728")
     fig.suptitle("mjwalker fidelity: the walk gait as each physics setting varies", fontsize=10)
     fig.tight_layout()
-    with atomic_path(path) as temporary:
+    with output_path(path) as temporary:
         fig.savefig(temporary, format="png")
     return Path(path)

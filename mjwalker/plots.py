@@ -14,9 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mjwalker import cartoon, solvers, table, validate
+from mjwalker import cartoon, files, solvers, table, validate
 from mjwalker.errors import InvalidArgumentError
-from mjwalker.files import atomic_path
 
 GAIT_COLOUR = "#fff1bf"  # background of the states on the gait cycle
 GAIT_EDGE = "#d9a400"
@@ -32,16 +31,20 @@ def _figure(width_in: float, height_in: float, dpi: int = 100):
 
 
 def check_png(path: str | Path) -> Path:
+    """``path`` as a PNG output (a .png name, or a device or FIFO), writable as far as can be
+    told before drawing (:func:`mjwalker.files.check_output`)."""
     path = Path(path)
-    if path.suffix.lower() != ".png":
+    if path.suffix.lower() != ".png" and not files.is_stream(path):
         raise InvalidArgumentError(f"{path}: plot names must end in .png")
+    files.check_output(path)
     return path
 
 
 def save(figure, path: str | Path) -> Path:
-    """Write ``figure`` to ``path`` (.png); the file appears only when complete."""
+    """Write ``figure`` to ``path`` (.png); the file appears only when complete, and a device or
+    FIFO is written directly (:func:`mjwalker.files.output_path`)."""
     path = check_png(path)
-    with atomic_path(path) as temporary:
+    with files.output_path(path) as temporary:
         figure.savefig(temporary, format="png")
     return path
 
@@ -139,10 +142,12 @@ def learning(
     optimal_label: str = "optimal gait",
     title: str | None = None,
     unit: str = "reward",
+    steps: Sequence[int] | None = None,
 ):
     """A learning curve (``curve``: reward per step, averaged over the last ``window`` steps,
-    e.g. ``QLearningResult.reward_rate()``) beside the Q table as a heatmap, the greedy action of
-    each state framed. Without a curve, the Q table alone."""
+    e.g. ``QLearningResult.reward_rate()``, at ``steps``, e.g. ``QLearningResult.curve_steps()``;
+    default: one point per step) beside the Q table as a heatmap, the greedy action of each state
+    framed. Without a curve, the Q table alone."""
     from matplotlib.patches import Rectangle
 
     q = validate.matrix(q, "Q table", (table.N_STATES, table.N_ACTIONS))
@@ -152,7 +157,8 @@ def learning(
     if curve is not None:
         ax = figure.add_subplot(grid[0, 0])
         curve = np.asarray(curve, dtype=float)
-        ax.plot(np.arange(1, len(curve) + 1), curve, color="#1f77b4", linewidth=1.2)
+        at = np.arange(1, len(curve) + 1) if steps is None else np.asarray(steps)
+        ax.plot(at, curve, color="#1f77b4", linewidth=1.2)
         if optimal_rate is not None:
             ax.axhline(optimal_rate, color="#2ca02c", linestyle="--", linewidth=1)
             ax.annotate(
@@ -168,7 +174,7 @@ def learning(
             xlabel="step",
             ylabel=f"{unit} per step (last {window} steps)",
             title="learning curve",
-            xlim=(1, max(len(curve), 2)),
+            xlim=(1, max(int(at[-1]) if len(at) else 0, 2)),
         )
         ax.grid(alpha=0.3)
     ax = figure.add_subplot(grid[0, panels - 1])

@@ -8,6 +8,8 @@ skybox, fog, haze) and keep the picture clear.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import subprocess
 import threading
@@ -18,13 +20,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mjwalker import validate
+from mjwalker import signals, validate
 from mjwalker.errors import InvalidArgumentError, RenderError
 
 if TYPE_CHECKING:  # mujoco loads only when rendering: the GL backend must be chosen first
     from mjwalker.sim import SimSettings
 
 DEFAULT_CAMERA = "side"
+MAX_WIDTH, MAX_HEIGHT = 1280, 720  # pixels, the offscreen buffer of models/scene.xml
+MAX_GIF_PIXELS = 600_000_000  # a GIF's frames wait in memory, a byte a pixel, until written
 GL_HELP = (
     "install Debian's libegl1 and libgl1-mesa-dri and set MUJOCO_GL=egl "
     "(or MUJOCO_GL=osmesa with libosmesa6) before mujoco is first imported"
@@ -91,6 +95,45 @@ def check_camera(model, camera: str | int) -> str | int:
     return camera
 
 
+def video_plan(path: str | Path, *, seconds: float, width: int, height: int, fps: int) -> dict:
+    """What a video of these settings will be, checked against the limits before any work:
+    ``path``, ``frames`` (at least 1, at most MAX_FRAMES), ``fps``, and the frame size as written
+    (MP4: rounded up to even numbers, at most the model's offscreen buffer, 1280x720)."""
+    from mjwalker.files import check_output, is_stream
+
+    path = Path(path)
+    if path.suffix.lower() not in (".mp4", ".gif") and not is_stream(path):
+        raise InvalidArgumentError(f"{path}: video names must end in .mp4 or .gif")
+    seconds = validate.duration(seconds, "seconds", high=validate.MAX_SECONDS)
+    fps = validate.integer(fps, "fps", 1, validate.MAX_FPS)
+    width, height = validate.positive_int(width, "width"), validate.positive_int(height, "height")
+    frames = round(seconds * fps)
+    if frames < 1:
+        raise InvalidArgumentError(
+            f"{seconds:g} s at {fps} fps is no frame: film at least {0.5 / fps:.3g} s"
+        )
+    if frames > validate.MAX_FRAMES:
+        raise InvalidArgumentError(
+            f"{seconds:g} s at {fps} fps is {frames} frames, more than the limit of "
+            f"{validate.MAX_FRAMES}: film fewer seconds or at a lower fps"
+        )
+    if path.suffix.lower() != ".gif":  # MP4: yuv420p wants even sizes
+        width, height = width + width % 2, height + height % 2
+    elif frames * width * height > MAX_GIF_PIXELS:
+        raise InvalidArgumentError(
+            f"{frames} frames of {width}x{height} is more than a GIF may hold in memory until it "
+            f"is written ({MAX_GIF_PIXELS // 10**6} million pixels in all): film fewer seconds, "
+            "a smaller size, or MP4"
+        )
+    if width > MAX_WIDTH or height > MAX_HEIGHT:
+        raise InvalidArgumentError(
+            f"{width}x{height} is larger than the offscreen buffer {MAX_WIDTH}x{MAX_HEIGHT}: "
+            "pick a smaller size"
+        )
+    check_output(path)
+    return {"path": path, "frames": frames, "fps": fps, "width": width, "height": height}
+
+
 def record_walk(
     policy: Sequence[int],
     path: str | Path,
@@ -110,27 +153,26 @@ def record_walk(
     Each frame is captioned with the abstract state, the distance walked and the sim time, unless
     ``caption`` is false; ``settings`` are the sim's (:class:`mjwalker.sim.SimSettings`). The
     file appears only when complete: an error or Ctrl-C leaves no partial video.
-    Returns what was recorded: ``frames``, ``distance`` (m), ``transitions``, ``path``.
+    Sizes and counts are checked before any work starts (:func:`video_plan`); MP4 sizes are
+    rounded up to even numbers (yuv420p needs them), and the result says what was written.
+    Returns what was recorded: ``frames``, ``fps``, ``width``, ``height``, ``distance`` (m),
+    ``transitions``, ``path``.
     """
-    import imageio.v2 as imageio
-
-    from mjwalker.files import atomic_path
+    from mjwalker.files import output_path
     from mjwalker.sim import WalkerSim
 
+    plan = video_plan(path, seconds=seconds, width=width, height=height, fps=fps)
     policy = validate.policy(policy)
-    seconds = validate.duration(seconds, "seconds", high=3600.0)
-    fps = validate.integer(fps, "fps", 1, 240)
-    path = Path(path)
-    if path.suffix.lower() not in (".mp4", ".gif"):
-        raise InvalidArgumentError(f"{path}: video names must end in .mp4 or .gif")
+    path, width, height, fps = plan["path"], plan["width"], plan["height"], plan["fps"]
+    frames_wanted = plan["frames"]
     walker = WalkerSim(start, settings=settings)
     check_camera(walker.model, camera)
-    frames_wanted = round(seconds * fps)
-    with renderer(walker.model, width, height) as screen, atomic_path(path) as temporary:
-        if path.suffix.lower() == ".gif":
-            writer = imageio.get_writer(temporary, format="GIF", duration=1000 / fps, loop=0)
+    with renderer(walker.model, width, height) as screen, output_path(path) as temporary:
+        streaming = not temporary.is_file()  # a device or FIFO, written directly
+        if path.suffix.lower() == ".gif":  # anything else is MP4 (a device or FIFO, say)
+            writer: GifWriter | Mp4Writer = GifWriter(temporary, fps)
         else:
-            writer = Mp4Writer(temporary, width, height, fps)
+            writer = Mp4Writer(temporary, width, height, fps, seekable=not streaming)
         frames = 0
 
         def grab() -> None:
@@ -168,10 +210,46 @@ def record_walk(
     }
 
 
-class Mp4Writer:
-    """H.264 MP4 through the ffmpeg that imageio-ffmpeg ships, fed raw RGB frames on a pipe."""
+class GifWriter:
+    """GIF through Pillow: frames wait palette-quantized (a byte a pixel) and are written at the
+    end, once; an error while writing is raised once, and nothing retries it later."""
 
-    def __init__(self, path: Path, width: int, height: int, fps: int):
+    def __init__(self, path: Path, fps: int):
+        self._path, self._duration = path, 1000 / fps
+        self._frames: list = []
+
+    def append_data(self, frame: np.ndarray) -> None:
+        from PIL import Image
+
+        image = Image.fromarray(np.ascontiguousarray(frame, dtype=np.uint8))
+        self._frames.append(image.convert("P", palette=Image.Palette.ADAPTIVE))
+
+    def __enter__(self) -> GifWriter:
+        return self
+
+    def __exit__(self, error_type, error, traceback) -> None:
+        frames, self._frames = self._frames, []
+        if error_type is None and frames:
+            encoded = io.BytesIO()  # Pillow seeks while it writes; a FIFO cannot
+            frames[0].save(
+                encoded,
+                format="GIF",
+                save_all=True,
+                append_images=frames[1:],
+                duration=self._duration,
+                loop=0,
+            )
+            with open(self._path, "wb") as handle:
+                handle.write(encoded.getbuffer())
+
+
+class Mp4Writer:
+    """H.264 MP4 through the ffmpeg that imageio-ffmpeg ships, fed raw RGB frames on a pipe.
+
+    ``seekable=False`` (a FIFO or a device) writes a fragmented MP4, which needs no seeking back.
+    Sizes must be even (yuv420p)."""
+
+    def __init__(self, path: Path, width: int, height: int, fps: int, *, seekable: bool = True):
         import imageio_ffmpeg
 
         command = [
@@ -196,28 +274,60 @@ class Mp4Writer:
             "yuv420p",
             "-crf",
             "23",
-            "-vf",
-            "pad=ceil(iw/2)*2:ceil(ih/2)*2",  # yuv420p wants even sizes
+            *([] if seekable else ["-movflags", "frag_keyframe+empty_moov"]),
             "-f",
             "mp4",
             str(path),
         ]
-        self._process = subprocess.Popen(command, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+        self._command = command
+        self._process: subprocess.Popen | None = None
 
     def append_data(self, frame: np.ndarray) -> None:
-        self._process.stdin.write(np.ascontiguousarray(frame, dtype=np.uint8).tobytes())
+        try:
+            self._process.stdin.write(np.ascontiguousarray(frame, dtype=np.uint8).tobytes())
+        except BrokenPipeError:  # ffmpeg stopped: say why
+            self._process.wait()
+            raise RenderError(f"ffmpeg could not write the video: {self._message()}") from None
+
+    def _message(self) -> str:
+        lines = self._process.stderr.read().decode(errors="replace").strip().splitlines()
+        return lines[-1] if lines else f"exit code {self._process.returncode}"
 
     def __enter__(self) -> Mp4Writer:
+        """Start ffmpeg. No signal may come between its start and this writer owning it: a
+        running ffmpeg nobody stops could write its file after the file was cleaned away."""
+        try:
+            with signals.deferred():
+                self._process = subprocess.Popen(
+                    self._command,
+                    stdin=subprocess.PIPE,
+                    stderr=subprocess.PIPE,
+                    start_new_session=True,  # a terminal's Ctrl-C reaches mjwalker, which stops it
+                )
+        except BaseException:
+            self._stop()
+            raise
         return self
 
+    def _stop(self) -> None:
+        if self._process is not None:
+            self._process.kill()
+            self._process.wait()
+
     def __exit__(self, error_type, error, traceback) -> None:
-        with self._process:
-            self._process.stdin.close()
-            if error_type is not None:
-                self._process.kill()
-            message = self._process.stderr.read().decode(errors="replace").strip()
+        if error_type is not None:
+            self._stop()
+        try:
+            with contextlib.suppress(BrokenPipeError):
+                self._process.stdin.close()
+            self._process.wait()  # ffmpeg writes the end of the file
+        except BaseException:  # a signal while waiting: stop ffmpeg before its file is removed
+            self._stop()
+            raise
+        message = "" if error_type is not None else self._message()
+        self._process.stderr.close()
         if error_type is None and self._process.returncode:
-            raise RenderError(f"ffmpeg could not write the video: {message.splitlines()[-1:]}")
+            raise RenderError(f"ffmpeg could not write the video: {message}")
 
 
 class ThreadRenderer:

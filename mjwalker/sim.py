@@ -26,9 +26,11 @@ Falls and reward
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import math
-from collections.abc import Callable
+import threading
+from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
@@ -37,7 +39,13 @@ import mujoco
 import numpy as np
 
 from mjwalker import table, validate
-from mjwalker.errors import InvalidArgumentError, ModelNotFoundError, PhysicsError
+from mjwalker.errors import (
+    ConcurrentUseError,
+    InvalidArgumentError,
+    InvalidModelError,
+    ModelNotFoundError,
+    PhysicsError,
+)
 from mjwalker.poses import (  # noqa: F401  (the pose geometry, re-exported for sim users)
     DOWN_BEND,
     FOOT_RADIUS,
@@ -70,9 +78,18 @@ SETTLE_TIME = 0.5  # s the body rests after being put into a state by reset()
 # Subtracted from the reward (m of displacement) when the body falls: worth more than two pushes,
 # so that gaits which fall and drag the crouched body along do not pay.
 DEFAULT_FALL_PENALTY = 1.0
-ARENA = (-1e4, 1e4)  # m, torso x outside this (or z outside 0..2 m) counts as a physics fault
+# m, torso x outside this (or z outside 0..2 m) counts as a physics fault; the longest walk the
+# CLI allows (validate.MAX_CYCLES cycles of at most 16 actions) covers well under 1e4 m.
+ARENA = (-1e6, 1e6)
 
 LEGS = table.LEG_NAMES
+# What Body reads from a model; load_model checks that a scene has them all.
+WALKER_ELEMENTS = {
+    "joint": ["rootx", "rootz", *(f"{leg}_{part}" for leg in LEGS for part in ("hip", "knee"))],
+    "actuator": [f"{leg}_{part}" for leg in LEGS for part in ("hip", "knee")],
+    "body": ["torso"],
+    "geom": ["floor", "torso", *(f"{leg}_foot" for leg in LEGS)],
+}
 # States with a leg on the floor; in the others (5, 6, 9, 10) both legs are up: the body is down.
 STANDING_STATES = [s for s in range(table.N_STATES) if not all(p.up for p in table.decode(s))]
 SAVED_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -241,10 +258,24 @@ def start_state(spec: object, rng: np.random.Generator | np.random.RandomState) 
 
 
 def load_model(path: str | Path | None = None) -> mujoco.MjModel:
+    """The MJCF scene at ``path`` (default: the packaged one), checked to hold the walker."""
     path = Path(path) if path is not None else model_dir() / "scene.xml"
     if not path.is_file():
         raise ModelNotFoundError(f"{path}: model file not found; pass an existing MJCF file")
-    return mujoco.MjModel.from_xml_path(str(path))
+    try:
+        model = mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as error:  # MuJoCo's parse and compile errors, over several lines
+        lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+        raise InvalidModelError(f"{path}: MuJoCo cannot load it: {' '.join(lines)}") from None
+    missing = [
+        f"{kind} {name}"
+        for kind, names in WALKER_ELEMENTS.items()
+        for name in names
+        if mujoco.mj_name2id(model, getattr(mujoco.mjtObj, f"mjOBJ_{kind.upper()}"), name) < 0
+    ]
+    if missing:
+        raise InvalidModelError(f"{path}: not the walker model, it lacks {', '.join(missing)}")
+    return model
 
 
 def is_down(torso_z: float, torso_contact: bool = False) -> bool:
@@ -413,8 +444,10 @@ def physics_fault(body: Body) -> str:
     x, z = body.torso_x(), body.torso_z()
     if not (math.isfinite(x) and math.isfinite(z)):
         return "the state holds NaN or inf"
-    if not (ARENA[0] < x < ARENA[1] and 0.0 < z < 2.0):
-        return f"the torso left the arena (x={x:.2f} m, z={z:.2f} m)"
+    if not ARENA[0] < x < ARENA[1]:
+        return f"the torso walked out of the arena (x={x:.0f} m, the bound is {ARENA[1]:g} m)"
+    if not 0.0 < z < 2.0:
+        return f"the torso left the arena (z={z:.2f} m, outside 0..2 m)"
     return ""
 
 
@@ -470,6 +503,7 @@ class WalkerSim(SettingsView):
         self.start_state = validate.state(state)
         self.model = load_model(model_path)
         self._nominal = copy.copy(self.model)
+        self._in_use = threading.Lock()
         self.data = mujoco.MjData(self.model)
         self.body = Body(self.model, self.data)
         self._observer: Callable[[], None] | None = None
@@ -481,10 +515,11 @@ class WalkerSim(SettingsView):
         keep their current values) and reset the sim into its start state."""
         settings = SimSettings.of(settings or getattr(self, "settings", None), **changes)
         steps = action_steps(settings.action_time, settings.timestep or self._nominal.opt.timestep)
-        set_physics(self.model, settings, self._nominal)
-        self.settings, self.steps = settings, steps
-        self._rested: dict[int, np.ndarray] = {}
-        self.reset()
+        with self._using():
+            set_physics(self.model, settings, self._nominal)
+            self.settings, self.steps = settings, steps
+            self._rested: dict[int, np.ndarray] = {}
+            self._reset(None, None)
 
     @property
     def n_substeps(self) -> int:
@@ -515,6 +550,10 @@ class WalkerSim(SettingsView):
         ``state=None`` means the start state. The sim itself is deterministic; ``seed`` only
         reseeds ``np_random``, which ``state="random"`` draws a standing start state from.
         """
+        with self._using():
+            return self._reset(state, seed)
+
+    def _reset(self, state: int | str | None, seed: int | None) -> int:
         if seed is not None:
             self.np_random = np.random.default_rng(validate.seed(seed))
         state = start_state(self.start_state if state is None else state, self.np_random)
@@ -538,8 +577,32 @@ class WalkerSim(SettingsView):
 
     # -- acting ----------------------------------------------------------------------------------
 
+    def __getstate__(self) -> dict:  # copies and pickles get a lock of their own
+        return {name: value for name, value in self.__dict__.items() if name != "_in_use"}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._in_use = threading.Lock()
+
+    @contextlib.contextmanager
+    def _using(self) -> Iterator[None]:
+        """Hold the sim for one call; a second thread calling meanwhile gets an error, where
+        MuJoCo would crash."""
+        if not self._in_use.acquire(blocking=False):
+            raise ConcurrentUseError(
+                "this WalkerSim is in use by another thread: give each thread its own WalkerSim"
+            )
+        try:
+            yield
+        finally:
+            self._in_use.release()
+
     def go(self, a: int) -> tuple[int, float]:
         a = validate.action(a)
+        with self._using():
+            return self._go(a)
+
+    def _go(self, a: int) -> tuple[int, float]:
         if self._fault:
             raise PhysicsError(f"the last action failed ({self._fault}): reset() the sim first")
         state = self._state
@@ -602,10 +665,13 @@ class WalkerSim(SettingsView):
     def _check_physics(self) -> None:
         self._fault = self.fault()
         if self._fault:
-            raise PhysicsError(
-                f"{self._fault}: reset() the sim; if it recurs, use a shorter "
-                "timestep or gentler gains in the model"
+            advice = (
+                "reset() the sim, which puts it back at x = 0"
+                if "walked out" in self._fault
+                else "reset() the sim; if it recurs, use a shorter timestep or gentler gains in "
+                "the model"
             )
+            raise PhysicsError(f"{self._fault}: {advice}")
 
     def fault(self) -> str:
         return physics_fault(self.body)

@@ -7,6 +7,7 @@ interchangeable.
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from typing import NamedTuple, Protocol
@@ -34,20 +35,23 @@ class Solution(NamedTuple):
 
 
 def _tables(trans: object, rew: object) -> tuple[np.ndarray, np.ndarray]:
-    trans = np.asarray(trans, dtype=np.int64)
-    if trans.ndim != 2:
+    trans = validate.transition_table(trans)
+    return trans, validate.matrix(rew, "reward matrix", trans.shape)
+
+
+def _check_value_scale(rew: np.ndarray, gamma: float) -> None:
+    """Refuse rewards whose discounted values could overflow: ``max|r| / (1 - gamma)``."""
+    scale = float(np.abs(rew).max()) / (1.0 - gamma)
+    if not scale <= validate.MAX_VALUE_SCALE:
         raise validate.InvalidArgumentError(
-            "trans must be a matrix: one row of next states per state"
+            f"rewards up to {np.abs(rew).max():.3g} with gamma {gamma} give values up to "
+            f"{scale:.3g}, beyond {validate.MAX_VALUE_SCALE:g}: scale the rewards down"
         )
-    rew = validate.matrix(rew, "reward matrix", trans.shape)
-    if trans.min() < 0 or trans.max() >= trans.shape[0]:
-        raise validate.InvalidArgumentError(f"trans must hold states in 0..{trans.shape[0] - 1}")
-    return trans, rew
 
 
-def greedy(q: np.ndarray) -> np.ndarray:
-    """The best action in each row of ``q``, ties (within TIE_TOLERANCE) going to the lowest."""
-    return np.argmax(q >= q.max(axis=1, keepdims=True) - TIE_TOLERANCE, axis=1)
+def greedy(q: np.ndarray, tolerance: float = TIE_TOLERANCE) -> np.ndarray:
+    """The best action in each row of ``q``, ties (within ``tolerance``) going to the lowest."""
+    return np.argmax(q >= q.max(axis=1, keepdims=True) - tolerance, axis=1)
 
 
 def policy_iteration(
@@ -59,75 +63,199 @@ def policy_iteration(
     ``V_{k+1}(s) = r(s, pi_k(s)) + gamma V_k(delta(s, pi_k(s)))``, starting from ``V_0 = 0``.
 
     Stopping rule: when a sweep leaves the policy unchanged, its values are computed exactly
-    (:func:`evaluate`, the fixed point the backups converge to); if the policy is still greedy on
-    them, within ``tol``, it is optimal and is returned with those values. Otherwise the sweeps go
-    on from the exact values. The returned values satisfy the Bellman optimality equation to
-    ``tol``; eq. (4) alone would need about ``log(tol) / log(gamma)`` sweeps to get there.
+    (:func:`evaluate`, a linear solve); if the policy is still greedy on them, within ``tol`` (or
+    the rounding noise of values that large, when more), it is optimal and is returned with those
+    values. Otherwise Howard's policy iteration goes on from there: an action changes only where
+    another is better by more than that tolerance, so it ends in finitely many rounds for every
+    gamma in (0, 1) and every reward matrix whose values stay below MAX_VALUE_SCALE.
     """
     trans, rew = _tables(trans, rew)
     gamma = validate.gamma(gamma)
+    _check_value_scale(rew, gamma)
     states = np.arange(trans.shape[0])
     value = np.zeros(trans.shape[0])
     policy = np.full(trans.shape[0], -1)
-    for _ in range(max_iterations):
-        improved = greedy(rew + gamma * value[trans])
+    # Eq. (4)'s sweeps settle in a few rounds for the lab's tables; with gamma very close to 1 the
+    # finite-horizon policies may keep changing, so Howard's rounds take over after a while.
+    for _ in range(min(max_iterations, 16 + trans.shape[0])):
+        improved = greedy(rew + gamma * value[trans], _tie_tolerance(value))
         if np.array_equal(improved, policy):
-            exact = _evaluate(policy, trans, rew, gamma)
-            q = rew + gamma * exact[trans]
-            if np.max(q.max(axis=1) - exact) <= tol:
-                return Solution(policy, exact)
-            value = exact
-            improved = greedy(q)
+            break
         policy = improved
         value = rew[states, policy] + gamma * value[trans[states, policy]]
-    raise RuntimeError(f"policy iteration did not converge in {max_iterations} sweeps")
+    return _howard(policy, trans, rew, gamma, tol, max_iterations)
+
+
+def _tie_tolerance(value: np.ndarray) -> float:
+    """Action values closer than this count as equal: TIE_TOLERANCE, or the rounding noise of
+    values this large when that is more."""
+    return max(TIE_TOLERANCE, 64 * np.finfo(float).eps * float(np.abs(value).max(initial=0.0)))
+
+
+def _howard(
+    policy: np.ndarray,
+    trans: np.ndarray,
+    rew: np.ndarray,
+    gamma: float,
+    tol: float,
+    max_iterations: int,
+) -> Solution:
+    """Howard's policy iteration from ``policy``: exact values, then strict improvements only."""
+    states = np.arange(trans.shape[0])
+    for _ in range(max_iterations):
+        exact = _evaluate(policy, trans, rew, gamma)
+        q = rew + gamma * exact[trans]
+        slack = max(tol, _tie_tolerance(exact))
+        gain = q.max(axis=1) - q[states, policy]
+        if np.max(gain) <= slack:
+            return Solution(policy, exact)
+        policy = np.where(gain > slack, greedy(q, slack), policy)
+    raise RuntimeError(f"policy iteration did not converge in {max_iterations} rounds")
 
 
 def _evaluate(policy: np.ndarray, trans: np.ndarray, rew: np.ndarray, gamma: float) -> np.ndarray:
-    """``sum_t gamma^t r(s_t, pi(s_t))`` from every state, by doubling the horizon: after k rounds
-    ``value`` holds the first 2^k terms and ``ahead`` the state 2^k steps on."""
-    states = np.arange(trans.shape[0])
-    value = rew[states, policy].astype(float)
-    ahead = trans[states, policy]
-    discount = gamma
-    while discount > 1e-18:  # the terms left weigh less than 1e-18 / (1 - gamma) of the rewards
-        value = value + discount * value[ahead]
-        ahead = ahead[ahead]
-        discount *= discount
-    return value
+    """The policy's values exactly: the linear solve of ``(I - gamma P_pi) v = r_pi``."""
+    n_states = trans.shape[0]
+    states = np.arange(n_states)
+    system = np.eye(n_states)
+    np.subtract.at(system, (states, trans[states, policy]), gamma)
+    return np.linalg.solve(system, rew[states, policy])
 
 
 def evaluate(policy: Sequence[int], trans: object, rew: object, gamma: float) -> np.ndarray:
     """The exact discounted value of a deterministic policy on deterministic ``trans``."""
     trans, rew = _tables(trans, rew)
     gamma = validate.gamma(gamma)
+    _check_value_scale(rew, gamma)
     policy = validate.policy(policy, trans.shape[0], trans.shape[1])
     return _evaluate(policy, trans, rew, gamma)
+
+
+# Q-learning keeps its per-step history (states, actions, rewards, explored) for runs of up to
+# TRACE_STEPS steps; longer runs keep the reward curve at a fixed resolution instead (at most
+# CURVE_POINTS sums), so that memory does not grow with the number of steps.
+TRACE_STEPS = 100_000
+CURVE_POINTS = 100_000
+_CHUNK = 1 << 16  # steps whose random numbers are drawn at once
 
 
 @dataclass(frozen=True)
 class QLearningResult:
     Q: np.ndarray  # (n_states, n_actions) learned action values
-    states: np.ndarray  # (steps + 1,) visited states, starting with the environment's start state
-    actions: np.ndarray  # (steps,) actions taken
-    rewards: np.ndarray  # (steps,) rewards received
-    explored: np.ndarray  # (steps,) bool: the action was a random (epsilon) one
-    interrupted: bool = False  # Ctrl-C ended learning before all steps were taken
+    steps: int  # actions taken
+    reward_sums: np.ndarray  # reward summed over each run of curve_step steps (the last: fewer)
+    curve_step: int  # steps per entry of reward_sums: 1 for runs of up to TRACE_STEPS steps
+    # The per-step history, kept for runs of up to TRACE_STEPS steps (None for longer runs):
+    states: np.ndarray | None = None  # (steps + 1,) visited states, from the env's start state
+    actions: np.ndarray | None = None  # (steps,) actions taken
+    rewards: np.ndarray | None = None  # (steps,) rewards received
+    explored: np.ndarray | None = None  # (steps,) bool: the action was a random (epsilon) one
+    interrupted: bool = False  # Ctrl-C (or SIGTERM in the CLI) ended learning early
 
     @property
     def policy(self) -> np.ndarray:
         return greedy(self.Q)
 
-    @property
-    def steps(self) -> int:
-        return len(self.actions)
+    def curve_steps(self) -> np.ndarray:
+        """The number of steps done at each point of :meth:`reward_rate`."""
+        ends = np.arange(1, len(self.reward_sums) + 1) * self.curve_step
+        return np.minimum(ends, self.steps)
 
     def reward_rate(self, window: int = 100) -> np.ndarray:
-        """Reward per step, averaged over the last ``window`` steps (a learning curve)."""
+        """Reward per step, averaged over the last ``window`` steps (a learning curve): one point
+        per step for runs of up to TRACE_STEPS steps, else one per ``curve_step`` steps (the
+        window then rounded up to a whole number of them)."""
         window = validate.positive_int(window, "window")
-        totals = np.cumsum(np.concatenate([[0.0], self.rewards]))
-        counts = np.minimum(np.arange(1, self.steps + 1), window)
-        return (totals[1:] - totals[np.maximum(np.arange(1, self.steps + 1) - window, 0)]) / counts
+        bins = -(-window // self.curve_step)
+        totals = np.cumsum(np.concatenate([[0.0], self.reward_sums]))
+        points = np.arange(1, len(self.reward_sums) + 1)
+        first = np.maximum(points - bins, 0)
+        counts = self.curve_steps() - first * self.curve_step
+        return (totals[1:] - totals[first]) / counts
+
+
+def _random_streams(
+    rng: np.random.Generator, steps: int, n_actions: int
+) -> tuple[np.random.Generator, np.random.Generator, np.random.Generator]:
+    """Three generators that draw, chunk by chunk, exactly what ``rng.random(steps)``,
+    ``rng.integers(n_actions, size=steps)`` and ``rng.random(steps)`` would draw in turn: the same
+    seed gives the same run as drawing everything up front, in constant memory."""
+
+    def copy(source: np.random.Generator) -> np.random.Generator:
+        bits = type(source.bit_generator)()
+        bits.state = source.bit_generator.state
+        return np.random.Generator(bits)
+
+    explore = copy(rng)
+    rng.bit_generator.advance(steps)  # past the explore draws: one 64-bit word each
+    actions = copy(rng)
+    for first in range(0, steps, _CHUNK):  # past the action draws (their count varies)
+        rng.integers(n_actions, size=min(_CHUNK, steps - first))
+    return explore, actions, copy(rng)
+
+
+def _explore_rates(epsilon: float, final: float | None, steps: int, first: int, n: int):
+    """Epsilon for steps ``first .. first + n - 1``, as ``np.linspace(epsilon, final, steps)``
+    computes it (bit for bit), or the constant ``epsilon``."""
+    if final is None or steps == 1:
+        return epsilon
+    step = (final - epsilon) / (steps - 1)
+    if step == 0:
+        return np.full(n, epsilon)
+    rates = np.arange(first, first + n) * step + epsilon
+    if first + n == steps:
+        rates[-1] = final
+    return rates
+
+
+def _check_env(env: object) -> str:
+    """The env's name, once it has the lab's interface; a TypeError saying how to get one."""
+    name = type(env).__name__
+    if callable(getattr(env, "go", None)) and hasattr(env, "state"):
+        return name
+    if callable(getattr(env, "step", None)) and hasattr(env, "action_space"):
+        raise TypeError(
+            f"q_learning needs the lab's interface (env.state and env.go(a) -> (state, reward)), "
+            f"and {name} is a Gymnasium env: pass mjwalker's own (table.Environment, "
+            f"sim.WalkerSim, or env.unwrapped.sim of WalkerSim-v0), or wrap yours in an object "
+            f"whose go(a) calls step(a), sets .state to the observation and returns "
+            f"(observation, reward)"
+        )
+    raise TypeError(
+        f"q_learning needs env.state and env.go(a) -> (state, reward); {name} has "
+        f"{'no go()' if not callable(getattr(env, 'go', None)) else 'no state'}"
+    )
+
+
+def _checked_outcome(
+    name: str, action: int, outcome: object, n_states: int, reward_limit: float
+) -> tuple[int, float]:
+    """``env.go``'s ``(state, reward)`` as an int and a float, or an error naming the env."""
+    call = f"{name}.go({action})"
+    if not isinstance(outcome, tuple | list) or len(outcome) != 2:
+        raise validate.InvalidArgumentError(
+            f"{call} must return (state, reward), got {validate._describe(outcome)}"
+        )
+    state, reward = outcome
+    if (
+        isinstance(state, bool | np.bool_)
+        or not isinstance(state, numbers.Integral)
+        or not 0 <= state < n_states
+    ):
+        raise validate.InvalidArgumentError(
+            f"{call} returned state {validate._describe(state)}: states must be integers in "
+            f"0..{n_states - 1}"
+        )
+    if isinstance(reward, bool | np.bool_) or not isinstance(reward, numbers.Real):
+        raise validate.InvalidArgumentError(
+            f"{call} returned reward {validate._describe(reward)}: rewards must be numbers"
+        )
+    if not -reward_limit <= float(reward) <= reward_limit:
+        raise validate.InvalidArgumentError(
+            f"{call} returned reward {float(reward)!r}: rewards must be finite and at most "
+            f"{reward_limit:.3g} in size at this gamma"
+        )
+    return int(state), float(reward)
 
 
 @dataclass(frozen=True)
@@ -175,64 +303,125 @@ def q_learning(
     ``progress_every`` steps with the number of steps done since its last call. With
     ``stop_on_interrupt``, Ctrl-C ends learning early and returns what was learnt so far
     (``result.interrupted`` is then true).
+
+    Every state and reward ``env.go`` returns is checked: a state that is not an integer in
+    ``0..n_states-1``, or a reward that is not a finite number (at most
+    ``MAX_VALUE_SCALE * (1 - gamma)`` in size), raises InvalidArgumentError naming the env. An env
+    without ``state`` and ``go`` (a Gymnasium env, say) raises TypeError. ``steps`` is at most
+    ``validate.MAX_STEPS``; memory stays bounded however many (see TRACE_STEPS).
     """
+    name = _check_env(env)
     steps = validate.steps(steps)
     eta, gamma, epsilon = validate.eta(eta), validate.gamma(gamma), validate.epsilon(epsilon)
+    if epsilon_final is not None:
+        epsilon_final = validate.epsilon(epsilon_final)
     q0 = validate.real(q0, "q0", -1e12, 1e12)
     progress_every = validate.positive_int(progress_every, "progress_every")
-    n_states = validate.positive_int(n_states or getattr(env, "n_states", 16), "n_states")
-    n_actions = validate.positive_int(n_actions or getattr(env, "n_actions", 4), "n_actions")
+    n_states = validate.integer(
+        n_states or getattr(env, "n_states", 16), "n_states", 1, validate.MAX_STATES
+    )
+    n_actions = validate.integer(
+        n_actions or getattr(env, "n_actions", 4), "n_actions", 1, validate.MAX_ACTIONS
+    )
     rng = np.random.default_rng(validate.seed(seed))
-
-    # Draw all randomness up front; the loop then works on plain Python numbers, which is several
-    # times faster than indexing numpy arrays one element at a time.
-    if epsilon_final is None:
-        explore_rate: float | np.ndarray = epsilon
-    else:  # shift linearly towards the greedy policy, as the lab suggests
-        explore_rate = np.linspace(epsilon, validate.epsilon(epsilon_final), steps)
-    explored = rng.random(steps) < explore_rate
-    random_actions = rng.integers(n_actions, size=steps).tolist()
-    tie_breaks = rng.random(steps).tolist()
-    explore = explored.tolist()
-    q = [[q0] * n_actions for _ in range(n_states)]
-    state = validate.state(env.state, n_states)
-    start, taken = state, []  # taken: (action, reward, next state), one append per step
-    interrupted = False
-    next_report = progress_every - 1 if on_progress is not None else steps
     try:
-        for t in range(steps):
-            row = q[state]
-            if explore[t]:
-                action = random_actions[t]
-            else:
-                best = max(row)
-                if row.count(best) == 1:
-                    action = row.index(best)
+        state = validate.state(env.state, n_states)
+    except validate.InvalidArgumentError as error:
+        raise validate.InvalidArgumentError(f"{name}.state: {error}") from None
+    limit = validate.MAX_VALUE_SCALE * (1.0 - gamma)
+
+    keep_trace = steps <= TRACE_STEPS
+    curve_step = 1 if keep_trace else -(-steps // CURVE_POINTS)
+    reward_sums = np.zeros(0 if keep_trace else -(-steps // curve_step))
+    trace: list[tuple[int, float, int]] = []  # (action, reward, next state) of every step
+    explored: list[np.ndarray] = []
+    explore_rng, action_rng, tie_rng = _random_streams(rng, steps, n_actions)
+    q = [[q0] * n_actions for _ in range(n_states)]
+    start, go = state, env.go
+    interrupted = False
+    done = 0  # steps recorded
+    taken: list[tuple[int, float, int]] = []
+
+    def record() -> None:
+        nonlocal done, taken
+        if keep_trace:
+            trace.extend(taken)
+        elif taken:  # one reward sum per curve_step steps
+            rewards = np.array([reward for _, reward, _ in taken])
+            first_bin = done // curve_step
+            sums = np.bincount(
+                (done + np.arange(len(taken))) // curve_step - first_bin, weights=rewards
+            )
+            reward_sums[first_bin : first_bin + len(sums)] += sums
+        done += len(taken)
+        taken = []
+
+    try:
+        for first in range(0, steps, _CHUNK):
+            # Each chunk's randomness is drawn at once; the loop then works on plain Python
+            # numbers, which is several times faster than indexing numpy arrays one at a time.
+            n = min(_CHUNK, steps - first)
+            rates = _explore_rates(epsilon, epsilon_final, steps, first, n)
+            explore_chunk = explore_rng.random(n) < rates
+            if keep_trace:
+                explored.append(explore_chunk)
+            explore = explore_chunk.tolist()
+            random_actions = action_rng.integers(n_actions, size=n).tolist()
+            tie_breaks = tie_rng.random(n).tolist()
+            report_every = progress_every if on_progress is not None else 0
+            for t in range(n):
+                row = q[state]
+                if explore[t]:
+                    action = random_actions[t]
                 else:
-                    ties = [a for a in range(n_actions) if row[a] == best]
-                    action = ties[int(tie_breaks[t] * len(ties))]
-            next_state, reward = env.go(action)
-            row[action] += eta * (reward + gamma * max(q[next_state]) - row[action])
-            taken.append((action, reward, next_state))
-            state = next_state
-            if t == next_report:
-                on_progress(progress_every)
-                next_report += progress_every
+                    best = max(row)
+                    if row.count(best) == 1:
+                        action = row.index(best)
+                    else:
+                        ties = [a for a in range(n_actions) if row[a] == best]
+                        action = ties[int(tie_breaks[t] * len(ties))]
+                outcome = go(action)
+                try:
+                    next_state, reward = outcome
+                except (TypeError, ValueError):
+                    next_state = reward = None
+                if (
+                    type(next_state) is not int
+                    or not 0 <= next_state < n_states
+                    or type(reward) is not float
+                    or not -limit <= reward <= limit
+                ):
+                    next_state, reward = _checked_outcome(name, action, outcome, n_states, limit)
+                row[action] += eta * (reward + gamma * max(q[next_state]) - row[action])
+                taken.append((action, reward, next_state))
+                state = next_state
+                if report_every and (first + t + 1) % report_every == 0:
+                    on_progress(report_every)
+            record()
     except KeyboardInterrupt:
         if not stop_on_interrupt:
             raise
         interrupted = True
-    done = len(taken)
+        record()
     if on_progress is not None and done % progress_every:
         on_progress(done % progress_every)
-    actions, rewards, next_states = zip(*taken, strict=True) if taken else ((), (), ())
+    history = {}
+    if keep_trace:
+        actions, rewards, next_states = zip(*trace, strict=True) if trace else ((), (), ())
+        history = {
+            "states": np.array([start, *next_states], dtype=np.int64),
+            "actions": np.array(actions, dtype=np.int64),
+            "rewards": np.array(rewards, dtype=float),
+            "explored": np.concatenate(explored)[:done] if explored else np.zeros(0, bool),
+        }
+        reward_sums = history["rewards"]  # curve_step is 1
     return QLearningResult(
         Q=np.array(q),
-        states=np.array([start, *next_states]),
-        actions=np.array(actions, dtype=np.int64),
-        rewards=np.array(rewards, dtype=float),
-        explored=explored[:done],
+        steps=done,
+        reward_sums=reward_sums[: -(-done // curve_step)],
+        curve_step=curve_step,
         interrupted=interrupted,
+        **history,
     )
 
 
@@ -245,7 +434,7 @@ class Gait(NamedTuple):
 
 def rollout(policy: Sequence[int], trans: object, start: int, steps: int) -> list[int]:
     """The ``steps + 1`` states visited by following ``policy`` on ``trans`` from ``start``."""
-    trans = np.asarray(trans, dtype=np.int64)
+    trans = validate.transition_table(trans)
     policy = validate.policy(policy, trans.shape[0], trans.shape[1])
     state = validate.state(start, trans.shape[0])
     states = [state]
@@ -257,7 +446,7 @@ def rollout(policy: Sequence[int], trans: object, start: int, steps: int) -> lis
 
 def gait_cycle(policy: Sequence[int], trans: object, start: int = 0, rew: object = None) -> Gait:
     """The cycle a deterministic policy settles into from ``start``, and its reward per step."""
-    trans = np.asarray(trans, dtype=np.int64)
+    trans = validate.transition_table(trans)
     policy = validate.policy(policy, trans.shape[0], trans.shape[1])
     states = rollout(policy, trans, start, trans.shape[0])
     first_repeat = next(i for i, s in enumerate(states) if s in states[:i])

@@ -14,6 +14,21 @@ import numpy as np
 
 from mjwalker.errors import InvalidArgumentError
 
+# Upper bounds on every size and count, checked before any work starts (README: Reliability).
+MAX_STEPS = 100_000_000  # Q-learning steps (about 80 s on the table)
+MAX_SIM_STEPS = 100_000  # Q-learning transitions in the sim from the CLI (about 7 min)
+MAX_CYCLES = 1000  # gait cycles of one walk (at most 16,000 actions, about 80 s)
+MAX_ACTION_TIME = 10.0  # s of sim time per action
+MAX_SECONDS = 3600.0  # s of sim time in one video
+MAX_FPS = 240  # video frames per second of sim time
+MAX_FRAMES = 108_000  # frames in one video (an hour at 30 fps)
+MAX_FILE_BYTES = 1 << 20  # reward and policy files: 1 MiB
+MAX_JSON_DEPTH = 8  # nesting of lists and objects in a JSON file
+MAX_STATES = 4096  # states of a table given to the solvers
+MAX_ACTIONS = 64  # actions of a table given to the solvers
+# Largest max |reward| / (1 - gamma): the discounted values must stay far from float overflow.
+MAX_VALUE_SCALE = 1e306
+
 
 def _describe(value: object) -> str:
     text = repr(value)
@@ -82,8 +97,8 @@ def epsilon(value: object) -> float:
     return real(value, "epsilon", 0.0, 1.0, hint=" (try 0.1)")
 
 
-def steps(value: object) -> int:
-    return integer(value, "steps", 1)
+def steps(value: object, high: int = MAX_STEPS) -> int:
+    return integer(value, "steps", 1, high)
 
 
 def seed(value: object) -> int | None:
@@ -94,7 +109,7 @@ def positive_int(value: object, name: str) -> int:
     return integer(value, name, 1)
 
 
-def duration(value: object, name: str, high: float = 1e6) -> float:
+def duration(value: object, name: str, high: float = MAX_ACTION_TIME) -> float:
     """A positive, finite time in seconds."""
     return real(value, name, 0.0, high, low_open=True)
 
@@ -132,11 +147,44 @@ def policy(values: object, n_states: int = 16, n_actions: int = 4) -> np.ndarray
     return np.array([action(a, n_actions) for a in values], dtype=np.int64)
 
 
-def positive_int_arg(name: str):
-    """``positive_int`` bound to a name, for argument parsers."""
-    return lambda value: positive_int(value, name)
+def positive_int_arg(name: str, high: int | None = None):
+    """``positive_int`` (at most ``high``) bound to a name, for argument parsers."""
+    return lambda value: integer(value, name, 1, high)
 
 
-def duration_arg(name: str, high: float = 10.0):
+def duration_arg(name: str, high: float = MAX_ACTION_TIME):
     """``duration`` bound to a name, for argument parsers."""
     return lambda value: duration(value, name, high)
+
+
+def transition_table(values: object) -> np.ndarray:
+    """A deterministic transition table: ``n_states`` rows of ``n_actions`` next states, each an
+    integer in ``0..n_states-1`` (at most MAX_STATES x MAX_ACTIONS)."""
+    try:
+        array = np.array(values)
+    except (TypeError, ValueError):
+        array = None  # ragged rows
+    if array is None or array.ndim != 2 or array.dtype.kind not in "iuf":
+        raise InvalidArgumentError("trans must be a matrix: one row of next states per state")
+    n_states, n_actions = array.shape
+    if not (1 <= n_states <= MAX_STATES and 1 <= n_actions <= MAX_ACTIONS):
+        raise InvalidArgumentError(
+            f"trans must have 1..{MAX_STATES} rows (states) of 1..{MAX_ACTIONS} next states "
+            f"(actions), got {n_states}x{n_actions}"
+        )
+    if array.dtype.kind == "f":
+        whole = np.isfinite(array) & (array == np.round(array))
+        if not whole.all():
+            row, col = np.argwhere(~whole)[0]
+            raise InvalidArgumentError(
+                f"trans must hold integer states, got {float(array[row, col])!r} at row {row}, "
+                f"column {col}"
+            )
+    outside = (array < 0) | (array >= n_states)
+    if outside.any():
+        row, col = np.argwhere(outside)[0]
+        raise InvalidArgumentError(
+            f"trans must hold states in 0..{n_states - 1}, got {array[row, col]:g} at row {row}, "
+            f"column {col}"
+        )
+    return array.astype(np.int64)

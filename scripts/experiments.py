@@ -29,14 +29,14 @@ def walk_speed(policy, gaits: trials.GaitCache | None = None) -> tuple[float, in
 
 
 def write_csv(path: Path, header: list[str], rows: list[list]) -> None:
-    with files.atomic_open(path) as handle:
+    with files.open_output(path) as handle:
         writer = csv.writer(handle)
         writer.writerow(header)
         writer.writerows(rows)
 
 
 def save_figure(fig, path: Path) -> None:
-    with files.atomic_path(path) as temporary:
+    with files.output_path(path) as temporary:
         fig.savefig(temporary, format="png", dpi=110)
 
 
@@ -287,7 +287,7 @@ def main() -> None:
     summary += pruned_rewards(out, sizes["orders"], reference)
     summary += faster_gait_search(out, reference)
     summary.append(f"Took {time.perf_counter() - started:.0f} s.")
-    with files.atomic_open(out / "summary.md") as handle:
+    with files.open_output(out / "summary.md") as handle:
         handle.write("\n".join(summary) + "\n")
     print(f"wrote {out / 'summary.md'} and its plots and tables")
 

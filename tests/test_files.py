@@ -30,10 +30,14 @@ def test_reward_json_and_csv_round_trip(tmp_path):
         (
             "nan-literal.json",
             "[" + ",".join(["[0, 0, 0, 0]"] * 15 + ["[0, NaN, 0, 0]"]) + "]",
-            "finite.*row 15, column 1",
+            "NaN is not a finite number",
         ),
         ("bools.json", json.dumps([[True] * 4] * 16), "16 rows of 4 numbers"),
-        ("inf.csv", "\n".join(["0,0,0,0"] * 15 + ["0,0,inf,0"]), "finite.*row 15, column 2"),
+        (
+            "inf.csv",
+            "\n".join(["0,0,0,0"] * 15 + ["0,0,inf,0"]),
+            "line 16 .*inf is not a finite number",
+        ),
         ("words.csv", "a,b,c,d\n", "line 1 .* not all numbers"),
         ("r.txt", "0", "must end in .json or .csv"),
     ],
@@ -64,7 +68,7 @@ def test_policy_round_trip(tmp_path):
         ("[0, 1, 2]", "16 actions"),
         (json.dumps({"policy": [0] * 15 + [4]}), r"action must be in 0\.\.3, got 4"),
         (json.dumps([0] * 15 + [1.5]), "integer"),
-        ("[0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, NaN]", "integer"),
+        ("[0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, NaN]", "NaN is not a finite number"),
         (json.dumps({"policy": "0" * 16}), "list of 16"),
     ],
 )
@@ -79,7 +83,7 @@ def test_malformed_policy_files(tmp_path, content, message):
 def test_atomic_write_keeps_old_file_on_failure(tmp_path):
     path = tmp_path / "out.json"
     path.write_text("old")
-    with pytest.raises(RuntimeError), files.atomic_open(path) as handle:
+    with pytest.raises(RuntimeError), files.open_output(path) as handle:
         handle.write("half")
         raise RuntimeError("interrupted")
     assert path.read_text() == "old"
