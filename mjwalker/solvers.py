@@ -114,12 +114,32 @@ def _howard(
 
 
 def _evaluate(policy: np.ndarray, trans: np.ndarray, rew: np.ndarray, gamma: float) -> np.ndarray:
-    """The policy's values exactly: the linear solve of ``(I - gamma P_pi) v = r_pi``."""
+    """The policy's values exactly: the solution of ``(I - gamma P_pi) v = r_pi``.
+
+    The states on the policy's cycles are solved together by ``numpy.linalg.solve``; every other
+    state then follows from the one it leads to, ``v = r + gamma v[next]``, nearest the cycles
+    first. Same solution as one dense solve, at the cost of a small one (a dense solve of every
+    state is slow on big tables, and slower still where BLAS threads share busy cores)."""
     n_states = trans.shape[0]
     states = np.arange(n_states)
-    system = np.eye(n_states)
-    np.subtract.at(system, (states, trans[states, policy]), gamma)
-    return np.linalg.solve(system, rew[states, policy])
+    following, reward = trans[states, policy], rew[states, policy]
+    ahead = following
+    for _ in range(n_states.bit_length()):  # 2^k >= n steps on, every state is on a cycle
+        ahead = ahead[ahead]
+    known = np.zeros(n_states, dtype=bool)
+    known[ahead] = True  # the states on cycles
+    cycle = np.flatnonzero(known)
+    position = np.empty(n_states, dtype=np.int64)
+    position[cycle] = np.arange(len(cycle))
+    system = np.eye(len(cycle))
+    np.subtract.at(system, (np.arange(len(cycle)), position[following[cycle]]), gamma)
+    value = np.empty(n_states)
+    value[cycle] = np.linalg.solve(system, reward[cycle])
+    while not known.all():
+        ready = ~known & known[following]
+        value[ready] = reward[ready] + gamma * value[following[ready]]
+        known |= ready
+    return value
 
 
 def evaluate(policy: Sequence[int], trans: object, rew: object, gamma: float) -> np.ndarray:

@@ -6,7 +6,7 @@
 - policy iteration and Q-learning on the table against pymdptoolbox and the lab's pure-Python way;
 - offscreen rendering against MuJoCo's default Renderer settings;
 - how cost grows: 1, 2 and 4 sims stepped together, and the solvers on random MDPs of 256 and
-  1024 states.
+  4096 states.
 
 Medians of repeated runs taken in turns (stdlib timing: CPU time for one thread, wall time for
 threaded probing and rendering). Prints each ratio with its target and writes them all to
@@ -253,10 +253,10 @@ def solver_comparison(repeats: int) -> None:
 
 def solver_scaling(repeats: int) -> None:
     rng = np.random.default_rng(0)
-    for n_states in (16, 256, 1024):
+    for n_states in (16, 256, 4096):
         trans = rng.integers(n_states, size=(n_states, 4))
         rew = rng.normal(size=(n_states, 4))
-        calls = max(1, 1024 // (4 * n_states))
+        calls = max(1, 4096 // (16 * n_states))
         run = batch(lambda t=trans, r=rew: solvers.policy_iteration(t, r, 0.9), calls)
         elapsed = median_time(run, repeats) / calls
         report(f"policy iteration, {n_states} states", 1.0, None, f"{elapsed * 1e3:.2f} ms")

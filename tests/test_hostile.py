@@ -959,6 +959,20 @@ def test_policy_iteration_near_gamma_one_matches_a_linear_solve():
     assert solvers.gait_cycle(policy, TRANS, 0, WALK).reward_per_step == pytest.approx(0.25)
 
 
+@pytest.mark.parametrize("n_states", [1, 2, 16, 300])
+def test_exact_values_are_those_of_one_dense_solve(n_states):
+    rng = np.random.default_rng(n_states)
+    for gamma in (0.5, 0.9, 0.99999999):
+        trans = rng.integers(n_states, size=(n_states, 3))
+        rew = rng.normal(size=(n_states, 3))
+        policy = rng.integers(3, size=n_states)
+        system = np.eye(n_states)
+        np.subtract.at(system, (np.arange(n_states), trans[np.arange(n_states), policy]), gamma)
+        dense = np.linalg.solve(system, rew[np.arange(n_states), policy])
+        value = solvers.evaluate(policy, trans, rew, gamma)
+        np.testing.assert_allclose(value, dense, rtol=1e-9, atol=1e-12)
+
+
 @pytest.mark.parametrize("gamma", [0.999999, 1 - 1e-12, float(np.nextafter(1.0, 0.0))])
 def test_policy_iteration_finishes_for_gammas_next_to_one(gamma):
     for rew in (WALK, table.REWARDS["minimal"], np.random.default_rng(0).normal(size=(16, 4))):
