@@ -13,11 +13,13 @@
 
   <!-- Contact, chosen by measurement (mjwalker fidelity, README "Physical fidelity"):
        - friction 1 on the feet and on the floor (scene.xml), since MuJoCo takes the larger of the two;
-       - an elliptic cone with impratio 10 makes the friction constraint stiffer than the normal one:
-         a stance foot creeps 1.7 mm per push, against 3.1 mm at impratio 1 and 8.2 mm with the
-         pyramidal cone;
+       - an elliptic cone with impratio 10 makes the friction constraint stiffer than the normal one.
+         Where friction is tight (0.6, walking 5 degrees uphill) a stance foot creeps 1.8 mm net
+         per push, against 2.8 mm at impratio 1 and 6.3 mm with the pyramidal cone, with which the
+         body also flies 1.2% of the walk;
        - solref 5 ms (on feet and floor; MuJoCo mixes the two) against the default 20 ms keeps feet
-         within 0.6 mm of the floor surface instead of 3.3 mm.
+         within 0.6 mm of the floor surface instead of 2.5 mm, and a stance foot slides 4 mm per
+         push instead of 16 mm.
        A 1 ms step converges: halving it twice moves the walk's speed by under 0.1%. At 2 ms a
        stance foot chatters 8 mm per push. -->
   <option timestep="0.001" integrator="implicitfast" cone="elliptic" impratio="10"/>

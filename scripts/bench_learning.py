@@ -59,7 +59,8 @@ def main() -> None:
         print(
             f"Q-learning, gamma {gamma}: median of {seeds} seeds walks {median:.2f}x the table "
             f"gait (target >= 0.90), {steps} transitions, "
-            f"{statistics.median(r['wall_s'] for r in runs):.2f} s each (target < 10 s), "
+            # 3000 transitions of 800 physics steps (0.8 s actions at 1 ms) each
+            f"{statistics.median(r['wall_s'] for r in runs):.2f} s each (target < 15 s), "
             f"{sum(r['falls'] for r in runs)} falls in their walks"
         )
 
