@@ -494,9 +494,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
     )
 
     video_path = out_dir / "walk.mp4"
-    recorded = render.record_walk(model.policy, video_path, seconds=4.0, width=480, height=360)
+    recorded = render.record_walk(model.policy, video_path, seconds=6.4, width=480, height=360)
     print(
-        f"\n6. Filmed 4 s of the gait learnt by model identification, offscreen: "
+        f"\n6. Filmed 6.4 s (8 actions) of the gait learnt by model identification, offscreen: "
         f"{recorded['frames']} frames, "
         f"{recorded['distance']:.2f} m walked"
     )
