@@ -160,7 +160,8 @@ def _push_figures(
         slip_max=max(paths),
         slip_net_max=max(nets),
         peak_acceleration=max(peaks),
-        friction_use=max(peaks) / (friction * GRAVITY * math.cos(math.radians(walker.slope))),
+        friction_use=max(peaks)
+        / (friction * GRAVITY * math.cos(math.radians(walker.settings.slope))),
     )
 
 
@@ -252,7 +253,9 @@ def measure(**settings: object) -> Fidelity:
     crouch = crouch_height(walker)
     return Fidelity(
         stroke=length,
-        geometric_speed=walked.pushes.count * length / (walked.distance / walked.speed),
+        geometric_speed=walked.pushes.count
+        * length
+        / (walked.physics_steps * walker.model.opt.timestep),
         check=checked,
         walk=walked,
         crouch_height=crouch,

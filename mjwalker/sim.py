@@ -527,10 +527,6 @@ class WalkerSim(SettingsView):
         return self.steps.total
 
     @property
-    def slope(self) -> float:
-        return self.settings.slope
-
-    @property
     def info(self) -> dict:
         """The last transition as a dict (``{}`` after a reset); ``x`` is ``torso_x``'s old name."""
         if self.last is None:
