@@ -309,7 +309,10 @@ def sweep(sweeps: dict[str, list[float]] | None = None, transitions: int = 80) -
     the defaults."""
     sweeps = SWEEPS if sweeps is None else sweeps
     return {
-        name: [{"value": value, **gait_figures(transitions, **{name: value})} for value in values]
+        name: [
+            {"value": value, **gait_figures(transitions, seed=0, **{name: value})}
+            for value in values
+        ]
         for name, values in sweeps.items()
     }
 
