@@ -124,6 +124,15 @@ def _add_plot(parser: argparse.ArgumentParser, what: str) -> None:
     parser.add_argument("--plot", metavar="FILE.png", help=f"draw {what} into a PNG")
 
 
+def _add_seed(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--seed",
+        type=_number(int, validate.seed),
+        default=None,
+        help="random seed: exploration, and the sim's --joint-noise (default: fresh entropy)",
+    )
+
+
 def _add_json(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print JSON instead of a report")
 
@@ -172,12 +181,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_reward(learn)
     _add_gamma(learn)
     _add_q_settings(learn)
-    learn.add_argument(
-        "--seed",
-        type=_number(int, validate.seed),
-        default=None,
-        help="random seed (default: fresh entropy)",
-    )
+    _add_seed(learn)
     learn.add_argument(
         "--start", type=_number(int, validate.state), default=0, help="start state (default: 0)"
     )
@@ -188,6 +192,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     check = commands.add_parser("check", help="every (state, action) in the sim vs the table")
     _add_sim_settings(check)
+    _add_seed(check)
     _add_json(check)
 
     walk = commands.add_parser("walk", help="run a policy in the sim, continuously")
@@ -202,6 +207,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--start", type=_number(int, validate.state), default=1, help="start state (default: 1)"
     )
     _add_sim_settings(walk)
+    _add_seed(walk)
     _add_json(walk)
 
     video = commands.add_parser("video", help="render a gait offscreen to MP4 or GIF")
@@ -230,6 +236,7 @@ def build_parser() -> argparse.ArgumentParser:
         )
     video.add_argument("--camera", default="side", help="camera name (default: side)")
     _add_sim_settings(video)
+    _add_seed(video)
     _add_json(video)
 
     view = commands.add_parser("view", help="watch or drive the robot in MuJoCo's viewer")

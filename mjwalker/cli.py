@@ -308,7 +308,7 @@ def _policy_from(args: argparse.Namespace) -> tuple[np.ndarray, str]:
 def _make_sim(args: argparse.Namespace) -> Any:
     from mjwalker.sim import WalkerSim
 
-    return WalkerSim(settings=arguments.sim_settings(args))
+    return WalkerSim(settings=arguments.sim_settings(args), seed=args.seed)
 
 
 def cmd_check(args: argparse.Namespace) -> int:
@@ -393,6 +393,7 @@ def cmd_video(args: argparse.Namespace) -> int:
             fps=args.fps,
             camera=args.camera,
             settings=arguments.sim_settings(args),
+            seed=args.seed,
             on_frame=lambda: bar.update(1),
         )
     _emit(

@@ -86,7 +86,9 @@ class Walk(base.Task, sim.SettingsView):
     - Start: the body at rest at x = 0 in ``start_state`` (0..15, or "random": a standing state
       drawn with the task's ``random``).
     - Settings: ``settings`` (a :class:`mjwalker.sim.SimSettings`) and any keyword argument named
-      after one of its fields (``action_time``, ``fall_penalty``), as ``WalkerSim`` takes them.
+      after one of its fields, as ``WalkerSim`` takes them. The task itself uses
+      ``action_time``, ``fall_penalty`` and ``joint_noise``; the physics variations (timestep,
+      friction, masses, kp, slope) change the model, which :func:`load` does.
     """
 
     def __init__(

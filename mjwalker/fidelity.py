@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 
 from mjwalker import table, trials
-from mjwalker.sim import FALL_HEIGHT, WalkerSim, draw_variation
+from mjwalker.sim import FALL_HEIGHT, WalkerSim, draw_variation, load_model
 
 GRAVITY = 9.81  # m/s^2
 WALK_TRANSITIONS = 160  # 20 cycles of the table's 8-action walk
@@ -286,7 +286,7 @@ def gait_figures(
 
 def convergence(halvings: int = 2, transitions: int = WALK_TRANSITIONS) -> list[dict]:
     """The walk and check at the model's timestep and at each halving of it."""
-    timestep = WalkerSim().model.opt.timestep
+    timestep = load_model().opt.timestep
     return [
         {"timestep": timestep / 2**k, **gait_figures(transitions, timestep=timestep / 2**k)}
         for k in range(halvings + 1)

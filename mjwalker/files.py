@@ -216,7 +216,9 @@ def _read_text(path: Path, what: str) -> str:
     return text
 
 
-_STRING = re.compile(r'"(?:[^"\\]|\\.)*"')
+# The closing quote is optional so that an unterminated string is consumed once: without it,
+# every quote of a long unterminated string would rescan to the end of the text (quadratic).
+_STRING = re.compile(r'"(?:[^"\\]|\\.)*"?')
 
 
 def _json_depth(text: str) -> int:

@@ -186,7 +186,7 @@ def learn_in_sim(
     if method not in METHODS:
         raise InvalidArgumentError(f"unknown method {method!r}: use q (Q-learning) or model")
     gamma = validate.gamma(gamma)
-    walker = WalkerSim(start, settings=settings)
+    walker = WalkerSim(start, settings=settings, seed=seed)
     started = time.perf_counter()
     model, result, interrupted = None, None, False
     if method == "model":

@@ -147,11 +147,13 @@ def record_walk(
     caption: bool = True,
     settings: SimSettings | None = None,
     on_frame: Callable[[], None] | None = None,
+    seed: int | None = None,
 ) -> dict:
     """Walk ``policy`` in the sim for ``seconds`` of sim time and write it as MP4 (or GIF).
 
     Each frame is captioned with the abstract state, the distance walked and the sim time, unless
-    ``caption`` is false; ``settings`` are the sim's (:class:`mjwalker.sim.SimSettings`). The
+    ``caption`` is false; ``settings`` are the sim's (:class:`mjwalker.sim.SimSettings`) and
+    ``seed`` seeds its reading noise. The
     file appears only when complete: an error or Ctrl-C leaves no partial video.
     Sizes and counts are checked before any work starts (:func:`video_plan`); MP4 sizes are
     rounded up to even numbers (yuv420p needs them), and the result says what was written.
@@ -165,7 +167,7 @@ def record_walk(
     policy = validate.policy(policy)
     path, width, height, fps = plan["path"], plan["width"], plan["height"], plan["fps"]
     frames_wanted = plan["frames"]
-    walker = WalkerSim(start, settings=settings)
+    walker = WalkerSim(start, settings=settings, seed=seed)
     check_camera(walker.model, camera)
     with renderer(walker.model, width, height) as screen, output_path(path) as temporary:
         streaming = not temporary.is_file()  # a device or FIFO, written directly

@@ -119,7 +119,7 @@ class SimSettings:
 
     action_time: float = _setting(
         DEFAULT_ACTION_TIME,
-        lambda value: validate.duration(value, "action_time", high=10.0),
+        lambda value: validate.duration(value, "action_time"),
         "sim seconds per action",
     )
     fall_penalty: float = _setting(
@@ -410,16 +410,20 @@ class ActionSteps:
 
 def action_steps(action_time: float, timestep: float) -> ActionSteps:
     """The physics steps of an action of ``action_time`` seconds at ``timestep``."""
-    total = round(action_time / timestep)
     chunk = max(1, round(CONTROL_PERIOD / timestep))
-    chunks = round(EASE_FRACTION * total) // chunk
-    if chunks < 2 or total - chunk * chunks < 1:
-        shortest = (2 * chunk + 1) * timestep / EASE_FRACTION
+
+    def plan(total: int) -> ActionSteps:
+        chunks = round(EASE_FRACTION * total) // chunk
+        return ActionSteps(chunk, chunks, total - chunk * chunks)
+
+    steps = plan(round(action_time / timestep))
+    if steps.chunks < 2 or steps.hold < 1:  # two target updates and a step to hold them
+        shortest = next(n for n in range(1, 10_000) if plan(n).chunks >= 2 and plan(n).hold >= 1)
         raise InvalidArgumentError(
             f"action_time {action_time:g} s is too short to ease a leg at a {timestep * 1e3:g} ms "
-            f"physics step: use at least {math.ceil(shortest * 1e3) / 1e3:g} s"
+            f"physics step: use at least {shortest * timestep:g} s"
         )
-    return ActionSteps(chunk, chunks, total - chunk * chunks)
+    return steps
 
 
 def read_state(
@@ -479,6 +483,8 @@ class WalkerSim(SettingsView):
     Args:
         state: start state (0..15) that ``reset()`` returns to by default.
         model_path: an MJCF scene to load instead of the packaged ``models/scene.xml``.
+        seed: seeds ``np_random``, which draws the joint-reading noise and ``"random"`` start
+            states (default: fresh entropy).
         settings: a :class:`SimSettings` (default: the defaults), changed by any keyword argument
             named after one of its fields: ``action_time`` (sim seconds per action, default 0.8),
             ``fall_penalty`` (reward subtracted for a fall, default 1.0), and the physics
@@ -498,6 +504,7 @@ class WalkerSim(SettingsView):
         *,
         model_path: str | Path | None = None,
         settings: SimSettings | None = None,
+        seed: int | None = None,
         **changes: Any,
     ):
         self.start_state = validate.state(state)
@@ -507,7 +514,7 @@ class WalkerSim(SettingsView):
         self.data = mujoco.MjData(self.model)
         self.body = Body(self.model, self.data)
         self._observer: Callable[[], None] | None = None
-        self.np_random = np.random.default_rng()
+        self.np_random = np.random.default_rng(validate.seed(seed))
         self.configure(settings, **changes)
 
     def configure(self, settings: SimSettings | None = None, **changes: Any) -> None:
@@ -525,6 +532,11 @@ class WalkerSim(SettingsView):
     def n_substeps(self) -> int:
         """Physics steps per action."""
         return self.steps.total
+
+    @property
+    def action_time(self) -> float:
+        """Sim seconds per action as stepped: ``settings.action_time`` rounded to whole steps."""
+        return self.steps.total * self.model.opt.timestep
 
     @property
     def info(self) -> dict:

@@ -188,9 +188,10 @@ class QLearningResult:
         window = validate.positive_int(window, "window")
         bins = -(-window // self.curve_step)
         totals = np.cumsum(np.concatenate([[0.0], self.reward_sums]))
-        points = np.arange(1, len(self.reward_sums) + 1)
-        first = np.maximum(points - bins, 0)
-        counts = self.curve_steps() - first * self.curve_step
+        done = self.curve_steps()
+        # the last bin may be partial: reach back far enough to cover the whole window
+        first = np.maximum((done - bins * self.curve_step) // self.curve_step, 0)
+        counts = done - first * self.curve_step
         return (totals[1:] - totals[first]) / counts
 
 

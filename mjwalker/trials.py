@@ -129,9 +129,12 @@ def table_walk_policy() -> np.ndarray:
     return solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
 
 
-def measure_gait(policy: object, settings: SimSettings | None = None) -> WalkReport:
-    """Walk ``policy`` EVALUATION_TRANSITIONS actions from EVALUATION_START in a fresh sim."""
-    sim = WalkerSim(settings=settings)
+def measure_gait(
+    policy: object, settings: SimSettings | None = None, seed: int | None = 0
+) -> WalkReport:
+    """Walk ``policy`` EVALUATION_TRANSITIONS actions from EVALUATION_START in a fresh sim
+    (seeded with ``seed``, so that gaits are compared under the same reading noise)."""
+    sim = WalkerSim(settings=settings, seed=seed)
     return walk(sim, policy, EVALUATION_TRANSITIONS, EVALUATION_START)
 
 

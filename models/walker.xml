@@ -6,7 +6,7 @@
 
   The leg poses of mjwalker.table are set as "leg angle + knee bend": with thigh and shin of equal
   length L, hip = th + a and knee = -2a put the foot on the line at angle th from the vertical, at
-  distance 2 L cos(a) from the hip (mjwalker/sim.py has the numbers).
+  distance 2 L cos(a) from the hip (mjwalker/poses.py has the numbers).
 -->
 <mujoco model="mjwalker biped">
   <compiler angle="radian" autolimits="true"/>

@@ -105,12 +105,14 @@ def test_an_action_too_short_for_the_timestep_names_the_minimum():
 
 def test_joint_noise_comes_from_the_seeded_generator():
     def walk(seed):
-        walker = sim.WalkerSim(joint_noise=0.3)
-        walker.reset(1, seed=seed)
+        walker = sim.WalkerSim(joint_noise=0.3, seed=seed)
         return trials.walk(walker, trials.table_walk_policy(), 24, 1)
 
     assert walk(4).states == walk(4).states != walk(5).states
     assert walk(4).agree < 24  # 0.3 rad of noise misreads some states
+    walker = sim.WalkerSim(joint_noise=0.3)
+    walker.reset(1, seed=4)  # reseeding a sim reseeds its noise
+    assert trials.walk(walker, trials.table_walk_policy(), 24, 1).states == walk(4).states
 
 
 def test_gymnasium_env_randomises_physics_at_each_reset():

@@ -950,9 +950,7 @@ def test_the_longest_walk_allowed_stays_inside_the_arena():
 
 
 def test_policy_iteration_near_gamma_one_matches_a_linear_solve():
-    started = time.perf_counter()
-    policy, value = solvers.policy_iteration(TRANS, WALK, 0.99999999)
-    assert time.perf_counter() - started < 5  # generous; scripts/bench.py measures the speed
+    policy, value = solvers.policy_iteration(TRANS, WALK, 0.99999999)  # bench.py times it
     system = np.eye(16)
     system[np.arange(16), TRANS[np.arange(16), policy]] -= 0.99999999
     np.testing.assert_allclose(value, np.linalg.solve(system, WALK[np.arange(16), policy]))
@@ -1048,7 +1046,7 @@ def test_long_runs_keep_a_fixed_resolution_reward_curve():
     curve = result.reward_rate(window)
     assert len(curve) == len(result.curve_steps()) and result.curve_steps()[-1] == steps
     ends = result.curve_steps()
-    for i in (window // 3, len(curve) // 2, len(curve) - 2):
+    for i in (window // 3, len(curve) // 2, len(curve) - 2, len(curve) - 1):  # last: partial bin
         assert curve[i] == pytest.approx(np.mean(rewards[ends[i] - window : ends[i]]))
 
 
@@ -1067,3 +1065,11 @@ def test_learning_memory_does_not_grow_with_steps():
 
     small, large = peak_kib(200_000), peak_kib(2_000_000)
     assert large < small + 20_000  # KiB: ten times the steps, at most 20 MiB more
+
+
+def test_an_unterminated_string_of_escaped_quotes_is_read_in_linear_time(tmp_path):
+    # Each quote of such a string used to rescan the rest of the file: half a MiB took minutes.
+    path = tmp_path / "policy.json"
+    path.write_text('["' + '\\"' * 250_000)
+    with pytest.raises(InvalidFileError, match="malformed JSON"):
+        files.read_policy(path)

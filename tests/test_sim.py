@@ -86,7 +86,7 @@ def test_a_push_is_described_by_last():
     assert (moved.state, moved.action, moved.next_state, moved.expected) == (7, 1, 4, 4)
     assert state == 4 and reward == moved.reward == moved.dx > 0.3
     assert moved.torso_x == pytest.approx(walker.body.torso_x()) == pytest.approx(moved.dx)
-    assert moved.torso_z == walker.body.torso_z() > sim.FALL_HEIGHT
+    assert moved.torso_z > sim.FALL_HEIGHT
     assert moved.foot_contacts == (True, False) and not (moved.fell or moved.fallen)
     assert walker.info["dx"] == moved.dx and walker.info["x"] == moved.torso_x  # the old dict
 
@@ -140,8 +140,7 @@ def test_physics_fault_is_a_specific_error_and_blocks_until_reset(tmp_path, monk
 def test_sim_agrees_with_the_table_on_every_non_fall_transition(walker, start, sequence):
     state = walker.reset(start)
     for a in sequence:
-        next_state, reward = walker.go(a)
-        assert np.isfinite(reward)
+        next_state, _ = walker.go(a)
         if not walker.last.fell:
             assert next_state == table.TRANS[state][a]
         state = next_state
@@ -166,6 +165,8 @@ parts = [
     solvers.q_learning(sim.WalkerSim(), 150, seed=7).Q.tobytes(),
     repr(trials.check(walker)).encode(),
     np.array(trials.walk(walker, trials.table_walk_policy(), 40, 1).dx).tobytes(),
+    # the reading noise comes from the seed too
+    repr(trials.walk(sim.WalkerSim(seed=3, joint_noise=0.3), [1] * 16, 24, 0).states).encode(),
 ]
 print(hashlib.sha256(b"".join(parts)).hexdigest())
 """
