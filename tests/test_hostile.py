@@ -188,7 +188,7 @@ CLI_CASES = [
     ("walk --reward walk --policy {tmp}/policy-4.json", "not allowed with argument"),
     ("walk --reward {tmp}/deep.json", "deeper than 8 levels"),
     # check
-    ("check --action-time 0.004", "use at least 0.006 s"),
+    ("check --action-time 0.004", "use at least 0.005 s"),
     ("check --action-time -1", "action_time must be in (0, 10]"),
     # video: counts, sizes, outputs
     ("video --seconds 0.01 --out {tmp}/v.mp4", "no frame"),
