@@ -19,7 +19,6 @@ from mujoco import rollout
 from mjwalker import solvers, table, validate
 from mjwalker.sim import (
     WalkerSim,
-    ease_schedule,
     fall_edge,
     is_down,
     leg_move,
@@ -38,12 +37,10 @@ def _controls(sim: WalkerSim, state: int, action: int) -> np.ndarray:
     leg_ctrl = sim.body.leg_ctrl
     targets = np.zeros(sim.model.nu)
     targets[leg_ctrl] = np.concatenate([pose_targets(pose) for pose in table.decode(state)])
-    steps = sim.steps
     rows = []
-    for chunk in ease_schedule(start_pose, end_pose, steps.chunks):
-        targets[leg_ctrl[2 * leg : 2 * leg + 2]] = chunk
-        rows.extend([targets.copy()] * steps.chunk)
-    rows.extend([targets.copy()] * steps.hold)
+    for leg_targets, n_steps in sim.steps.targets(start_pose, end_pose):
+        targets[leg_ctrl[2 * leg : 2 * leg + 2]] = leg_targets
+        rows.extend([targets.copy()] * n_steps)
     return np.array(rows)
 
 

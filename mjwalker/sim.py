@@ -388,10 +388,9 @@ class Body:
     ) -> None:
         """One action: ease ``leg``'s targets from one pose to the next, then hold them;
         ``advance(n)`` steps physics ``n`` times."""
-        for targets in ease_schedule(start_pose, end_pose, steps.chunks):
+        for targets, n_steps in steps.targets(start_pose, end_pose):
             self.set_joint_targets(leg, targets)
-            advance(steps.chunk)
-        advance(steps.hold)
+            advance(n_steps)
 
 
 @dataclass(frozen=True)
@@ -406,6 +405,14 @@ class ActionSteps:
     @property
     def total(self) -> int:
         return self.chunk * self.chunks + self.hold
+
+    def targets(self, start_pose: int, end_pose: int) -> Iterator[tuple[np.ndarray, int]]:
+        """The moving leg's ``(hip, knee)`` targets from one pose to the next, each with the
+        physics steps it is held for: the easing chunks, then the hold of the last."""
+        schedule = ease_schedule(start_pose, end_pose, self.chunks)
+        for targets in schedule:
+            yield targets, self.chunk
+        yield schedule[-1], self.hold
 
 
 def action_steps(action_time: float, timestep: float) -> ActionSteps:
