@@ -249,13 +249,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     view.add_argument(
         "--seconds",
-        type=_number(float, validate.duration_arg("seconds", 24 * 3600)),
+        type=_number(float, validate.duration_arg("seconds", validate.MAX_VIEW_SECONDS)),
         default=None,
         help="close the viewer after this many seconds (default: when you close it)",
     )
     view.add_argument(
         "--speed",
-        type=_number(float, lambda x: validate.real(x, "speed", 0.01, 100.0)),
+        type=_number(float, validate.speed),
         default=1.0,
         help="sim time per second of wall time (default: 1, real time)",
     )

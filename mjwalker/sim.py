@@ -119,7 +119,7 @@ class SimSettings:
 
     action_time: float = _setting(
         DEFAULT_ACTION_TIME,
-        lambda value: validate.duration(value, "action_time"),
+        lambda value: validate.duration(value, "action_time", validate.MAX_ACTION_TIME),
         "sim seconds per action",
     )
     fall_penalty: float = _setting(
@@ -660,7 +660,11 @@ class WalkerSim(SettingsView):
         video frames); ``None`` stops watching."""
         self._observer = observer
         self._observer_steps = max(
-            1, round(validate.duration(period, "period") / self.model.opt.timestep)
+            1,
+            round(
+                validate.duration(period, "period", validate.MAX_ACTION_TIME)
+                / self.model.opt.timestep
+            ),
         )
         self._steps_to_observation = 0
 

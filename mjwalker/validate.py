@@ -20,6 +20,8 @@ MAX_SIM_STEPS = 100_000  # Q-learning transitions in the sim from the CLI (about
 MAX_CYCLES = 1000  # gait cycles of one walk (at most 16,000 actions, about 80 s)
 MAX_ACTION_TIME = 10.0  # s of sim time per action
 MAX_SECONDS = 3600.0  # s of sim time in one video
+MAX_VIEW_SECONDS = 24 * 3600.0  # s of wall time the viewer stays open
+MIN_SPEED, MAX_SPEED = 0.01, 100.0  # the viewer's sim time per second of wall time
 MAX_FPS = 240  # video frames per second of sim time
 MAX_FRAMES = 108_000  # frames in one video (an hour at 30 fps)
 MAX_FILE_BYTES = 1 << 20  # reward and policy files: 1 MiB
@@ -109,9 +111,15 @@ def positive_int(value: object, name: str) -> int:
     return integer(value, name, 1)
 
 
-def duration(value: object, name: str, high: float = MAX_ACTION_TIME) -> float:
-    """A positive, finite time in seconds."""
+def duration(value: object, name: str, high: float) -> float:
+    """A positive, finite time in seconds, at most ``high`` (each duration has its own bound:
+    ``MAX_ACTION_TIME``, ``MAX_SECONDS``, ``MAX_VIEW_SECONDS``)."""
     return real(value, name, 0.0, high, low_open=True)
+
+
+def speed(value: object) -> float:
+    """The viewer's speed: sim seconds per wall second."""
+    return real(value, "speed", MIN_SPEED, MAX_SPEED)
 
 
 def matrix(values: object, name: str, shape: tuple[int, int]) -> np.ndarray:
@@ -152,7 +160,7 @@ def positive_int_arg(name: str, high: int | None = None):
     return lambda value: integer(value, name, 1, high)
 
 
-def duration_arg(name: str, high: float = MAX_ACTION_TIME):
+def duration_arg(name: str, high: float):
     """``duration`` bound to a name, for argument parsers."""
     return lambda value: duration(value, name, high)
 

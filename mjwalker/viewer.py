@@ -127,7 +127,7 @@ class Viewer:
     ):
         self.walker = walker
         self.policy = None if policy is None else validate.policy(policy)
-        self.speed = validate.real(speed, "speed", 0.01, 100.0)
+        self.speed = validate.speed(speed)
         self.report = report
         self.keys: queue.Queue[int] = queue.Queue()
         self._handle = None
@@ -141,9 +141,15 @@ class Viewer:
         return self.policy is None
 
     def run(self, seconds: float | None = None) -> ViewReport:
-        """Open the window and walk (or take keys) until it is closed or ``seconds`` have passed."""
+        """Open the window and walk (or take keys) until it is closed or ``seconds`` have passed.
+
+        Whatever ends the walk (the deadline, the window closed, an error, Ctrl-C), the window is
+        closed and its thread joined before ``run`` returns or raises: a process that exits with
+        the viewer's thread still drawing dies in MuJoCo's GL code."""
         import mujoco.viewer
 
+        if seconds is not None:
+            seconds = validate.duration(seconds, "seconds", validate.MAX_VIEW_SECONDS)
         walker = self.walker
         before = set(threading.enumerate())
         try:
@@ -161,9 +167,9 @@ class Viewer:
             ) from None
         window_threads = set(threading.enumerate()) - before
         opened = time.perf_counter()
-        if seconds is not None:
-            self._deadline = opened + validate.duration(seconds, "seconds")
         try:
+            if seconds is not None:
+                self._deadline = opened + seconds
             self._aim_camera()
             self._x0 = walker.body.torso_x()
             self._pacer.restart(walker.data.time)
@@ -302,9 +308,16 @@ def view(
 
     Raises ``DisplayError`` when no window can be opened.
     """
+    # Every argument is checked before a window opens.
+    start = validate.state(start)
+    speed = validate.speed(speed)
+    if seconds is not None:
+        seconds = validate.duration(seconds, "seconds", validate.MAX_VIEW_SECONDS)
+    if policy is not None:
+        policy = validate.policy(policy)
     check_display()
     use_glfw()
     from mjwalker.sim import WalkerSim
 
-    walker = WalkerSim(validate.state(start), settings=settings)
+    walker = WalkerSim(start, settings=settings)
     return Viewer(walker, policy, speed=speed, report=report).run(seconds)

@@ -7,12 +7,14 @@ import shutil
 import subprocess
 import sys
 import time
+import types
 
 import numpy as np
 import pytest
 from PIL import Image, ImageGrab
 
-from mjwalker import sim
+from mjwalker import sim, solvers, table, validate
+from mjwalker.errors import InvalidArgumentError, PhysicsError
 
 XVFB, XDOTOOL = shutil.which("Xvfb"), shutil.which("xdotool")
 # CI installs both (.ci/run); elsewhere the window tests need them installed
@@ -20,6 +22,7 @@ needs_x = pytest.mark.skipif(
     not (XVFB and XDOTOOL) and not os.environ.get("CI"),
     reason="needs Xvfb and xdotool (Debian: apt-get install xvfb xdotool)",
 )
+WALK = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
 TRANSITION = re.compile(
     r"state\s+(\d+)\s+action (\d) \(.*\)\s+->\s+state\s+(\d+)\s+dx ([+-]\d+\.\d+) m\s+fall (yes|no)"
 )
@@ -153,3 +156,119 @@ def test_view_selects_glfw_before_mujoco_loads_whatever_mujoco_gl_says(display):
         check=True,
     )
     assert done.stdout.splitlines()[-1] == "mujoco.glfw"
+
+
+class FakeWindow:
+    """Stands in for ``mujoco.viewer.launch_passive``'s handle: open for ``frames`` checks."""
+
+    def __init__(self, frames):
+        self.frames, self.closed = frames, False
+        self.cam = types.SimpleNamespace()
+
+    def is_running(self):
+        self.frames -= 1
+        return self.frames > 0 and not self.closed
+
+    def set_texts(self, texts):
+        pass
+
+    def sync(self):
+        pass
+
+    def close(self):
+        self.closed = True
+
+
+@pytest.fixture
+def fake_window(monkeypatch):
+    import mujoco.viewer
+
+    window = FakeWindow(frames=2000)
+    monkeypatch.setattr(mujoco.viewer, "launch_passive", lambda *args, **kwargs: window)
+    return window
+
+
+@pytest.mark.parametrize("seconds", [12.0, 3600.0, validate.MAX_VIEW_SECONDS])
+def test_the_viewer_takes_every_duration_the_cli_takes(fake_window, seconds):
+    # `view --seconds 12` once printed "seconds must be in (0, 10]" with the window open
+    from mjwalker.viewer import Viewer
+
+    walker = sim.WalkerSim(1)
+    shown = Viewer(walker, WALK, speed=validate.MAX_SPEED, report=lambda line: None).run(seconds)
+    assert shown.transitions > 0 and fake_window.closed
+
+
+def test_a_failure_after_the_window_opens_closes_it(fake_window, monkeypatch):
+    from mjwalker.viewer import Viewer
+
+    walker = sim.WalkerSim(1)
+    moves, real_go = [], walker.go
+
+    def go(action):
+        if len(moves) == 3:
+            raise PhysicsError("injected fault")
+        moves.append(action)
+        return real_go(action)
+
+    monkeypatch.setattr(walker, "go", go)
+    with pytest.raises(PhysicsError, match="injected"):
+        Viewer(walker, WALK, report=lambda line: None).run(5.0)
+    assert fake_window.closed and len(moves) == 3
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        ({"seconds": validate.MAX_VIEW_SECONDS * 2}, "seconds must be in"),
+        ({"seconds": 0.0}, "seconds must be in"),
+        ({"speed": 1000.0}, "speed must be in"),
+        ({"start": 16}, "state must be in"),
+        ({"policy": [0] * 15}, "policy"),
+    ],
+)
+def test_bad_viewer_arguments_are_refused_before_any_window(monkeypatch, arguments, message):
+    import mujoco.viewer
+
+    from mjwalker import viewer
+
+    def no_window(*args, **kwargs):
+        raise AssertionError("a window was opened")
+
+    monkeypatch.setattr(mujoco.viewer, "launch_passive", no_window)
+    monkeypatch.setattr(viewer, "check_display", no_window)
+    with pytest.raises(InvalidArgumentError, match=message):
+        viewer.view(**{"policy": WALK, **arguments})
+
+
+FAILING_VIEW = """
+import sys
+from mjwalker import cli, sim
+from mjwalker.errors import PhysicsError
+
+go, moves = sim.WalkerSim.go, []
+def failing_go(self, action):
+    if len(moves) == 2:
+        raise {error}("injected after the window opened")
+    moves.append(action)
+    return go(self, action)
+sim.WalkerSim.go = failing_go
+sys.exit(cli.main(["view", "--seconds", "30"]))
+"""
+
+
+@needs_x
+@pytest.mark.parametrize(("error", "code"), [("PhysicsError", 2), ("RuntimeError", 1)])
+def test_a_failure_in_the_open_window_ends_the_process_cleanly(display, error, code):
+    done = subprocess.run(
+        [sys.executable, "-c", FAILING_VIEW.format(error=error)],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "DISPLAY": display},
+        timeout=60,
+    )
+    # a clean exit with the command's own code, never a signal (a segfault was -11 / 139)
+    assert done.returncode == code, done.stderr
+    assert "viewer is open" in done.stdout
+    assert "injected after the window opened" in done.stderr
+    if code == 2:
+        assert done.stderr.count("\n") == 1
