@@ -23,6 +23,14 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
+def _checked(check: Callable[[Any], Any], value: Any) -> Any:
+    """``check(value)``, its error an argparse one (a one-line usage error, exit code 2)."""
+    try:
+        return check(value)
+    except MjwalkerError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
 def _number(kind: Callable[[str], Any], check: Callable[[Any], Any]) -> Callable[[str], Any]:
     """An argparse type that parses with ``kind`` and validates with the shared validation layer."""
 
@@ -32,12 +40,14 @@ def _number(kind: Callable[[str], Any], check: Callable[[Any], Any]) -> Callable
         except ValueError:
             what = "an integer" if kind is int else "a number"
             raise argparse.ArgumentTypeError(f"not {what}: {validate._describe(text)}") from None
-        try:
-            return check(value)
-        except MjwalkerError as error:
-            raise argparse.ArgumentTypeError(str(error)) from None
+        return _checked(check, value)
 
     return parse
+
+
+def _output(what: str = "file") -> Callable[[str], str]:
+    """An argparse type for an output's name: ``--out ''`` is refused, not skipped."""
+    return lambda text: _checked(lambda name: validate.output_name(name, "the name", what), text)
 
 
 def _add_reward(parser: argparse.ArgumentParser) -> None:
@@ -121,7 +131,9 @@ def _add_policy_source(parser: argparse.ArgumentParser, verb: str) -> None:
 
 
 def _add_plot(parser: argparse.ArgumentParser, what: str) -> None:
-    parser.add_argument("--plot", metavar="FILE.png", help=f"draw {what} into a PNG")
+    parser.add_argument(
+        "--plot", type=_output(), metavar="FILE.png", help=f"draw {what} into a PNG"
+    )
 
 
 def _add_seed(parser: argparse.ArgumentParser) -> None:
@@ -185,7 +197,9 @@ def build_parser() -> argparse.ArgumentParser:
     learn.add_argument(
         "--start", type=_number(int, validate.state), default=0, help="start state (default: 0)"
     )
-    learn.add_argument("--out", metavar="FILE", help="save the policy and Q table as JSON")
+    learn.add_argument(
+        "--out", type=_output(), metavar="FILE", help="save the policy and Q table as JSON"
+    )
     _add_sim_settings(learn)
     _add_plot(learn, "the learning curve and the Q table")
     _add_json(learn)
@@ -220,6 +234,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     video.add_argument(
         "--out",
+        type=_output(),
         default="walk.mp4",
         help="output file, .mp4 or .gif, or a device or FIFO (MP4) (default: walk.mp4)",
     )
@@ -277,12 +292,18 @@ def build_parser() -> argparse.ArgumentParser:
         help="random physics variations to walk (default: 20; 100 for the robustness target)",
     )
     fidelity.add_argument(
-        "--out-dir", default="fidelity-out", help="where to write (default: fidelity-out)"
+        "--out-dir",
+        type=_output("folder"),
+        default="fidelity-out",
+        help="where to write (default: fidelity-out)",
     )
     _add_json(fidelity)
 
     demo = commands.add_parser("demo", help="the whole story in under a minute")
     demo.add_argument(
-        "--out-dir", default="mjwalker-out", help="where to write (default: mjwalker-out)"
+        "--out-dir",
+        type=_output("folder"),
+        default="mjwalker-out",
+        help="where to write (default: mjwalker-out)",
     )
     return parser

@@ -87,7 +87,7 @@ def is_stream(path: str | Path) -> bool:
 def _resolve(path: str | Path) -> tuple[Path, Path, int | None]:
     """``path`` as given, the file it names (symlinks followed) and that file's mode (None: it
     does not exist yet), or a one-line error where it cannot be an output."""
-    shown = Path(path)
+    shown = Path(validate.output_name(path, "the output"))
     try:
         target = Path(os.path.realpath(shown))  # follows symlinks, dangling ones too
         mode = os.stat(target).st_mode
@@ -152,7 +152,7 @@ def write_json(path: str | Path, payload: Any) -> None:
 
 def make_folder(path: str | Path) -> Path:
     """Create ``path`` (and its parents) for outputs, or say in one line why it cannot be."""
-    folder = Path(path)
+    folder = Path(validate.output_name(path, "the output folder", "folder"))
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except FileExistsError:

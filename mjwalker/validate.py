@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
 from collections.abc import Sequence
 
 import numpy as np
@@ -120,6 +121,17 @@ def duration(value: object, name: str, high: float) -> float:
 def speed(value: object) -> float:
     """The viewer's speed: sim seconds per wall second."""
     return real(value, "speed", MIN_SPEED, MAX_SPEED)
+
+
+def output_name(value: object, name: str, what: str = "file") -> str:
+    """The name of a ``what`` ("file" or "folder") to write: a non-empty path (an empty one
+    would quietly name the current folder)."""
+    text = os.fspath(value) if isinstance(value, str | os.PathLike) else None
+    if not isinstance(text, str):
+        raise InvalidArgumentError(f"{name} must be a path, got {_describe(value)}")
+    if not text:
+        raise InvalidArgumentError(f"{name} is empty: name the {what} to write")
+    return text
 
 
 def matrix(values: object, name: str, shape: tuple[int, int]) -> np.ndarray:

@@ -66,6 +66,15 @@ def test_learn_saves_a_policy_that_reads_back(capsys, tmp_path):
         (["video", "--fps", "-1"], "fps must be in 1..240"),
         (["video", "--seconds", "0"], "seconds must be in"),
         (["video", "--seconds", "nan"], "seconds must be in"),
+        (["view", "--seconds", "86401"], "seconds must be in (0, 86400]"),
+        (["view", "--speed", "101"], "speed must be in [0.01, 100]"),
+        # an empty output name once meant "write nothing" (learn exited 0) or the current folder
+        (["learn", "--out", ""], "argument --out: the name is empty: name the file to write"),
+        (["learn", "--plot", ""], "argument --plot: the name is empty"),
+        (["solve", "--plot", ""], "argument --plot: the name is empty"),
+        (["video", "--out", ""], "argument --out: the name is empty"),
+        (["fidelity", "--out-dir", ""], "argument --out-dir: the name is empty: name the folder"),
+        (["demo", "--out-dir", ""], "argument --out-dir: the name is empty: name the folder"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_code_2(capsys, argv, message):

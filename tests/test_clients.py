@@ -112,12 +112,17 @@ def test_the_dm_env_works_under_shimmys_dm_control_wrapper():
     from shimmy.dm_control_compatibility import DmControlCompatibilityV0
 
     env = DmControlCompatibilityV0(mjwalker.dm.load(seed=0, time_limit=12))
-    assert env.action_space == gym.spaces.Discrete(4)
+    # What the wrapper does, not how it spells it (Shimmy 2.1 made the space Discrete(4, int32)):
+    # four actions, 0..3, each of which it takes.
+    space = env.action_space
+    assert isinstance(space, gym.spaces.Discrete) and (space.n, space.start) == (4, 0)
+    assert [action for action in range(-2, 7) if space.contains(action)] == [0, 1, 2, 3]
     assert env.dt == pytest.approx(mjwalker.sim.DEFAULT_ACTION_TIME)
     observation, _ = env.reset(seed=0)
     rewards = []
     terminated = truncated = False
     while not (terminated or truncated):
+        assert env.observation_space.contains(observation)
         action = WALK[int(observation["state"])]
         observation, reward, terminated, truncated, _ = env.step(action)
         rewards.append(reward)

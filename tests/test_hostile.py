@@ -622,6 +622,18 @@ API_CASES = [
         "No space left on device",
     ),
     (
+        "empty name",
+        lambda t: files.write_json("", {}),
+        InvalidArgumentError,
+        "the output is empty: name the file to write",
+    ),
+    (
+        "empty folder name",
+        lambda t: files.make_folder(""),
+        InvalidArgumentError,
+        "the output folder is empty: name the folder to write",
+    ),
+    (
         "name with a NUL byte",
         lambda t: files.write_json(t / "a\0b.json", {}),
         OutputError,
