@@ -1,6 +1,6 @@
 """The ``mjwalker`` command line's argument parser: every command's options, checked by the
-package's own checks (:mod:`mjwalker.validate`, :class:`mjwalker.sim.SimSettings`), with one-line
-errors (exit code 2). The commands themselves are in :mod:`mjwalker.cli`.
+package's own checks (:mod:`mjwalker.validate`, :mod:`mjwalker.settings`), with one-line errors
+(exit code 2). The commands themselves are in :mod:`mjwalker.cli`.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from typing import Any
 
 from mjwalker import table, validate
 from mjwalker.errors import MjwalkerError
+from mjwalker.settings import SimSettings
 
 EXIT_USAGE = 2
 
@@ -70,8 +71,7 @@ def _add_gamma(parser: argparse.ArgumentParser, default: float = 0.9) -> None:
 
 
 def _add_sim_settings(parser: argparse.ArgumentParser) -> None:
-    """One option per field of :class:`mjwalker.sim.SimSettings` (``--action-time``, ...)."""
-    from mjwalker.sim import SimSettings
+    """One option per field of :class:`mjwalker.settings.SimSettings` (``--action-time``, ...)."""
 
     for setting in fields(SimSettings):
         parser.add_argument(
@@ -150,8 +150,7 @@ def _add_json(parser: argparse.ArgumentParser) -> None:
 
 
 def sim_settings(args: argparse.Namespace) -> Any:
-    """The :class:`mjwalker.sim.SimSettings` the options give."""
-    from mjwalker.sim import SimSettings
+    """The :class:`mjwalker.settings.SimSettings` the options give."""
 
     return SimSettings(**{field.name: getattr(args, field.name) for field in fields(SimSettings)})
 

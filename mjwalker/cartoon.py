@@ -13,8 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mjwalker import poses, table, validate
-from mjwalker.files import output_path
+from mjwalker import figures, poses, table, validate
 
 _WIDTH = 9
 _HIP = 4  # column of the hip in the text figure
@@ -124,18 +123,9 @@ def draw(ax, state: int, title: str | None = None) -> None:
     ax.axis("off")
 
 
-def _figure(width_in: float, height_in: float, dpi: int = 100):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width_in, height_in), dpi=dpi)
-    FigureCanvasAgg(fig)
-    return fig
-
-
 def image(state: int, width: int = 240, height: int = 240) -> np.ndarray:
     """The stick figure of ``state`` with its description, as a ``(height, width, 3)`` image."""
-    fig = _figure(width / 80, height / 80, dpi=80)
+    fig = figures.figure(width / 80, height / 80, dpi=80)
     draw(fig.add_axes((0.0, 0.0, 1.0, 0.88)), state)
     fig.suptitle(describe(state), fontsize=8)
     fig.canvas.draw()
@@ -147,7 +137,7 @@ def save_strip(
 ) -> Path:
     """Draw the state sequence as a row of stick figures and write it as a PNG (atomically)."""
     states = [validate.state(s) for s in states]
-    fig = _figure(1.3 * len(states), 2.2)
+    fig = figures.figure(1.3 * len(states), 2.2)
     axes = fig.subplots(1, len(states), squeeze=False)[0]
     for i, (ax, state) in enumerate(zip(axes, states, strict=True)):
         title = f"s={state}"
@@ -158,6 +148,4 @@ def save_strip(
         *axes[0].get_legend_handles_labels(), loc="lower center", ncol=2, fontsize=7, frameon=False
     )
     fig.tight_layout(rect=(0, 0.08, 1, 1))
-    with output_path(path) as temporary:
-        fig.savefig(temporary, format="png")
-    return Path(path)
+    return figures.write_png(fig, path)

@@ -19,9 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from mjwalker import arguments, cartoon, files, signals, solvers, table, validate
+from mjwalker import arguments, cartoon, figures, files, signals, solvers, table, validate
 from mjwalker.arguments import EXIT_USAGE
 from mjwalker.errors import MjwalkerError
+from mjwalker.settings import EVALUATION_STEPS, WALK_START
 
 EXIT_INTERRUPTED = 130  # 128 + SIGINT; SIGTERM and SIGHUP give 143 and 129
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE
@@ -63,17 +64,13 @@ CURVE_WINDOW = 100  # steps the learning curves average over
 def _check_plot(args: argparse.Namespace) -> None:
     """Refuse a bad --plot name before the work starts."""
     if args.plot:
-        from mjwalker import plots
-
-        plots.check_png(args.plot)
+        figures.check_png(args.plot)
 
 
 def _plot(args: argparse.Namespace, draw: Callable[[], Any]) -> None:
     """Write ``draw()``'s figure to ``--plot``, when given."""
     if args.plot:
-        from mjwalker import plots
-
-        plots.save(draw(), args.plot)
+        figures.save(draw(), args.plot)
 
 
 def _policy_grid(policy: Any, value: Any, start: int, rew: Any, title: str) -> Any:
@@ -213,7 +210,7 @@ def _learn_table(args: argparse.Namespace, q: solvers.QSettings) -> int:
 
 
 def _learn_sim(args: argparse.Namespace, q: solvers.QSettings) -> int:
-    from mjwalker import learning, trials
+    from mjwalker import learning
 
     with _progress(q.steps, "Q-learning in the sim", args.method == "q") as bar:
         learnt = learning.learn_in_sim(
@@ -237,7 +234,7 @@ def _learn_sim(args: argparse.Namespace, q: solvers.QSettings) -> int:
             learnt.Q,
             env="sim",
             method=args.method,
-            steps=learnt.transitions,
+            steps=learnt.steps,
             gamma=args.gamma,
         )
     _plot(
@@ -249,7 +246,7 @@ def _learn_sim(args: argparse.Namespace, q: solvers.QSettings) -> int:
             if learnt.method == "model"
             else f"Q-learning in the sim, gamma {args.gamma}, seed {args.seed}",
             unit="m",
-            optimal_rate=reference.distance / reference.transitions,
+            optimal_rate=reference.distance / reference.steps,
             optimal_label="the table's walk gait",
         ),
     )
@@ -257,13 +254,12 @@ def _learn_sim(args: argparse.Namespace, q: solvers.QSettings) -> int:
     def report() -> str:
         how = "model identification" if args.method == "model" else "Q-learning"
         lines = [
-            f"{how} in the sim: {learnt.transitions} sim transitions in {learnt.wall_s:.2f} s",
+            f"{how} in the sim: {learnt.steps} sim transitions in {learnt.wall_s:.2f} s",
             _policy_table(learnt.policy),
             "",
             _gait_report(learnt.gait),
             "",
-            f"walked continuously for {trials.EVALUATION_TRANSITIONS} actions from state "
-            f"{trials.EVALUATION_START}: "
+            f"walked continuously for {EVALUATION_STEPS} actions from state {WALK_START}: "
             f"{walked.speed:.3f} m/s, {walked.falls} falls; the table's walk gait: "
             f"{reference.speed:.3f} m/s (ratio {learnt.speed_ratio:.2f})",
         ]
@@ -331,10 +327,10 @@ def cmd_check(args: argparse.Namespace) -> int:
             "state  action  move           expected  sim      dx  fell",
         ]
         for row in rows:
-            mark = "" if row.sim == row.expected else "  <- differs"
+            mark = "" if row.next_state == row.expected else "  <- differs"
             lines.append(
                 f"{row.state:>5}  {row.action:>6}  {row.move.value:<13}  {row.expected:>8}  "
-                f"{row.sim:>3}  {row.dx:+.3f}  {'yes' if row.fell else 'no':>4}{mark}"
+                f"{row.next_state:>3}  {row.dx:+.3f}  {'yes' if row.fell else 'no':>4}{mark}"
             )
         lines.append(f"{agree}/{len(rows)} transitions agree with the table")
         return "\n".join(lines)
@@ -345,7 +341,7 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 def _walk_report(walked: Any) -> str:
     return (
-        f"{walked.agree}/{walked.transitions} agree, {walked.falls} falls, "
+        f"{walked.agree}/{walked.steps} agree, {walked.falls} falls, "
         f"{walked.distance:.2f} m at {walked.speed:.3f} m/s "
         f"({walked.distance_per_push:.3f} m per forward push)"
     )
@@ -368,9 +364,9 @@ def cmd_walk(args: argparse.Namespace) -> int:
         args,
         payload,
         lambda: (
-            f"{source}, walked in the sim for {walked.transitions} actions "
+            f"{source}, walked in the sim for {walked.steps} actions "
             f"from state {args.start}\n"
-            f"{walked.agree}/{walked.transitions} transitions agree with the table, "
+            f"{walked.agree}/{walked.steps} transitions agree with the table, "
             f"{walked.falls} falls\n"
             f"{walked.distance:.2f} m in {walked.sim_time:.2f} s of sim time: "
             f"{walked.speed:.3f} m/s, {walked.distance_per_push:.3f} m per forward push"
@@ -403,7 +399,7 @@ def cmd_video(args: argparse.Namespace) -> int:
             f"{source}: wrote {recorded['path']} "
             f"({recorded['frames']} frames at {recorded['fps']} fps, "
             f"{recorded['width']}x{recorded['height']}; the robot walked "
-            f"{recorded['distance']:.2f} m in {recorded['transitions']} actions)"
+            f"{recorded['distance']:.2f} m in {recorded['steps']} actions)"
         ),
     )
     return 0
@@ -423,7 +419,7 @@ def cmd_view(args: argparse.Namespace) -> int:
         report=lambda line: print(line, flush=True),
     )
     print(
-        f"{source}: {shown.transitions} actions in {shown.wall_s:.1f} s, {shown.falls} falls, "
+        f"{source}: {shown.steps} actions in {shown.wall_s:.1f} s, {shown.falls} falls, "
         f"{shown.distance:+.2f} m walked"
     )
     return 0
@@ -470,7 +466,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     )
     walked = trials.walk_cycles(walker, policy, 20, 1)
     print(
-        f"\n4. The policy-iteration gait walked in physics for {walked.transitions} actions: "
+        f"\n4. The policy-iteration gait walked in physics for {walked.steps} actions: "
         + _walk_report(walked)
     )
     policy_path = out_dir / "policy.json"
@@ -479,20 +475,18 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
     model = learning.learn_in_sim("model")
     print(
-        f"\n5. Learning in physics by model identification: {model.transitions} sim "
+        f"\n5. Learning in physics by model identification: {model.steps} sim "
         f"transitions, {model.wall_s:.2f} s; its gait walks {model.walked.speed:.3f} m/s "
         f"({model.speed_ratio:.0%} of the table gait's speed)"
     )
     in_sim = learning.learn_in_sim("q", seed=0, reference=model.reference)
     print(
-        f"   Q-learning in the sim, {in_sim.transitions} transitions, seed 0 "
+        f"   Q-learning in the sim, {in_sim.steps} transitions, seed 0 "
         f"({in_sim.wall_s:.1f} s): its gait walks {in_sim.walked.speed:.3f} m/s "
         f"({in_sim.speed_ratio:.0%}), {in_sim.walked.falls} falls"
     )
     sim_policy_path = out_dir / "sim_policy.json"
-    files.write_policy(
-        sim_policy_path, in_sim.policy, in_sim.Q, env="sim", steps=in_sim.transitions
-    )
+    files.write_policy(sim_policy_path, in_sim.policy, in_sim.Q, env="sim", steps=in_sim.steps)
 
     video_path = out_dir / "walk.mp4"
     recorded = render.record_walk(model.policy, video_path, seconds=6.4, width=480, height=360)
@@ -502,10 +496,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
         f"{recorded['distance']:.2f} m walked"
     )
     strip_path = cartoon.save_strip(gait.cycle + gait.cycle[:1], out_dir / "gait.png", gait.actions)
-    from mjwalker import plots
 
     rew = table.REWARDS[table.DEFAULT_REWARD]
-    grid_path = plots.save(
+    grid_path = figures.save(
         _policy_grid(
             policy,
             solvers.evaluate(policy, table.TRANS, rew, 0.9),
@@ -515,7 +508,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
         ),
         out_dir / "policy_grid.png",
     )
-    learning_path = plots.save(
+    learning_path = figures.save(
         _learning_plot(
             learnt.Q,
             learnt,

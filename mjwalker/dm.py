@@ -1,19 +1,18 @@
 """The MuJoCo biped in dm_control style: a ``Physics`` with named measurements, the ``Walk`` task
 and ``load()``, which returns a ``dm_env.Environment``.
 
-One environment step is one abstract action, done as :meth:`mjwalker.sim.WalkerSim.go` does it:
-the moving leg's joint targets are eased in (:func:`mjwalker.sim.action_steps`), then held
-for the rest of the action time. dm_control's ``control.Environment`` steps the physics a fixed
-number of substeps with one control per step, so an action does not fit its ``step()``;
-``Environment`` here is a ``control.Environment`` that keeps its contract (``Task`` hooks, reset
-on the step after the last, discount 0 on termination and 1 at the time limit) and lets
+One environment step is one abstract action, done by :func:`mjwalker.body.take_action` as
+``WalkerSim.go`` does it: the moving leg's joint targets are eased in, then held for the rest of
+the action time. dm_control's ``control.Environment`` steps the physics a fixed number of
+substeps with one control per step, so an action does not fit its ``step()``;
+``WalkEnvironment`` here is a ``control.Environment`` that keeps its contract (``Task`` hooks,
+reset on the step after the last, discount 0 on termination and 1 at the time limit) and lets
 ``Walk.before_step`` drive the physics through the action.
 """
 
 from __future__ import annotations
 
 import collections
-import copy
 
 import dm_env
 import numpy as np
@@ -23,25 +22,38 @@ from dm_control.rl import control
 from dm_control.suite import base
 from dm_env import specs
 
-from mjwalker import sim, table, validate
+from mjwalker import poses, sim, table, validate
+from mjwalker.body import (
+    ActionSteps,
+    Body,
+    Transition,
+    action_steps,
+    load_model,
+    physics_fault,
+    take_action,
+    varied_model,
+)
+from mjwalker.errors import PhysicsError
+from mjwalker.settings import SettingsView, SimSettings
 
 DEFAULT_TIME_LIMIT = 50  # actions per episode
 
 
 class Physics(mujoco.Physics):
-    """The biped's physics with the measurements of :class:`mjwalker.sim.Body` by name."""
+    """The biped's physics with the measurements of :class:`mjwalker.body.Body` by name."""
 
     legacy_step = False  # plain mj_step, as WalkerSim steps
 
     def _reload_from_data(self, data) -> None:
         super()._reload_from_data(data)
-        self.body = sim.Body(self.model.ptr, self.data.ptr)
+        self.body = Body(self.model.ptr, self.data.ptr)
 
     def torso_x(self) -> float:
+        """Forward position of the torso origin (the hips), m."""
         return self.body.torso_x()
 
-    def torso_height(self) -> float:
-        """Height of the torso origin (the hips) above the floor, m (``Body.torso_z``)."""
+    def torso_z(self) -> float:
+        """Height of the torso origin (the hips) above the floor, m."""
         return self.body.torso_z()
 
     def joint_angles(self) -> np.ndarray:
@@ -53,8 +65,8 @@ class Physics(mujoco.Physics):
         return self.body.foot_heights()
 
     def state(self) -> int:
-        """The joint angles read as a table state (:func:`mjwalker.sim.discretise`)."""
-        return sim.discretise(self.joint_angles())
+        """The joint angles read as a table state (:func:`mjwalker.poses.discretise`)."""
+        return poses.discretise(self.joint_angles())
 
     def fallen(self) -> bool:
         """Whether the body is down: the torso low or touching the floor."""
@@ -62,7 +74,7 @@ class Physics(mujoco.Physics):
 
     def rest_in(self, state: int) -> None:
         """Put the body into ``state`` and let it settle on the floor, at x = 0 and time 0."""
-        self.body.rest_in(list(table.decode(state)))
+        self.body.rest_in(state)
 
 
 def _action(action: object) -> int:
@@ -72,23 +84,25 @@ def _action(action: object) -> int:
     return validate.action(action)
 
 
-class Walk(base.Task, sim.SettingsView):
+class Walk(base.Task, SettingsView):
     """Walk forward by the abstract robot's actions.
 
     - Action: ``DiscreteArray(4)``: 0 right up/down, 1 right back/forward, 2 left up/down,
       3 left back/forward (as in :mod:`mjwalker.table`).
     - Observation: ``state`` (int32, the table state of the joint angles), ``torso_x`` (m),
-      ``torso_height`` (m, the torso origin's height, ``torso_z`` elsewhere in mjwalker) and
-      ``joint_angles`` (4 floats, rad).
-    - Reward: :func:`mjwalker.sim.reward`, the torso's forward displacement during the action (m),
-      minus ``fall_penalty`` when the action takes the body from standing to down.
+      ``torso_z`` (m, the torso origin's height) and ``joint_angles`` (4 floats, rad).
+    - Reward: :func:`mjwalker.body.reward`, the torso's forward displacement during the action
+      (m), minus ``fall_penalty`` when the action takes the body from standing to down.
     - Termination (discount 0): the body falls, when ``terminate_on_fall``.
     - Start: the body at rest at x = 0 in ``start_state`` (0..15, or "random": a standing state
       drawn with the task's ``random``).
-    - Settings: ``settings`` (a :class:`mjwalker.sim.SimSettings`) and any keyword argument named
-      after one of its fields, as ``WalkerSim`` takes them. The task itself uses
+    - Settings: ``settings`` (a :class:`mjwalker.settings.SimSettings`) and any keyword argument
+      named after one of its fields, as ``WalkerSim`` takes them. The task itself uses
       ``action_time``, ``fall_penalty`` and ``joint_noise``; the physics variations (timestep,
       friction, masses, kp, slope) change the model, which :func:`load` does.
+
+    Each step is :func:`mjwalker.body.take_action`, as in ``WalkerSim``; ``last`` is its
+    :class:`mjwalker.body.Transition`.
     """
 
     def __init__(
@@ -97,44 +111,43 @@ class Walk(base.Task, sim.SettingsView):
         *,
         terminate_on_fall: bool = True,
         random: int | np.random.RandomState | None = None,
-        settings: sim.SimSettings | None = None,
+        settings: SimSettings | None = None,
         **changes: object,
     ):
         super().__init__(random=random)
-        self.start_state = sim.check_start_state(start_state)
-        self.settings = sim.SimSettings.of(settings, **changes)
+        self.start_state = sim.check_start(start_state)
+        self.settings = SimSettings.of(settings, **changes)
         self.terminate_on_fall = bool(terminate_on_fall)
-        self._x_before = 0.0
-        self._was_down = self._fell = False
         self._state = 0  # the state last read, with the sensor noise of ``joint_noise``
+        self.last: Transition | None = None
 
     def initialize_episode(self, physics: Physics) -> None:
-        self._state = sim.start_state(self.start_state, self.random)
+        self._state = sim.pick_start(self.start_state, self.random)
         physics.rest_in(self._state)
-        self._note_start(physics)
+        self.last = None
         super().initialize_episode(physics)
 
-    def _note_start(self, physics: Physics) -> None:
-        self._x_before, self._was_down = physics.torso_x(), physics.fallen()
-
     def before_step(self, action: object, physics: Physics) -> None:
-        """Do the whole action: ease the moving leg's targets in, then hold them."""
-        leg, start_pose, end_pose = sim.leg_move(self._state, _action(action))
-        self._note_start(physics)
-        physics.body.move_leg(leg, start_pose, end_pose, self.steps(physics), physics.step)
+        """Do the whole action: ease the moving leg's targets in, hold them, read the state.
+        Raises PhysicsError on a physics fault, as WalkerSim checks it."""
+        self.last = take_action(
+            physics.body,
+            self._state,
+            _action(action),
+            self.steps(physics),
+            physics.step,
+            read_state=self._read_state,
+            fall_penalty=self.fall_penalty,
+            check=lambda: _check(physics),
+        )
+        self._state = self.last.next_state
 
-    def steps(self, physics: Physics) -> sim.ActionSteps:
+    def _read_state(self, joint_angles: np.ndarray) -> int:
+        return sim.read_state(joint_angles, self.settings.joint_noise, self.random)
+
+    def steps(self, physics: Physics) -> ActionSteps:
         """The physics steps of an action, as WalkerSim takes them."""
-        return sim.action_steps(self.action_time, physics.timestep())
-
-    def after_step(self, physics: Physics) -> None:
-        self._fell = sim.fall_edge(self._was_down, physics.fallen())
-        self._state = sim.read_state(physics.joint_angles(), self.settings.joint_noise, self.random)
-        super().after_step(physics)
-
-    def fault(self, physics: Physics) -> str:
-        """What went wrong in the physics ("" when nothing), as WalkerSim checks it."""
-        return sim.physics_fault(physics.body)
+        return action_steps(self.action_time, physics.timestep())
 
     def action_spec(self, physics: Physics) -> specs.DiscreteArray:
         return specs.DiscreteArray(table.N_ACTIONS, name="action")
@@ -143,7 +156,7 @@ class Walk(base.Task, sim.SettingsView):
         return collections.OrderedDict(
             state=specs.BoundedArray((), np.int32, 0, table.N_STATES - 1, name="state"),
             torso_x=specs.Array((), np.float64, name="torso_x"),
-            torso_height=specs.Array((), np.float64, name="torso_height"),
+            torso_z=specs.Array((), np.float64, name="torso_z"),
             joint_angles=specs.Array((4,), np.float64, name="joint_angles"),
         )
 
@@ -151,18 +164,24 @@ class Walk(base.Task, sim.SettingsView):
         return collections.OrderedDict(
             state=np.array(self._state, dtype=np.int32),
             torso_x=np.array(physics.torso_x()),
-            torso_height=np.array(physics.torso_height()),
+            torso_z=np.array(physics.torso_z()),
             joint_angles=physics.joint_angles(),
         )
 
     def get_reward(self, physics: Physics) -> float:
-        return sim.reward(physics.torso_x() - self._x_before, self._fell, self.fall_penalty)
+        return self.last.reward
 
     def get_termination(self, physics: Physics) -> float | None:
-        return 0.0 if self.terminate_on_fall and self._fell else None
+        return 0.0 if self.terminate_on_fall and self.last.fell else None
 
 
-class Environment(control.Environment):
+def _check(physics: Physics) -> None:
+    fault = physics_fault(physics.body)
+    if fault:
+        raise PhysicsError(fault)
+
+
+class WalkEnvironment(control.Environment):
     """A ``control.Environment`` of a physics and a task whose ``before_step`` does a whole action.
 
     ``step()`` calls the task's ``before_step``, ``after_step``, ``get_reward``,
@@ -196,11 +215,8 @@ class Environment(control.Environment):
             return self.reset()
         try:
             self._task.before_step(action, self._physics)
-            faulted = bool(self._task.fault(self._physics))
-        except control.PhysicsError:  # dm_control's own check of MuJoCo warnings
-            faulted = True
-        if faulted:  # end the episode on its last good observation
-            self._reset_next_step = True
+        except (PhysicsError, control.PhysicsError):  # dm_control checks MuJoCo's warnings too
+            self._reset_next_step = True  # end the episode on its last good observation
             return dm_env.termination(0.0, self._observation)
         self._task.after_step(self._physics)
         reward = self._task.get_reward(self._physics)
@@ -218,13 +234,12 @@ class Environment(control.Environment):
 
 def load(
     seed: int | None = None, time_limit: int = DEFAULT_TIME_LIMIT, **task_kwargs
-) -> Environment:
+) -> WalkEnvironment:
     """The walk environment: ``Walk(**task_kwargs)`` seeded with ``seed``, ``time_limit``
-    actions per episode. ``task_kwargs`` take the :class:`mjwalker.sim.SimSettings` fields too."""
+    actions per episode. ``task_kwargs`` take the :class:`mjwalker.settings.SimSettings` fields
+    too."""
     task = Walk(random=validate.seed(seed), **task_kwargs)
     # The model WalkerSim loads, with the same physics variations, so both sims step the same.
-    nominal = sim.load_model()
-    model = copy.copy(nominal)
-    sim.set_physics(model, task.settings, nominal)
+    model = varied_model(load_model(), task.settings)
     physics = Physics.from_model(wrapper.MjModel(model))
-    return Environment(physics, task, time_limit)
+    return WalkEnvironment(physics, task, time_limit)

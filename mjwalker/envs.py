@@ -15,7 +15,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from mjwalker import cartoon, render, sim, table, validate
+from mjwalker import cartoon, render, settings, sim, table, validate
+from mjwalker.body import fall_term
 from mjwalker.errors import InvalidArgumentError, PhysicsError
 from mjwalker.registration import SIM_ID, TABLE_ID, register_envs  # noqa: F401
 
@@ -160,7 +161,7 @@ class WalkerSimEnv(gym.Env):
 
     ## Observation Space
     ``Discrete(16)``: the joint angles after the action read back as a table state
-    (``mjwalker.sim.discretise``): ``right + 4 * left``, poses coded 0 down&back, 1 up&back,
+    (``mjwalker.poses.discretise``): ``right + 4 * left``, poses coded 0 down&back, 1 up&back,
     2 up&forward, 3 down&forward.
 
     ## Starting State
@@ -168,7 +169,7 @@ class WalkerSimEnv(gym.Env):
     ``options={"state": s}`` of ``reset()``. ``"random"`` (either way) draws a standing state
     (a leg down: not 5, 6, 9 or 10) with the environment's ``np_random``. With ``randomise``,
     every ``reset()`` also draws a new physics variation (domain randomisation) uniformly from
-    ``mjwalker.sim.VARIATION_RANGES``: friction 0.6-1.5, torso and leg mass x0.7-1.3, servo
+    ``mjwalker.settings.VARIATION_RANGES``: friction 0.6-1.5, torso and leg mass x0.7-1.3, servo
     stiffness x0.7-1.3, slope -5..+5 degrees, joint-reading noise std 0.02 rad.
 
     ## Rewards
@@ -182,12 +183,12 @@ class WalkerSimEnv(gym.Env):
     - Truncation (the TimeLimit wrapper of the registration): 200 steps.
 
     ## Information
-    ``step()`` returns ``x_position`` (torso x, m), ``dx`` (m), ``torso_z`` (hip height, m),
-    ``fell`` (the body went down during this action), ``fallen`` (it is down now),
-    ``expected_state`` (the table's next state) and the reward's two terms, ``reward_forward``
+    ``step()`` returns ``torso_x`` (the hips' forward position, m), ``dx`` (m), ``torso_z`` (hip
+    height, m), ``fell`` (the body went down during this action), ``fallen`` (it is down now),
+    ``expected`` (the table's next state) and the reward's two terms, ``reward_forward``
     (``dx``) and ``reward_fall`` (``-fall_penalty`` on a fall, else 0.0), which add up to the
-    reward. ``reset()`` returns ``x_position``, ``torso_z`` and, with ``randomise``,
-    ``variation`` (the drawn settings).
+    reward. ``reset()`` returns ``torso_x``, ``torso_z`` and, with ``randomise``, ``variation``
+    (the drawn settings).
 
     ## Arguments
     ```python
@@ -201,7 +202,8 @@ class WalkerSimEnv(gym.Env):
       own renderer), so vector envs work with every start method.
     - ``action_time``, ``fall_penalty`` and the physics variations ``timestep``, ``friction``,
       ``torso_mass_scale``, ``leg_mass_scale``, ``kp_scale``, ``slope`` (degrees, + uphill) and
-      ``joint_noise`` (rad): the fields of ``mjwalker.sim.SimSettings``, passed to ``WalkerSim``.
+      ``joint_noise`` (rad): the fields of ``mjwalker.settings.SimSettings``, passed to
+      ``WalkerSim``.
       The joint-reading noise is drawn from the environment's ``np_random``.
     - ``randomise``: draw a new physics variation at every ``reset()``.
     - ``terminate_on_fall``: end the episode when the body falls.
@@ -212,7 +214,7 @@ class WalkerSimEnv(gym.Env):
 
     metadata: ClassVar[dict[str, Any]] = {
         "render_modes": ["rgb_array"],
-        "render_fps": round(1 / sim.DEFAULT_ACTION_TIME),
+        "render_fps": round(1 / settings.DEFAULT_ACTION_TIME),
     }
 
     def __init__(
@@ -225,11 +227,11 @@ class WalkerSimEnv(gym.Env):
         height: int = 480,
         camera: str = render.DEFAULT_CAMERA,
         randomise: bool = False,
-        **settings: Any,
+        **sim_settings: Any,
     ):
         self.render_mode = _check_render_mode(render_mode, self.metadata["render_modes"])
-        self.start_state = sim.check_start_state(start_state)
-        self.sim = sim.WalkerSim(**settings)
+        self.start_state = sim.check_start(start_state)
+        self.sim = sim.WalkerSim(**sim_settings)
         self.settings = self.sim.settings  # what randomise varies from
         self.randomise = bool(randomise)
         self.terminate_on_fall = bool(terminate_on_fall)
@@ -253,12 +255,12 @@ class WalkerSimEnv(gym.Env):
         self.sim.np_random = self.np_random  # the sim's reading noise follows the env's seed
         info: dict[str, Any] = {}
         if self.randomise:
-            info["variation"] = sim.draw_variation(self.np_random)
+            info["variation"] = settings.draw_variation(self.np_random)
             self.sim.configure(self.settings, **info["variation"])
         spec = (options or {}).get("state", self.start_state)
-        state = self.sim.reset(sim.start_state(spec, self.np_random))
+        state = self.sim.reset(sim.pick_start(spec, self.np_random))
         body = self.sim.body
-        return state, {"x_position": body.torso_x(), "torso_z": body.torso_z(), **info}
+        return state, {"torso_x": body.torso_x(), "torso_z": body.torso_z(), **info}
 
     def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
         try:
@@ -267,14 +269,14 @@ class WalkerSimEnv(gym.Env):
             return self.sim.state, 0.0, True, False, {"fault": str(fault)}
         moved = self.sim.last
         info = {
-            "x_position": moved.torso_x,
+            "torso_x": moved.torso_x,
             "dx": moved.dx,
             "torso_z": moved.torso_z,
             "fell": moved.fell,
             "fallen": moved.fallen,
-            "expected_state": moved.expected,
+            "expected": moved.expected,
             "reward_forward": moved.dx,
-            "reward_fall": sim.fall_term(moved.fell, self.sim.fall_penalty),
+            "reward_fall": fall_term(moved.fell, self.sim.fall_penalty),
         }
         return state, reward, self.terminate_on_fall and moved.fell, False, info
 

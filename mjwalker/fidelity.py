@@ -18,12 +18,13 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from mjwalker import table, trials
-from mjwalker.sim import FALL_HEIGHT, WalkerSim, draw_variation, load_model
+from mjwalker import figures, poses, table, trials
+from mjwalker.body import FALL_HEIGHT, Body, gravity, load_model
+from mjwalker.settings import WALK_START, draw_variation
+from mjwalker.sim import WalkerSim
 
-GRAVITY = 9.81  # m/s^2
-WALK_TRANSITIONS = 160  # 20 cycles of the table's 8-action walk
-CROUCH_STATES = [s for s in range(table.N_STATES) if all(p.up for p in table.decode(s))]
+WALK_STEPS = 160  # 20 cycles of the table's 8-action walk
+PAIRS = table.N_STATES * table.N_ACTIONS  # the check's (state, action) pairs
 
 
 def stroke(model: mujoco.MjModel) -> float:
@@ -33,15 +34,12 @@ def stroke(model: mujoco.MjModel) -> float:
     offset from the foot centre is read off the model's kinematics; a sphere foot also rolls, which
     carries the hip a further ``radius x`` the shin's rotation.
     """
-    from mjwalker.poses import pose_targets
-    from mjwalker.sim import Body
-
     data = mujoco.MjData(model)
     body = Body(model, data)
     hip, foot = model.body("right_thigh").id, model.geom("right_foot").id
     offsets, shin_angles = [], []
     for pose in (table.Pose.DOWN_FORWARD, table.Pose.DOWN_BACK):
-        targets = pose_targets(pose)
+        targets = poses.pose_targets(pose)
         data.qpos[body.leg_qpos[:2]] = targets
         mujoco.mj_kinematics(model, data)
         offsets.append(data.xpos[hip, 0] - data.geom_xpos[foot, 0])
@@ -57,10 +55,7 @@ class StepLog:
 
     def __init__(self, walker: WalkerSim):
         self.walker = walker
-        model = walker.model
-        self._floor = model.geom("floor").id
-        self._feet = np.array([model.geom(f"{leg}_foot").id for leg in table.LEG_NAMES])
-        self._radius = model.geom_size[self._feet, 0]
+        self._radius = walker.model.geom_size[walker.body.feet, 0]
         self._velocity = np.zeros(6)
         self.on_floor: list[tuple[bool, bool]] = []
         self.slip_speed: list[tuple[float, float]] = []  # m/s, signed, 0 for a foot in the air
@@ -71,9 +66,9 @@ class StepLog:
     def __call__(self) -> None:
         model, data, body = self.walker.model, self.walker.data, self.walker.body
         pairs = data.contact.geom[: data.ncon]
-        with_floor = (pairs == self._floor).any(axis=1)
+        with_floor = (pairs == body.floor).any(axis=1)
         on_floor, slip, depth = [], [], 0.0
-        for foot, radius in zip(self._feet.tolist(), self._radius, strict=True):
+        for foot, radius in zip(body.feet.tolist(), self._radius, strict=True):
             touching = with_floor & (pairs == foot).any(axis=1)
             on_floor.append(bool(touching.any()))
             if touching.any():
@@ -111,7 +106,7 @@ class PushFigures:
 
 @dataclass(frozen=True)
 class TrialFigures:
-    transitions: int
+    steps: int  # actions
     agree: int
     falls: int
     falls_as_table: bool  # exactly the table's fall pairs fell (check) / no fall (walk)
@@ -152,6 +147,7 @@ def _push_figures(
         return PushFigures(0, *[None] * 7)
     ratios = [dx / length for _, _, dx in pushes]
     friction = float(walker.model.geom("floor").friction[0])
+    normal = friction * gravity(walker.model) * math.cos(math.radians(walker.settings.slope))
     return PushFigures(
         count=len(pushes),
         stroke_ratio_mean=float(np.mean(ratios)),
@@ -160,8 +156,7 @@ def _push_figures(
         slip_max=max(paths),
         slip_net_max=max(nets),
         peak_acceleration=max(peaks),
-        friction_use=max(peaks)
-        / (friction * GRAVITY * math.cos(math.radians(walker.settings.slope))),
+        friction_use=max(peaks) / normal,
     )
 
 
@@ -170,16 +165,15 @@ def check_trial(walker: WalkerSim) -> TrialFigures:
     Flight is not counted here: a fall lifts both feet by design."""
     rows, log = _watched(walker, lambda: trials.check(walker))
     pushes = [
-        (i, row.action // 2, row.dx)
+        (i, _leg(row.state, row.action), row.dx)
         for i, row in enumerate(rows)
         if row.move is table.Move.FORWARD_PUSH
     ]
-    falls = {(row.state, row.action) for row in rows if row.fell}
     return TrialFigures(
-        transitions=len(rows),
-        agree=sum(row.sim == row.expected for row in rows),
-        falls=len(falls),
-        falls_as_table=falls == set(table.pairs_of(table.Move.FALL)),
+        steps=len(rows),
+        agree=trials.agreement(rows),
+        falls=sum(row.fell for row in rows),
+        falls_as_table=trials.falls_as_table(rows),
         distance=None,
         speed=None,
         flight_steps=0,
@@ -190,21 +184,26 @@ def check_trial(walker: WalkerSim) -> TrialFigures:
     )
 
 
+def _leg(state: int, action: int) -> int:
+    """The leg an action moves."""
+    return table.LEG_MOVES[state][action][0]
+
+
 def walk_trial(
-    walker: WalkerSim, policy: object = None, transitions: int = WALK_TRANSITIONS, start: int = 1
+    walker: WalkerSim, policy: object = None, steps: int = WALK_STEPS, start: int = WALK_START
 ) -> TrialFigures:
     """The table's walk gait (or ``policy``) walked continuously, every physics step watched."""
     policy = trials.table_walk_policy() if policy is None else policy
-    walked, log = _watched(walker, lambda: trials.walk(walker, policy, transitions, start))
+    walked, log = _watched(walker, lambda: trials.walk(walker, policy, steps, start))
     pushes = [
-        (i, action // 2, dx)
+        (i, _leg(state, action), dx)
         for i, (state, action, dx) in enumerate(
             zip(walked.states, walked.actions, walked.dx, strict=False)
         )
-        if table.classify(state, action) is table.Move.FORWARD_PUSH
+        if table.MOVES[state][action] is table.Move.FORWARD_PUSH
     ]
     return TrialFigures(
-        transitions=walked.transitions,
+        steps=walked.steps,
         agree=walked.agree,
         falls=walked.falls,
         falls_as_table=walked.falls == 0,
@@ -221,7 +220,7 @@ def walk_trial(
 def crouch_height(walker: WalkerSim) -> float:
     """The highest torso of the four both-legs-up states at rest (m)."""
     heights = []
-    for state in CROUCH_STATES:
+    for state in table.CROUCH_STATES:
         walker.reset(state)
         heights.append(walker.body.torso_z())
     return max(heights)
@@ -265,30 +264,28 @@ def measure(**settings: object) -> Fidelity:
     )
 
 
-def gait_figures(
-    transitions: int = WALK_TRANSITIONS, seed: int | None = None, **settings: object
-) -> dict:
+def gait_figures(steps: int = WALK_STEPS, seed: int | None = None, **settings: object) -> dict:
     """Check agreement and the walk's speed, agreement and falls for one physics variation;
     ``seed`` seeds the sim's reading noise."""
     walker = WalkerSim(**settings)
     walker.reset(seed=seed)
     rows = trials.check(walker)
-    walked = trials.walk(walker, trials.table_walk_policy(), transitions, 1)
+    walked = trials.walk(walker, trials.table_walk_policy(), steps, WALK_START)
     return {
-        "check_agree": sum(row.sim == row.expected for row in rows),
+        "check_agree": trials.agreement(rows),
         "walk_agree": walked.agree,
-        "walk_transitions": walked.transitions,
+        "walk_steps": walked.steps,
         "falls": walked.falls,
         "speed": walked.speed,
         "distance_per_push": walked.distance_per_push,
     }
 
 
-def convergence(halvings: int = 2, transitions: int = WALK_TRANSITIONS) -> list[dict]:
+def convergence(halvings: int = 2, steps: int = WALK_STEPS) -> list[dict]:
     """The walk and check at the model's timestep and at each halving of it."""
     timestep = load_model().opt.timestep
     return [
-        {"timestep": timestep / 2**k, **gait_figures(transitions, timestep=timestep / 2**k)}
+        {"timestep": timestep / 2**k, **gait_figures(steps, timestep=timestep / 2**k)}
         for k in range(halvings + 1)
     ]
 
@@ -304,17 +301,20 @@ SWEEPS: dict[str, list[float]] = {
 }
 
 
-def sweep(sweeps: dict[str, list[float]] | None = None, transitions: int = 80) -> dict:
+def sweep(sweeps: dict[str, list[float]] | None = None, steps: int = 80) -> dict:
     """Vary one physics setting at a time over its values (default: SWEEPS); the rest stay at
     the defaults."""
     sweeps = SWEEPS if sweeps is None else sweeps
     return {
-        name: [
-            {"value": value, **gait_figures(transitions, seed=0, **{name: value})}
-            for value in values
-        ]
+        name: [{"value": value, **gait_figures(steps, seed=0, **{name: value})} for value in values]
         for name, values in sweeps.items()
     }
+
+
+def agrees(run: dict) -> bool:
+    """Whether a run of :func:`gait_figures` agrees with the table in every check pair and every
+    walked action."""
+    return run["check_agree"] == PAIRS and run["walk_agree"] == run["walk_steps"]
 
 
 def random_variations(count: int, seed: int = 0) -> dict:
@@ -325,13 +325,7 @@ def random_variations(count: int, seed: int = 0) -> dict:
     for i in range(count):
         variation = draw_variation(rng)
         runs.append({**variation, **gait_figures(seed=i, **variation)})
-    good = [
-        run
-        for run in runs
-        if run["check_agree"] == 64
-        and run["walk_agree"] == run["walk_transitions"]
-        and run["falls"] == 0
-    ]
+    good = [run for run in runs if agrees(run) and run["falls"] == 0]
     speeds = [run["speed"] for run in runs]
     return {
         "count": count,
@@ -362,10 +356,10 @@ def summary_lines(report: Fidelity) -> list[str]:
     lines = [
         f"kinematic stroke of a push (from the model): {report.stroke:.4f} m; the walk's "
         f"geometric speed limit {report.geometric_speed:.4f} m/s",
-        f"check from rest: {check.agree}/{check.transitions} agree, falls "
+        f"check from rest: {check.agree}/{check.steps} agree, falls "
         f"{'exactly the table' if check.falls_as_table else 'NOT the table'}'s "
         f"{check.falls}, a push moves {check.pushes.stroke_ratio_mean:.3f} x the stroke",
-        f"walk: {walk.agree}/{walk.transitions} agree, {walk.falls} falls, "
+        f"walk: {walk.agree}/{walk.steps} agree, {walk.falls} falls, "
         f"{walk.speed:.4f} m/s, {walk.distance / walk.pushes.count / report.stroke:.3f} x the "
         f"stroke per push ({walk.pushes.stroke_ratio_mean:.3f} x during the pushes)",
         f"  flight: {walk.flight_steps} of {walk.physics_steps} physics steps with no foot down",
@@ -381,17 +375,13 @@ def summary_lines(report: Fidelity) -> list[str]:
     for run in report.convergence:
         lines.append(
             f"timestep {run['timestep'] * mm:.3g} ms: {run['speed']:.4f} m/s, "
-            f"{run['distance_per_push']:.4f} m per push, check {run['check_agree']}/64, walk "
-            f"{run['walk_agree']}/{run['walk_transitions']}"
+            f"{run['distance_per_push']:.4f} m per push, check {run['check_agree']}/{PAIRS}, "
+            f"walk {run['walk_agree']}/{run['walk_steps']}"
         )
     for name, runs in report.sweeps.items():
         cells = ", ".join(
             f"{run['value']:g}: {run['speed']:.3f}"
-            + (
-                ""
-                if run["check_agree"] == 64 and run["walk_agree"] == run["walk_transitions"]
-                else " (disagrees)"
-            )
+            + ("" if agrees(run) else " (disagrees)")
             + (f" ({run['falls']} falls)" if run["falls"] else "")
             for run in runs
         )
@@ -399,8 +389,8 @@ def summary_lines(report: Fidelity) -> list[str]:
     if report.random:
         r = report.random
         lines.append(
-            f"random variations: {r['passing']}/{r['count']} agree 64/64 and walk without a "
-            f"fall; speed {r['speed_min']:.4f} .. {r['speed_max']:.4f} m/s "
+            f"random variations: {r['passing']}/{r['count']} agree {PAIRS}/{PAIRS} and walk "
+            f"without a fall; speed {r['speed_min']:.4f} .. {r['speed_max']:.4f} m/s "
             f"(median {r['speed_median']:.4f})"
         )
     return lines
@@ -408,16 +398,10 @@ def summary_lines(report: Fidelity) -> list[str]:
 
 def plot_map(report: Fidelity, path: str | Path) -> Path:
     """The fidelity map: walk speed and agreement against each varied setting, as a PNG."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    from mjwalker.files import output_path
-
     names = list(report.sweeps)
     columns = 3
     rows = -(-len(names) // columns)
-    fig = Figure(figsize=(4.0 * columns, 3.2 * rows), dpi=100)
-    FigureCanvasAgg(fig)
+    fig = figures.figure(4.0 * columns, 3.2 * rows)
     axes = fig.subplots(rows, columns, squeeze=False).ravel()
     for ax in axes[len(names) :]:
         ax.axis("off")
@@ -432,7 +416,7 @@ def plot_map(report: Fidelity, path: str | Path) -> Path:
         agreement.plot(
             values,
             [
-                (run["check_agree"] + run["walk_agree"]) / (64 + run["walk_transitions"])
+                (run["check_agree"] + run["walk_agree"]) / (PAIRS + run["walk_steps"])
                 for run in runs
             ],
             "s--",
@@ -445,6 +429,4 @@ def plot_map(report: Fidelity, path: str | Path) -> Path:
                 ax.annotate("falls", (value, run["speed"]), fontsize=7, color="#d62728")
     fig.suptitle("mjwalker fidelity: the walk gait as each physics setting varies", fontsize=10)
     fig.tight_layout()
-    with output_path(path) as temporary:
-        fig.savefig(temporary, format="png")
-    return Path(path)
+    return figures.write_png(fig, path)

@@ -1,8 +1,8 @@
 """Learning in physics from a model: probe the sim, build its tables, solve them.
 
-``probe(sim, nthread)`` takes every (state, action) once from rest, batched through
+``probe(walker, nthread)`` takes every (state, action) once from rest, batched through
 ``mujoco.rollout`` (bit-identical to resetting and acting one pair at a time, see
-:func:`mjwalker.trials.check`). ``identify(sim)`` turns the probes into transition and reward
+:func:`mjwalker.trials.check`). ``identify(walker)`` turns the probes into transition and reward
 tables, solves them with policy iteration, and then corrects the rewards by walking: the sim is not
 exactly Markov in the 16 states (what an action does depends on how the body got there), so the
 rewards seen while walking the current policy replace the from-rest probes of those pairs.
@@ -17,48 +17,32 @@ import numpy as np
 from mujoco import rollout
 
 from mjwalker import solvers, table, validate
-from mjwalker.sim import (
-    WalkerSim,
-    fall_edge,
-    is_down,
-    leg_move,
-    pose_targets,
-    reward,
-)
+from mjwalker.body import Body, Reading, action_controls, describe, reward
+from mjwalker.settings import GAMMA, WALK_START
+from mjwalker.sim import WalkerSim
 from mjwalker.trials import CheckRow
 
 ALL_PAIRS = [(s, a) for s in range(table.N_STATES) for a in range(table.N_ACTIONS)]
 FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 
-def _controls(sim: WalkerSim, state: int, action: int) -> np.ndarray:
-    """``(n_substeps, nu)`` actuator targets of one action, as ``WalkerSim.go`` sets them."""
-    leg, start_pose, end_pose = leg_move(state, action)
-    leg_ctrl = sim.body.leg_ctrl
-    targets = np.zeros(sim.model.nu)
-    targets[leg_ctrl] = np.concatenate([pose_targets(pose) for pose in table.decode(state)])
-    rows = []
-    for leg_targets, n_steps in sim.steps.targets(start_pose, end_pose):
-        targets[leg_ctrl[2 * leg : 2 * leg + 2]] = leg_targets
-        rows.extend([targets.copy()] * n_steps)
-    return np.array(rows)
-
-
 class BatchProber:
     """Probes (state, action) pairs from rest in batches through ``mujoco.rollout``.
 
     Everything that does not change between batches (rest states, warm starts, controls, one
-    MjData per thread, the thread pool) is made once, so a batch is almost all stepping.
+    MjData per thread, the thread pool) is made once, so a batch is almost all stepping. Each
+    probe is described by :func:`mjwalker.body.describe` from the readings before and after it,
+    as ``WalkerSim.go`` describes an action.
     """
 
-    def __init__(self, sim: WalkerSim, nthread: int = 1):
-        self.sim = sim
+    def __init__(self, walker: WalkerSim, nthread: int = 1):
+        self.walker = walker
         self.nthread = validate.integer(nthread, "nthread", 1, 64)
-        self._datas = [mujoco.MjData(sim.model) for _ in range(self.nthread)]
+        self._datas = [mujoco.MjData(walker.model) for _ in range(self.nthread)]
         self._runner = rollout.Rollout(nthread=self.nthread)
-        self._starts: dict[int, tuple[np.ndarray, np.ndarray, bool]] = {}
+        self._starts: dict[int, tuple[np.ndarray, np.ndarray, Reading]] = {}
         self._controls: dict[tuple[int, int], np.ndarray] = {}
-        self._qpos = slice(1, 1 + sim.model.nq)  # where qpos sits in a full state, after time
+        self._end = Body(walker.model, mujoco.MjData(walker.model))  # reads a probe's end state
 
     def close(self) -> None:
         self._runner.close()
@@ -69,19 +53,20 @@ class BatchProber:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def _start(self, state: int) -> tuple[np.ndarray, np.ndarray, bool]:
+    def _start(self, state: int) -> tuple[np.ndarray, np.ndarray, Reading]:
+        """The full physics state, warm start and reading of the body at rest in ``state``."""
         if state not in self._starts:
-            model, data = self.sim.model, self.sim.data
-            self.sim.reset(state)
-            full = np.empty(mujoco.mj_stateSize(model, FULL))
-            mujoco.mj_getState(model, data, full, FULL)
-            self._starts[state] = (full, data.qacc_warmstart.copy(), self.sim.body.is_down())
-            self.sim.reset()
+            walker = self.walker
+            walker.reset(state)
+            full = np.empty(mujoco.mj_stateSize(walker.model, FULL))
+            mujoco.mj_getState(walker.model, walker.data, full, FULL)
+            self._starts[state] = (full, walker.data.qacc_warmstart.copy(), walker.body.reading())
+            walker.reset()
         return self._starts[state]
 
     def _control(self, pair: tuple[int, int]) -> np.ndarray:
         if pair not in self._controls:
-            self._controls[pair] = _controls(self.sim, *pair)
+            self._controls[pair] = action_controls(self.walker.body, *pair, self.walker.steps)
         return self._controls[pair]
 
     def probe(self, pairs: list[tuple[int, int]] | None = None) -> list[CheckRow]:
@@ -93,38 +78,31 @@ class BatchProber:
         )
         starts = [self._start(s) for s, _ in pairs]
         final = self._runner.rollout(
-            self.sim.model,
+            self.walker.model,
             self._datas,
             np.array([start[0] for start in starts]),
             np.array([self._control(pair) for pair in pairs]),
             initial_warmstart=np.array([start[1] for start in starts]),
         )[0][:, -1]
         return [
-            self._row(pair, start, end)
+            self._row(pair, start[2], end)
             for pair, start, end in zip(pairs, starts, final, strict=True)
         ]
 
-    def _row(self, pair: tuple[int, int], start: tuple, end: np.ndarray) -> CheckRow:
-        # Read straight from the state vector. The torso's underside is its origin, so it can only
-        # touch the floor far below FALL_HEIGHT: the height alone decides the down rule here.
-        body, qpos, qpos0 = self.sim.body, end[self._qpos], start[0][self._qpos]
-        state, action = pair
-        return CheckRow(
-            state,
-            action,
-            table.classify(state, action),
-            table.TRANS[state][action],
-            self.sim.read_state(qpos[body.leg_qpos]),
-            body.torso_x(qpos) - body.torso_x(qpos0),
-            fall_edge(start[2], is_down(body.torso_z(qpos))),
-        )
+    def _row(self, pair: tuple[int, int], before: Reading, end: np.ndarray) -> CheckRow:
+        body = self._end
+        mujoco.mj_setState(body.model, body.data, end, FULL)
+        mujoco.mj_forward(body.model, body.data)  # the contacts of the end state
+        after = body.reading()
+        next_state = self.walker.read_state(after.joint_angles)
+        return CheckRow.of(describe(*pair, before, after, next_state, self.walker.fall_penalty))
 
 
 def probe(
-    sim: WalkerSim, pairs: list[tuple[int, int]] | None = None, nthread: int = 1
+    walker: WalkerSim, pairs: list[tuple[int, int]] | None = None, nthread: int = 1
 ) -> list[CheckRow]:
     """Take each (state, action) once from rest, all in one ``mujoco.rollout`` batch."""
-    with BatchProber(sim, nthread) as prober:
+    with BatchProber(walker, nthread) as prober:
         return prober.probe(pairs)
 
 
@@ -134,7 +112,7 @@ class Identification:
     rew: np.ndarray  # (16, 4) rewards: displacement (m) minus the fall penalty
     policy: np.ndarray
     value: np.ndarray
-    transitions: int  # sim transitions used: probes plus walking
+    steps: int  # sim actions used: probes plus walking
     probed_rew: np.ndarray  # the rewards from rest, before walking corrected them
     walked_pairs: list[tuple[int, int]] = field(default_factory=list)
 
@@ -163,9 +141,9 @@ class Identification:
 
 
 def identify(
-    sim: WalkerSim,
+    walker: WalkerSim,
     *,
-    gamma: float = 0.9,
+    gamma: float = GAMMA,
     walk_budget: int = 64,
     chunk: int = 16,
     nthread: int = 1,
@@ -176,18 +154,18 @@ def identify(
     gamma = validate.gamma(gamma)
     walk_budget = validate.integer(walk_budget, "walk_budget", 0)
     chunk = validate.positive_int(chunk, "chunk")
-    rows = probe(sim, nthread=nthread)
-    trans = np.array([r.sim for r in rows]).reshape(table.N_STATES, table.N_ACTIONS)
-    rew = np.array([reward(r.dx, r.fell, sim.fall_penalty) for r in rows]).reshape(trans.shape)
+    rows = probe(walker, nthread=nthread)
+    trans = np.array([r.next_state for r in rows]).reshape(table.N_STATES, table.N_ACTIONS)
+    rew = np.array([reward(r.dx, r.fell, walker.fall_penalty) for r in rows]).reshape(trans.shape)
     probed = rew.copy()
     policy, value = solvers.policy_iteration(trans, rew, gamma)
     seen: dict[tuple[int, int], list[float]] = {}
-    state = sim.reset(solvers.gait_cycle(policy, trans, 1).cycle[0])
+    state = walker.reset(solvers.gait_cycle(policy, trans, WALK_START).cycle[0])
     walked = 0
     while walked < walk_budget:
         for _ in range(min(chunk, walk_budget - walked)):
             action = int(policy[state])
-            next_state, earned = sim.go(action)
+            next_state, earned = walker.go(action)
             seen.setdefault((state, action), []).append(earned)
             trans[state, action] = next_state
             state = next_state

@@ -17,7 +17,8 @@ import numpy as np
 
 from mjwalker import identify, solvers, table, trials, validate
 from mjwalker.errors import InvalidArgumentError
-from mjwalker.sim import SimSettings, WalkerSim
+from mjwalker.settings import GAMMA, WALK_START, SimSettings
+from mjwalker.sim import WalkerSim
 
 # In the sim, optimistic initial values explore and epsilon falls to 0, so that the last
 # transitions are greedy walking: the sim is not exactly Markov in the 16 states.
@@ -74,7 +75,7 @@ def learn_on_table(
     rew: object = table.DEFAULT_REWARD,
     *,
     settings: solvers.QSettings = solvers.LAB_Q_SETTINGS,
-    gamma: float = 0.9,
+    gamma: float = GAMMA,
     seed: int | None = None,
     start: int = 0,
     on_progress: Callable[[int], None] | None = None,
@@ -115,7 +116,7 @@ class SimLearning:
     method: str  # "q" or "model"
     policy: np.ndarray
     Q: np.ndarray  # (16, 4) action values: learnt, or the identified model's
-    transitions: int  # sim transitions spent learning
+    steps: int  # sim actions spent learning
     wall_s: float  # s spent learning
     gamma: float
     seed: int | None
@@ -134,15 +135,14 @@ class SimLearning:
     @property
     def gait(self) -> solvers.Gait:
         """The learnt policy's cycle on the table, from the state gaits are measured from."""
-        return solvers.gait_cycle(self.policy, table.TRANS, trials.EVALUATION_START)
+        return solvers.gait_cycle(self.policy, table.TRANS, WALK_START)
 
     def summary(self) -> dict:
         """The figures for JSON (``mjwalker learn --env sim --json``), once measured."""
         payload = {
             "env": "sim",
             "method": self.method,
-            "steps": self.transitions,  # the same count as "transitions", kept for compatibility
-            "transitions": self.transitions,
+            "steps": self.steps,
             "wall_s": self.wall_s,
             "policy": self.policy.tolist(),
             "Q": self.Q.tolist(),
@@ -166,7 +166,7 @@ class SimLearning:
 def learn_in_sim(
     method: str = "q",
     *,
-    gamma: float = 0.9,
+    gamma: float = GAMMA,
     q_settings: solvers.QSettings = SIM_Q_SETTINGS,
     seed: int | None = None,
     start: int = 0,
@@ -191,7 +191,7 @@ def learn_in_sim(
     model, result, interrupted = None, None, False
     if method == "model":
         model = identify.identify(walker, gamma=gamma, walk_budget=walk_budget)
-        policy, transitions = model.policy, model.transitions
+        policy, steps = model.policy, model.steps
         q = model.rew + gamma * model.value[model.trans]
     else:
         result = solvers.q_learning(
@@ -204,7 +204,7 @@ def learn_in_sim(
             stop_on_interrupt=stop_on_interrupt,
             **q_settings.options(),
         )
-        policy, q, transitions = result.policy, result.Q, result.steps
+        policy, q, steps = result.policy, result.Q, result.steps
         interrupted = result.interrupted
     wall_s = time.perf_counter() - started
     walked = None if interrupted else trials.measure_gait(policy, walker.settings)
@@ -214,7 +214,7 @@ def learn_in_sim(
         method=method,
         policy=policy,
         Q=np.asarray(q),
-        transitions=transitions,
+        steps=steps,
         wall_s=wall_s,
         gamma=gamma,
         seed=seed,

@@ -4,49 +4,19 @@
 state (:func:`mjwalker.cartoon.draw`), each captioned with the policy's action, the move it makes
 and the state's value, the gait cycle the policy settles into highlighted. ``learning(q, curve)``
 draws a learning curve beside the Q table as a heatmap. Both return a matplotlib ``Figure`` (Agg,
-no display needed); ``save(figure, path)`` writes it as a PNG atomically.
+no display needed), which :func:`mjwalker.figures.save` writes as a PNG atomically.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 
-from mjwalker import cartoon, files, solvers, table, validate
-from mjwalker.errors import InvalidArgumentError
+from mjwalker import cartoon, figures, solvers, table, validate
 
 GAIT_COLOUR = "#fff1bf"  # background of the states on the gait cycle
 GAIT_EDGE = "#d9a400"
-
-
-def _figure(width_in: float, height_in: float, dpi: int = 100):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    figure = Figure(figsize=(width_in, height_in), dpi=dpi)
-    FigureCanvasAgg(figure)
-    return figure
-
-
-def check_png(path: str | Path) -> Path:
-    """``path`` as a PNG output (a .png name, or a device or FIFO), writable as far as can be
-    told before drawing (:func:`mjwalker.files.check_output`)."""
-    path = Path(path)
-    if path.suffix.lower() != ".png" and not files.is_stream(path):
-        raise InvalidArgumentError(f"{path}: plot names must end in .png")
-    files.check_output(path)
-    return path
-
-
-def save(figure, path: str | Path) -> Path:
-    """Write ``figure`` to ``path`` (.png); the file appears only when complete, and a device or
-    FIFO is written directly (:func:`mjwalker.files.output_path`)."""
-    path = check_png(path)
-    with files.output_path(path) as temporary:
-        figure.savefig(temporary, format="png")
-    return path
 
 
 def policy_grid(
@@ -65,7 +35,7 @@ def policy_grid(
     policy = validate.policy(policy)
     gait = solvers.gait_cycle(policy, table.TRANS, validate.state(start), rew)
     order = {state: i for i, state in enumerate(gait.cycle)}
-    figure = _figure(8.0, 9.6)
+    figure = figures.figure(8.0, 9.6)
     axes = figure.subplots(table.N_POSES, table.N_POSES)
     for state in range(table.N_STATES):
         right, left = table.decode(state)
@@ -152,7 +122,7 @@ def learning(
 
     q = validate.matrix(q, "Q table", (table.N_STATES, table.N_ACTIONS))
     panels = 1 if curve is None else 2
-    figure = _figure(5.2 * panels + 0.8, 6.2)
+    figure = figures.figure(5.2 * panels + 0.8, 6.2)
     grid = figure.add_gridspec(1, panels, width_ratios=[1.5, 1][-panels:])
     if curve is not None:
         ax = figure.add_subplot(grid[0, 0])

@@ -24,7 +24,7 @@ from mjwalker import signals, validate
 from mjwalker.errors import InvalidArgumentError, RenderError
 
 if TYPE_CHECKING:  # mujoco loads only when rendering: the GL backend must be chosen first
-    from mjwalker.sim import SimSettings
+    from mjwalker.settings import SimSettings
 
 DEFAULT_CAMERA = "side"
 MAX_WIDTH, MAX_HEIGHT = 1280, 720  # pixels, the offscreen buffer of models/scene.xml
@@ -152,13 +152,13 @@ def record_walk(
     """Walk ``policy`` in the sim for ``seconds`` of sim time and write it as MP4 (or GIF).
 
     Each frame is captioned with the abstract state, the distance walked and the sim time, unless
-    ``caption`` is false; ``settings`` are the sim's (:class:`mjwalker.sim.SimSettings`) and
+    ``caption`` is false; ``settings`` are the sim's (:class:`mjwalker.settings.SimSettings`) and
     ``seed`` seeds its reading noise. The
     file appears only when complete: an error or Ctrl-C leaves no partial video.
     Sizes and counts are checked before any work starts (:func:`video_plan`); MP4 sizes are
     rounded up to even numbers (yuv420p needs them), and the result says what was written.
     Returns what was recorded: ``frames``, ``fps``, ``width``, ``height``, ``distance`` (m),
-    ``transitions``, ``path``.
+    ``steps`` (actions), ``path``.
     """
     from mjwalker.files import output_path
     from mjwalker.sim import WalkerSim
@@ -194,12 +194,12 @@ def record_walk(
                 if on_frame is not None:
                     on_frame()
 
-        x0, t0, transitions = walker.body.torso_x(), walker.data.time, 0
+        x0, t0, steps = walker.body.torso_x(), walker.data.time, 0
         with writer:
             walker.watch(grab, 1.0 / fps)
             while frames < frames_wanted:
                 walker.go(int(policy[walker.state]))
-                transitions += 1
+                steps += 1
             walker.watch(None)
     return {
         "path": str(path),
@@ -208,7 +208,7 @@ def record_walk(
         "width": width,
         "height": height,
         "distance": walker.body.torso_x() - x0,
-        "transitions": transitions,
+        "steps": steps,
     }
 
 

@@ -67,6 +67,11 @@ def decode(state: int, n_legs: int = 2) -> tuple[Pose, ...]:
     return tuple(Pose(state // N_POSES**leg % N_POSES) for leg in range(n_legs))
 
 
+def all_up(state: int, n_legs: int = 2) -> bool:
+    """No leg is down: the body cannot stand, it rests on its bent legs (a crouch)."""
+    return all(pose.up for pose in decode(state, n_legs))
+
+
 def leg_move(state: int, action: int, n_legs: int = 2) -> tuple[int, Pose, Pose]:
     """What an action does: ``(leg, start_pose, end_pose)``, the leg it moves and from which pose
     to which. Action ``2*leg`` toggles that leg up/down, ``2*leg + 1`` back/forward."""
@@ -98,6 +103,9 @@ N_ACTIONS = len(TRANS[0])
 LEG_MOVES = tuple(
     tuple(leg_move(state, action) for action in range(N_ACTIONS)) for state in range(N_STATES)
 )
+# States with a leg on the floor, and the crouches (5, 6, 9, 10), where both legs are up
+STANDING_STATES = [s for s in range(N_STATES) if not all_up(s)]
+CROUCH_STATES = [s for s in range(N_STATES) if all_up(s)]
 # What each action does, by action number (the lab's Table 1)
 ACTION_NAMES = ("right up/down", "right back/forward", "left up/down", "left back/forward")
 

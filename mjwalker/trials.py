@@ -7,58 +7,66 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from mjwalker import solvers, table, validate
-from mjwalker.sim import SimSettings, WalkerSim
-
-# A gait is measured by walking it continuously, never by adding up probes from rest.
-EVALUATION_TRANSITIONS = 80
-EVALUATION_START = 1  # the first state of the table's walk gait
+from mjwalker.body import Transition
+from mjwalker.settings import EVALUATION_STEPS, GAMMA, WALK_START, SimSettings
+from mjwalker.sim import WalkerSim
 
 
 @dataclass(frozen=True)
 class CheckRow:
+    """One (state, action) taken from rest, against the table."""
+
     state: int
     action: int
     move: table.Move
-    expected: int
-    sim: int
-    dx: float
+    expected: int  # the table's next state
+    next_state: int  # the sim's
+    dx: float  # m
     fell: bool
+
+    @classmethod
+    def of(cls, moved: Transition) -> CheckRow:
+        state, action = moved.state, moved.action
+        return cls(
+            state,
+            action,
+            table.classify(state, action),
+            moved.expected,
+            moved.next_state,
+            moved.dx,
+            moved.fell,
+        )
 
     def summary(self) -> dict:
         """The row for JSON: the move by its name."""
         return {**asdict(self), "move": self.move.value}
 
 
-def check(sim: WalkerSim) -> list[CheckRow]:
+def check(walker: WalkerSim) -> list[CheckRow]:
     """Reset into every state, take every action once, and compare the sim with the table."""
     rows = []
     for state in range(table.N_STATES):
         for action in range(table.N_ACTIONS):
-            sim.reset(state)
-            sim.go(action)
-            moved = sim.last
-            rows.append(
-                CheckRow(
-                    state,
-                    action,
-                    table.classify(state, action),
-                    moved.expected,
-                    moved.next_state,
-                    moved.dx,
-                    moved.fell,
-                )
-            )
+            walker.reset(state)
+            walker.go(action)
+            rows.append(CheckRow.of(walker.last))
     return rows
 
 
 def agreement(rows: list[CheckRow]) -> int:
     """How many rows' sim next state is the table's."""
-    return sum(row.sim == row.expected for row in rows)
+    return sum(row.next_state == row.expected for row in rows)
+
+
+def falls_as_table(rows: list[CheckRow]) -> bool:
+    """Whether exactly the table's fall pairs fell."""
+    fell = {(row.state, row.action) for row in rows if row.fell}
+    return fell == set(table.pairs_of(table.Move.FALL))
 
 
 @dataclass(frozen=True)
 class WalkReport:
-    transitions: int
+    steps: int  # actions taken
     agree: int  # transitions whose sim next state matched the table
     falls: int
     forward_pushes: int
@@ -83,59 +91,65 @@ class WalkReport:
         return payload
 
 
-def transitions_for(policy: np.ndarray, start: int, cycles: int) -> int:
+def steps_for(policy: np.ndarray, start: int, cycles: int) -> int:
     """How many actions ``cycles`` gait cycles of ``policy`` take on the table, from ``start``."""
     gait = solvers.gait_cycle(policy, table.TRANS, start)
-    return len(gait.prefix) + validate.positive_int(cycles, "cycles") * len(gait.cycle)
+    return len(gait.prefix) + cycles * len(gait.cycle)
 
 
-def walk(sim: WalkerSim, policy: object, transitions: int, start: int | None = None) -> WalkReport:
-    """Run ``policy`` in the sim without resets, acting on the sim's own discretised state."""
+def walk(walker: WalkerSim, policy: object, steps: int, start: int | None = None) -> WalkReport:
+    """Run ``policy`` in the sim for ``steps`` actions without resets, acting on the sim's own
+    discretised state."""
     policy = validate.policy(policy)
-    state = sim.reset(start)
-    x0 = sim.body.torso_x()
-    t0 = sim.data.time
+    steps = validate.positive_int(steps, "steps")
+    return _walk(walker, policy, steps, start)
+
+
+def _walk(walker: WalkerSim, policy: np.ndarray, steps: int, start: int | None) -> WalkReport:
+    state = walker.reset(start)
+    x0, t0 = walker.body.torso_x(), walker.data.time
     states, actions, dxs = [state], [], []
     agree = falls = pushes = 0
-    for _ in range(validate.positive_int(transitions, "transitions")):
+    for _ in range(steps):
         action = int(policy[state])
-        pushes += table.classify(state, action) is table.Move.FORWARD_PUSH
-        state, _ = sim.go(action)
-        agree += state == sim.last.expected
-        falls += sim.last.fell
+        pushes += table.MOVES[state][action] is table.Move.FORWARD_PUSH
+        state, _ = walker.go(action)
+        agree += state == walker.last.expected
+        falls += walker.last.fell
         states.append(state)
         actions.append(action)
-        dxs.append(sim.last.dx)
+        dxs.append(walker.last.dx)
     return WalkReport(
-        transitions=len(actions),
+        steps=len(actions),
         agree=agree,
         falls=falls,
         forward_pushes=pushes,
-        distance=sim.body.torso_x() - x0,
-        sim_time=sim.data.time - t0,
+        distance=walker.body.torso_x() - x0,
+        sim_time=walker.data.time - t0,
         states=states,
         actions=actions,
         dx=dxs,
     )
 
 
-def walk_cycles(sim: WalkerSim, policy: object, cycles: int, start: int) -> WalkReport:
+def walk_cycles(walker: WalkerSim, policy: object, cycles: int, start: int) -> WalkReport:
     """Walk ``cycles`` gait cycles of ``policy`` (counted on the table) from ``start``."""
-    return walk(sim, policy, transitions_for(policy, start, cycles), start)
+    policy = validate.policy(policy)
+    cycles = validate.positive_int(cycles, "cycles")
+    return _walk(walker, policy, steps_for(policy, start, cycles), start)
 
 
 def table_walk_policy() -> np.ndarray:
-    """The hand-designed reference: policy iteration on the "walk" preset, gamma 0.9."""
-    return solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
+    """The hand-designed reference: policy iteration on the "walk" preset at the lab's gamma."""
+    return solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], GAMMA).policy
 
 
 def measure_gait(
     policy: object, settings: SimSettings | None = None, seed: int | None = 0
 ) -> WalkReport:
-    """Walk ``policy`` EVALUATION_TRANSITIONS actions from EVALUATION_START in a fresh sim
-    (seeded with ``seed``, so that gaits are compared under the same reading noise)."""
-    sim = WalkerSim(settings=settings, seed=seed)
-    return walk(sim, policy, EVALUATION_TRANSITIONS, EVALUATION_START)
+    """Walk ``policy`` EVALUATION_STEPS actions from WALK_START in a fresh sim (seeded with
+    ``seed``, so that gaits are compared under the same reading noise)."""
+    return walk(WalkerSim(settings=settings, seed=seed), policy, EVALUATION_STEPS, WALK_START)
 
 
 class GaitCache:
@@ -151,7 +165,7 @@ class GaitCache:
         return len(self._walks)
 
     def measure(self, policy: object) -> WalkReport:
-        path = tuple(solvers.rollout(policy, table.TRANS, EVALUATION_START, 24))
+        path = tuple(solvers.rollout(policy, table.TRANS, WALK_START, 24))
         if path not in self._walks:
             self._walks[path] = measure_gait(policy, self.settings)
         return self._walks[path]

@@ -74,7 +74,7 @@ def check_display() -> str:
 class ViewReport:
     """What happened while the viewer was open."""
 
-    transitions: int
+    steps: int  # actions taken
     falls: int
     distance: float  # m, torso x since the last reset
     wall_s: float  # s the window was open
@@ -101,7 +101,7 @@ class Pacer:
 
 
 def describe_transition(moved) -> str:
-    """One line for a :class:`mjwalker.sim.Transition`: state, action, next state, dx, fall."""
+    """One line for a :class:`mjwalker.body.Transition`: state, action, next state, dx, fall."""
     state, action = moved.state, moved.action
     line = (
         f"state {state:>2}  action {action} ({table.ACTION_NAMES[action]}, "
@@ -134,7 +134,7 @@ class Viewer:
         self._deadline = float("inf")
         self._pacer = Pacer(self.speed)
         self._x0 = 0.0
-        self._transitions = self._falls = 0
+        self._steps = self._falls = 0
 
     @property
     def manual(self) -> bool:
@@ -185,7 +185,7 @@ class Viewer:
             for thread in window_threads:
                 thread.join(CLOSE_TIMEOUT)
         return ViewReport(
-            transitions=self._transitions,
+            steps=self._steps,
             falls=self._falls,
             distance=walker.body.torso_x() - self._x0,
             wall_s=time.perf_counter() - opened,
@@ -269,7 +269,7 @@ class Viewer:
 
     def _act(self, action: int) -> None:
         self.walker.go(action)
-        self._transitions += 1
+        self._steps += 1
         self._falls += self.walker.last.fell
 
     def _walk(self) -> None:
@@ -304,7 +304,7 @@ def view(
     report: Callable[[str], None] = print,
 ) -> ViewReport:
     """Walk ``policy`` (or, with None, take keys) in MuJoCo's viewer from ``start``, in a sim
-    with ``settings`` (a :class:`mjwalker.sim.SimSettings`; default: the defaults).
+    with ``settings`` (a :class:`mjwalker.settings.SimSettings`; default: the defaults).
 
     Raises ``DisplayError`` when no window can be opened.
     """

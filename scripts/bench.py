@@ -29,7 +29,7 @@ from collections.abc import Callable
 import numpy as np
 
 # Importing mjwalker picks Mesa's EGL on a headless machine; mujoco must load after it.
-from mjwalker import files, identify, render, sim, solvers, table
+from mjwalker import files, identify, poses, render, sim, solvers, table
 
 RESULTS: dict = {}
 
@@ -89,8 +89,8 @@ def sim_loop(transitions: int, repeats: int) -> None:
     chunks = []
     state = 1
     for action in actions:
-        leg, start_pose, end_pose = sim.leg_move(state, action)
-        chunks.append((leg, sim.ease_schedule(start_pose, end_pose, walker.steps.chunks)))
+        leg, start_pose, end_pose = table.leg_move(state, action)
+        chunks.append((leg, poses.ease_schedule(start_pose, end_pose, walker.steps.chunks)))
         state = table.TRANS[state][action]
     ease_steps, hold_steps = walker.steps.chunk, walker.steps.hold
     model, data, body = walker.model, walker.data, walker.body

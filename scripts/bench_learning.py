@@ -54,7 +54,7 @@ def main() -> None:
         report["q_learning"][str(gamma)] = {
             "runs": runs,
             "median_ratio": median,
-            "transitions": steps,
+            "steps": steps,
         }
         print(
             f"Q-learning, gamma {gamma}: median of {seeds} seeds walks {median:.2f}x the table "
@@ -68,7 +68,7 @@ def main() -> None:
         model = learning.learn_in_sim("model", gamma=gamma, reference=walked)
         from_rest = learning.learn_in_sim("model", gamma=gamma, walk_budget=0, reference=walked)
         report["model"][str(gamma)] = {
-            "transitions": model.transitions,
+            "steps": model.steps,
             "wall_s": model.wall_s,
             "ratio": model.speed_ratio,
             "falls": model.walked.falls,
@@ -77,7 +77,7 @@ def main() -> None:
             "walking_corrections": model.model.differences()["walking_corrections"],
         }
         print(
-            f"model identification, gamma {gamma}: {model.transitions} transitions "
+            f"model identification, gamma {gamma}: {model.steps} transitions "
             f"(target <= 128), {model.wall_s:.2f} s (target < 1 s), walks "
             f"{model.speed_ratio:.2f}x (target >= 0.90), {model.walked.falls} falls; "
             f"from-rest probes alone: {from_rest.speed_ratio:.2f}x"

@@ -18,7 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from mjwalker import files, learning, solvers, table, trials
-from mjwalker.sim import SimSettings, WalkerSim
+from mjwalker.settings import SimSettings
+from mjwalker.sim import WalkerSim
 
 
 def walk_speed(policy, gaits: trials.GaitCache | None = None) -> tuple[float, int]:

@@ -4,7 +4,7 @@ Reports transitions, agreement with the table (all, and on non-fall transitions)
 physics faults met and the MuJoCo warnings behind them (counted before the reset that clears
 them), wall time and peak memory. Exits 1 when there was any fault.
 
-    python scripts/soak.py [--transitions 100000] [--seed 0] [--json soak.json]
+    python scripts/soak.py [--steps 100000] [--seed 0] [--json soak.json]
 """
 
 from __future__ import annotations
@@ -21,9 +21,9 @@ from mjwalker.errors import PhysicsError
 from mjwalker.sim import WalkerSim
 
 
-def soak(transitions: int, seed: int, walker: WalkerSim | None = None) -> dict:
+def soak(steps: int, seed: int, walker: WalkerSim | None = None) -> dict:
     rng = np.random.default_rng(seed)
-    actions = rng.integers(table.N_ACTIONS, size=transitions).tolist()
+    actions = rng.integers(table.N_ACTIONS, size=steps).tolist()
     walker = walker if walker is not None else WalkerSim()
     agree = falls = faults = warnings = non_fall = non_fall_agree = 0
     disagreements: dict[str, int] = {}
@@ -50,10 +50,10 @@ def soak(transitions: int, seed: int, walker: WalkerSim | None = None) -> dict:
     wall = time.perf_counter() - started
     peak_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return {
-        "transitions": transitions,
+        "steps": steps,
         "agree": agree,
-        "agreement_rate": agree / transitions,
-        "non_fall_transitions": non_fall,
+        "agreement_rate": agree / steps,
+        "non_fall_steps": non_fall,
         "non_fall_agree": non_fall_agree,
         "falls": falls,
         "faults": faults,
@@ -61,7 +61,7 @@ def soak(transitions: int, seed: int, walker: WalkerSim | None = None) -> dict:
         "fault_messages": fault_messages,
         "disagreements": disagreements,
         "wall_s": wall,
-        "transitions_per_s": transitions / wall,
+        "steps_per_s": steps / wall,
         "sim_time_s": walker.data.time,
         "peak_memory_mib": peak_kib / 1024,
     }
@@ -69,11 +69,11 @@ def soak(transitions: int, seed: int, walker: WalkerSim | None = None) -> dict:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--transitions", type=int, default=100_000)
+    parser.add_argument("--steps", type=int, default=100_000, help="random actions to take")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", help="also write the figures to this JSON file")
     args = parser.parse_args()
-    report = soak(args.transitions, args.seed)
+    report = soak(args.steps, args.seed)
     for key, value in report.items():
         print(f"{key:>22}: {value}")
     if args.json:

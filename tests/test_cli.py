@@ -8,7 +8,7 @@ from dataclasses import asdict
 import pytest
 
 from mjwalker import cli, files, table
-from mjwalker.sim import SimSettings
+from mjwalker.settings import SimSettings
 
 
 def run(capsys, *argv):
@@ -139,7 +139,7 @@ def test_learn_in_the_sim_by_model_identification(capsys, tmp_path):
     )
     payload = json.loads(out)
     assert code == 0 and payload["method"] == "model"
-    assert payload["steps"] == payload["transitions"] and payload["wall_s"] > 0
+    assert 64 < payload["steps"] <= 128 and "transitions" not in payload and payload["wall_s"] > 0
     assert payload["speed_ratio"] == payload["speed"] / payload["table_walk_speed"]
     assert set(payload["differences"]) == {
         "transitions",
@@ -153,7 +153,7 @@ def test_learn_in_the_sim_by_model_identification(capsys, tmp_path):
 def test_learn_in_the_sim_by_q_learning_reports_its_settings(capsys):
     code, out, _ = run(capsys, "learn", "--env", "sim", "--steps", "200", "--seed", "0", "--json")
     payload = json.loads(out)
-    assert code == 0 and payload["method"] == "q" and payload["transitions"] == 200
+    assert code == 0 and payload["method"] == "q" and payload["steps"] == 200
     assert len(payload["Q"]) == 16
     assert (payload["eta"], payload["epsilon"], payload["epsilon_final"], payload["q0"]) == (
         0.3,

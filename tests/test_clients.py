@@ -14,6 +14,7 @@ import pytest
 
 import mjwalker.dm
 import mjwalker.envs
+import mjwalker.settings
 import mjwalker.sim
 from mjwalker import solvers, table
 
@@ -117,7 +118,7 @@ def test_the_dm_env_works_under_shimmys_dm_control_wrapper():
     space = env.action_space
     assert isinstance(space, gym.spaces.Discrete) and (space.n, space.start) == (4, 0)
     assert [action for action in range(-2, 7) if space.contains(action)] == [0, 1, 2, 3]
-    assert env.dt == pytest.approx(mjwalker.sim.DEFAULT_ACTION_TIME)
+    assert env.dt == pytest.approx(mjwalker.settings.DEFAULT_ACTION_TIME)
     observation, _ = env.reset(seed=0)
     rewards = []
     terminated = truncated = False

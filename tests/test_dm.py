@@ -8,7 +8,7 @@ from dm_env import test_utils
 
 import mjwalker.dm
 import mjwalker.envs
-from mjwalker import sim, solvers, table
+from mjwalker import body, settings, sim, solvers, table
 from mjwalker.errors import InvalidArgumentError
 
 WALK = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
@@ -56,21 +56,21 @@ def test_random_start_is_seeded_and_standing():
         for seed in (3, 3, 4)
     ]
     assert starts[0] == starts[1]
-    assert set(starts) <= set(mjwalker.sim.STANDING_STATES)
+    assert set(starts) <= set(mjwalker.table.STANDING_STATES)
 
 
 def test_physics_measurements():
     physics = mjwalker.dm.load().physics
     physics.rest_in(3)
     assert physics.state() == 3
-    assert physics.torso_height() > sim.FALL_HEIGHT
+    assert physics.torso_z() > body.FALL_HEIGHT
     assert physics.joint_angles().shape == (4,) and physics.foot_heights().shape == (2,)
     assert not physics.fallen()
 
 
 def test_settings_are_checked_as_walker_sim_checks_them():
     task = mjwalker.dm.load(action_time=0.3).task
-    assert task.settings == sim.SimSettings(action_time=0.3) and task.action_time == 0.3
+    assert task.settings == settings.SimSettings(action_time=0.3) and task.action_time == 0.3
     for bad, message in (
         ({"fall_penalty": -1}, "fall_penalty"),
         ({"wind": 2}, "unknown sim setting 'wind'"),

@@ -6,6 +6,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import mjwalker.envs
+import mjwalker.settings
 from mjwalker import solvers, table
 from mjwalker.errors import InvalidArgumentError
 
@@ -66,14 +67,14 @@ def test_table_rgb_render_is_an_image():
 
 def test_walk_policy_walks_in_the_sim(sim_env):
     state, info = sim_env.reset(seed=0)
-    xs, total = [info["x_position"]], 0.0
+    xs, total = [info["torso_x"]], 0.0
     for _ in range(40):
         state, reward, terminated, truncated, info = sim_env.step(WALK[state])
         assert not (terminated or truncated)
-        assert info["x_position"] - xs[-1] == pytest.approx(info["reward_forward"], abs=1e-12)
+        assert info["torso_x"] - xs[-1] == pytest.approx(info["reward_forward"], abs=1e-12)
         assert reward == info["reward_forward"] + info["reward_fall"]  # the terms add up
-        assert info["expected_state"] == state and not info["fell"]
-        xs.append(info["x_position"])
+        assert info["expected"] == state and not info["fell"]
+        xs.append(info["torso_x"])
         total += reward
     assert total > 0
     assert xs[-1] > xs[len(xs) // 2] > xs[0]
@@ -83,14 +84,14 @@ def test_a_fall_terminates(sim_env):
     sim_env.reset(options={"state": 4})
     _, reward, terminated, _, info = sim_env.step(0)
     assert terminated and info["fell"] and info["fallen"]
-    assert info["expected_state"] == 5
-    assert info["reward_fall"] == -mjwalker.sim.DEFAULT_FALL_PENALTY
+    assert info["expected"] == 5
+    assert info["reward_fall"] == -mjwalker.settings.DEFAULT_FALL_PENALTY
     assert reward == info["reward_forward"] + info["reward_fall"]
 
 
 def test_random_start_states_stand(sim_env):
     starts = {sim_env.reset(seed=seed, options={"state": "random"})[0] for seed in range(20)}
-    assert starts <= set(mjwalker.sim.STANDING_STATES) and len(starts) > 3
+    assert starts <= set(mjwalker.table.STANDING_STATES) and len(starts) > 3
     assert (
         sim_env.reset(seed=7, options={"state": "random"})[0]
         == sim_env.reset(seed=7, options={"state": "random"})[0]
@@ -127,7 +128,8 @@ def test_bad_sim_arguments_raise(kwargs):
 
 def test_sim_settings_pass_through_to_the_sim():
     env = gym.make(mjwalker.envs.SIM_ID, action_time=0.3, fall_penalty=0.4)
-    assert env.unwrapped.sim.settings == mjwalker.sim.SimSettings(action_time=0.3, fall_penalty=0.4)
+    expected = mjwalker.settings.SimSettings(action_time=0.3, fall_penalty=0.4)
+    assert env.unwrapped.sim.settings == expected
     env.reset(options={"state": 4})
     assert env.step(0)[4]["reward_fall"] == -0.4
     env.close()

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from mjwalker import cli, fidelity, poses, sim, trials
+from mjwalker import body, cli, fidelity, poses, settings, sim, trials
 from mjwalker.errors import InvalidArgumentError
 
 MM = 1e-3
@@ -23,7 +23,7 @@ def test_stroke_is_the_hip_travel_over_a_fixed_rolling_foot():
     expected = 2 * poses.STAND_HEIGHT * math.tan(poses.LEG_ANGLE) + poses.FOOT_RADIUS * (
         2 * poses.LEG_ANGLE
     )
-    assert fidelity.stroke(sim.load_model()) == pytest.approx(expected, rel=1e-9)
+    assert fidelity.stroke(body.load_model()) == pytest.approx(expected, rel=1e-9)
 
 
 def test_pushes_move_the_body_as_far_as_the_leg_carries_it(measured):
@@ -39,7 +39,7 @@ def test_pushes_move_the_body_as_far_as_the_leg_carries_it(measured):
 
 def test_the_walk_never_leaves_the_ground_and_feet_neither_slide_nor_sink(measured):
     walk = measured.walk
-    assert walk.agree == walk.transitions == 160 and walk.falls == 0
+    assert walk.agree == walk.steps == 160 and walk.falls == 0
     assert walk.physics_steps == 160 * 800 and walk.flight_steps == 0
     assert walk.pushes.slip_max <= 5 * MM and walk.pushes.slip_net_max <= 1 * MM
     assert max(walk.penetration_max, measured.check.penetration_max) <= 3 * MM
@@ -51,7 +51,7 @@ def test_fall_margins(measured):
 
 
 def test_halving_the_timestep_leaves_a_short_walk_where_it_was():
-    runs = fidelity.convergence(halvings=2, transitions=40)
+    runs = fidelity.convergence(halvings=2, steps=40)
     assert [run["timestep"] for run in runs] == [1e-3, 5e-4, 2.5e-4]
     for run in runs:
         assert run["check_agree"] == 64 and run["walk_agree"] == 40 and run["falls"] == 0
@@ -74,7 +74,7 @@ def test_corners_of_the_variation_ranges_still_walk(variation):
 
 def test_physics_settings_change_the_model_relative_to_the_model_as_loaded():
     walker = sim.WalkerSim(friction=0.7, slope=10.0, torso_mass_scale=2.0, kp_scale=0.5)
-    model, nominal = walker.model, sim.load_model()
+    model, nominal = walker.model, body.load_model()
     for name in ("floor", "right_foot", "left_foot"):
         assert model.geom(name).friction[0] == 0.7
     g = np.linalg.norm(nominal.opt.gravity)
@@ -87,7 +87,7 @@ def test_physics_settings_change_the_model_relative_to_the_model_as_loaded():
     walker.configure(torso_mass_scale=2.0)  # relative to the model as loaded: never compounds
     assert model.body_mass[torso] == 2 * nominal.body_mass[torso]
     assert walker.settings.friction == 0.7  # unchanged fields keep their values
-    walker.configure(sim.SimSettings())
+    walker.configure(settings.SimSettings())
     assert model.geom("floor").friction[0] == nominal.geom("floor").friction[0]
     np.testing.assert_array_equal(model.opt.gravity, nominal.opt.gravity)
 
@@ -125,10 +125,10 @@ def test_gymnasium_env_randomises_physics_at_each_reset():
     _, second = env.reset()
     _, again = env.reset(seed=11)
     assert first["variation"] == again["variation"] != second["variation"]
-    for name, (low, high) in sim.VARIATION_RANGES.items():
+    for name, (low, high) in settings.VARIATION_RANGES.items():
         assert low <= first["variation"][name] <= high
-    settings = env.unwrapped.sim.settings
-    assert settings.action_time == 0.4 and settings.friction == again["variation"]["friction"]
+    varied = env.unwrapped.sim.settings
+    assert varied.action_time == 0.4 and varied.friction == again["variation"]["friction"]
     env.close()
 
 

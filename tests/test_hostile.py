@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjwalker import cli, files, render, sim, solvers, table, validate
+from mjwalker import body, cli, files, render, sim, solvers, table, validate
 from mjwalker.errors import (
     ConcurrentUseError,
     InvalidArgumentError,
@@ -941,7 +941,7 @@ def test_concurrent_use_of_one_sim_raises_instead_of_crashing():
 
 def test_walking_far_is_not_blamed_on_the_timestep():
     walker = sim.WalkerSim(1)
-    walker.data.qpos[walker.body.rootx] = sim.ARENA[1] + 1.0
+    walker.data.qpos[walker.body.rootx] = body.ARENA[1] + 1.0
     with pytest.raises(PhysicsError, match="walked out of the arena") as raised:
         walker.go(1)
     assert "timestep" not in str(raised.value)
@@ -955,7 +955,7 @@ def test_the_longest_walk_allowed_stays_inside_the_arena():
     walked = trials.walk(walker, policy, 80, 1)
     per_action = max(abs(dx) for dx in walked.dx)
     longest = validate.MAX_CYCLES * table.N_STATES  # actions: a cycle has at most 16 states
-    assert 10 * per_action * longest < sim.ARENA[1]
+    assert 10 * per_action * longest < body.ARENA[1]
 
 
 # -- exactness and memory --------------------------------------------------------------------------

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from mjwalker import identify, sim, table, trials
+from mjwalker import body, identify, sim, table, trials
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +31,7 @@ def identified(walker):
 
 
 def test_identification_uses_at_most_128_transitions(identified):
-    assert identified.transitions <= 128
+    assert identified.steps <= 128
     np.testing.assert_array_equal(identified.trans, np.array(table.TRANS))
     assert identified.differences()["transitions"] == []
 
@@ -41,7 +41,7 @@ def test_identified_rewards_are_the_sims_rewards(walker, identified):
     assert moves["forward push"]["min"] > 0.3 and moves["backward push"]["max"] < -0.3
     probes = {(row.state, row.action): row for row in trials.check(walker)}
     for (s, a), row in probes.items():
-        assert identified.probed_rew[s, a] == sim.reward(row.dx, row.fell, walker.fall_penalty)
+        assert identified.probed_rew[s, a] == body.reward(row.dx, row.fell, walker.fall_penalty)
     assert identified.probed_rew[4, 0] < -0.9  # a fall pays the penalty
 
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from mjwalker import learning, solvers, table, trials
+from mjwalker import learning, settings, solvers, table, trials
 from mjwalker.errors import InvalidArgumentError
 
 
@@ -29,12 +29,12 @@ def reference():
 def test_model_identification_finds_the_split_stance_scoot(reference):
     walked = learning.learn_in_sim("model", reference=reference)
     from_rest = learning.learn_in_sim("model", walk_budget=0, reference=reference)
-    assert walked.transitions <= 128 and walked.model is not None and walked.result is None
-    assert from_rest.transitions == 64
+    assert walked.steps <= 128 and walked.model is not None and walked.result is None
+    assert from_rest.steps == 64
     # In physics a both-down slide from a split stance drags the unloaded back foot: the 2-step
     # scoot 0 -> 3 -> 0 outpaces the table's 8-step walk, and the probes from rest already see it.
     for learnt in (walked, from_rest):
-        gait = solvers.gait_cycle(learnt.policy, table.TRANS, trials.EVALUATION_START)
+        gait = solvers.gait_cycle(learnt.policy, table.TRANS, settings.WALK_START)
         assert {table.classify(s, a) for s, a in zip(gait.cycle, gait.actions, strict=True)} == {
             table.Move.SLIDE
         }
@@ -47,7 +47,7 @@ def test_model_identification_finds_the_split_stance_scoot(reference):
 def test_q_learning_in_the_sim_finds_a_walking_gait_on_a_small_budget(reference):
     settings = learning.q_settings("sim", steps=1500, epsilon_final=0.1)  # constant epsilon
     learnt = learning.learn_in_sim("q", q_settings=settings, seed=3, reference=reference)
-    assert learnt.transitions == 1500 and learnt.result.steps == 1500
+    assert learnt.steps == 1500 and learnt.result.steps == 1500
     assert learnt.walked.falls == 0 and learnt.walked.speed > 0.9 * reference.speed
     assert learnt.reference is reference
 
@@ -66,7 +66,7 @@ def test_interrupted_learning_in_the_sim_is_not_measured(monkeypatch):
 
     monkeypatch.setattr(WalkerSim, "go", go_then_interrupt)
     learnt = learning.learn_in_sim("q", seed=0, stop_on_interrupt=True)
-    assert learnt.interrupted and learnt.transitions == 40
+    assert learnt.interrupted and learnt.steps == 40
     assert learnt.walked is None and learnt.reference is None
 
 

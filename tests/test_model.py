@@ -9,13 +9,13 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjwalker import sim
+from mjwalker import body, poses
 from mjwalker.errors import ModelNotFoundError
 
 
 @pytest.fixture
 def model():
-    return sim.load_model()
+    return body.load_model()
 
 
 def test_model_compiles_with_named_elements_radians_and_implicitfast(model):
@@ -65,17 +65,17 @@ def test_home_keyframe_stands_in_state_3(model):
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
     mujoco.mj_forward(model, data)
-    body = sim.Body(model, data)
-    assert sim.discretise(body.joint_angles()) == 3
-    np.testing.assert_allclose(body.foot_heights(), 0.0, atol=2e-3)
+    walker_body = body.Body(model, data)
+    assert poses.discretise(walker_body.joint_angles()) == 3
+    np.testing.assert_allclose(walker_body.foot_heights(), 0.0, atol=2e-3)
     # STAND_HEIGHT is the hip's height over the centre of a down leg's foot
-    foot_centres = body.foot_heights() + sim.FOOT_RADIUS
-    np.testing.assert_allclose(body.torso_z() - foot_centres, sim.STAND_HEIGHT, atol=2e-3)
+    foot_centres = walker_body.foot_heights() + poses.FOOT_RADIUS
+    np.testing.assert_allclose(walker_body.torso_z() - foot_centres, poses.STAND_HEIGHT, atol=2e-3)
 
 
 def test_missing_model_is_a_clear_error(tmp_path):
     with pytest.raises(ModelNotFoundError, match="not found"):
-        sim.load_model(tmp_path / "nope.xml")
+        body.load_model(tmp_path / "nope.xml")
 
 
 def test_models_ship_inside_the_wheel(tmp_path):

@@ -3,7 +3,7 @@ import pytest
 from matplotlib.colors import to_rgba
 from PIL import Image
 
-from mjwalker import cli, plots, solvers, table
+from mjwalker import cli, figures, plots, solvers, table
 from mjwalker.errors import InvalidArgumentError
 
 
@@ -68,7 +68,7 @@ def test_a_plot_name_must_end_in_png(tmp_path, capsys):
     assert cli.main(["solve", "--plot", str(tmp_path / "grid.jpg")]) == 2
     assert capsys.readouterr().err.count("\n") == 1 and not list(tmp_path.iterdir())
     with pytest.raises(InvalidArgumentError):
-        plots.save(plots.learning(np.zeros((16, 4))), tmp_path / "q.svg")
+        figures.save(plots.learning(np.zeros((16, 4))), tmp_path / "q.svg")
 
 
 def test_learn_in_the_sim_plots_metres_per_step_against_the_table_gait(tmp_path, capsys):

@@ -5,10 +5,11 @@ import sys
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given
+from hypothesis import settings as hypothesis_settings
 from hypothesis import strategies as st
 
-from mjwalker import sim, table
+from mjwalker import body, settings, sim, table
 from mjwalker.errors import InvalidArgumentError, PhysicsError
 
 CROUCH_STATES = {5, 6, 9, 10}  # both legs up: the body rests on its bent legs
@@ -20,13 +21,13 @@ def walker():
 
 
 def test_settings_are_checked_once_and_taken_by_keyword():
-    assert sim.SimSettings() == sim.SimSettings(action_time=0.8, fall_penalty=1.0)
+    assert settings.SimSettings() == settings.SimSettings(action_time=0.8, fall_penalty=1.0)
     walker = sim.WalkerSim(fall_penalty=0.5, action_time=0.2)
-    assert walker.settings == sim.SimSettings(action_time=0.2, fall_penalty=0.5)
+    assert walker.settings == settings.SimSettings(action_time=0.2, fall_penalty=0.5)
     assert walker.n_substeps == 200  # 0.2 s at the model's 1 ms
     # targets move every 2 ms over 90% of the action, then hold
-    assert walker.steps == sim.ActionSteps(chunk=2, chunks=90, hold=20)
-    changed = sim.SimSettings.of(walker.settings, fall_penalty=2)
+    assert walker.steps == body.ActionSteps(chunk=2, chunks=90, hold=20)
+    changed = settings.SimSettings.of(walker.settings, fall_penalty=2)
     assert changed.fall_penalty == 2.0 and type(changed.fall_penalty) is float
 
 
@@ -51,16 +52,17 @@ def test_bad_start_state_is_rejected():
 
 
 def test_fall_rule_and_reward():
-    assert sim.is_down(sim.FALL_HEIGHT - 0.01) and sim.is_down(0.49, torso_contact=True)
-    assert not sim.is_down(sim.FALL_HEIGHT + 0.01)
-    assert [sim.fall_edge(was, now) for was in (False, True) for now in (False, True)] == [
+    assert body.is_down(body.FALL_HEIGHT - 0.01) and body.is_down(0.49, torso_contact=True)
+    assert not body.is_down(body.FALL_HEIGHT + 0.01)
+    assert [body.fall_edge(was, now) for was in (False, True) for now in (False, True)] == [
         False,
         True,
         False,
         False,
     ]  # only standing -> down is a fall: staying down is not
-    assert sim.reward(0.4, False, 1.0) == 0.4 and sim.reward(0.4, True, 1.0) == pytest.approx(-0.6)
-    assert sim.fall_term(False, 1.0) == 0.0 and sim.fall_term(True, 0.3) == -0.3
+    assert body.reward(0.4, False, 1.0) == 0.4
+    assert body.reward(0.4, True, 1.0) == pytest.approx(-0.6)
+    assert body.fall_term(False, 1.0) == 0.0 and body.fall_term(True, 0.3) == -0.3
 
 
 @pytest.mark.parametrize("state", range(16))
@@ -73,7 +75,7 @@ def test_reset_rests_on_the_floor(walker, state):
             assert feet[leg]  # the crouch: both bent legs carry the body
         else:
             assert feet[leg] == (not pose.up)
-    assert (walker.body.torso_z() < sim.FALL_HEIGHT) == (state in CROUCH_STATES)
+    assert (walker.body.torso_z() < body.FALL_HEIGHT) == (state in CROUCH_STATES)
     assert walker.body.torso_x() == pytest.approx(0.0, abs=1e-12)
 
 
@@ -82,13 +84,13 @@ def test_a_push_is_described_by_last():
     walker.reset(7)
     state, reward = walker.go(1)  # the right leg pushes: 7 -> 4
     moved = walker.last
-    assert isinstance(moved, sim.Transition)
+    assert isinstance(moved, body.Transition)
     assert (moved.state, moved.action, moved.next_state, moved.expected) == (7, 1, 4, 4)
     assert state == 4 and reward == moved.reward == moved.dx > 0.3
     assert moved.torso_x == pytest.approx(walker.body.torso_x()) == pytest.approx(moved.dx)
-    assert moved.torso_z > sim.FALL_HEIGHT
+    assert moved.torso_z > body.FALL_HEIGHT
     assert moved.foot_contacts == (True, False) and not (moved.fell or moved.fallen)
-    assert walker.info["dx"] == moved.dx and walker.info["x"] == moved.torso_x  # the old dict
+    assert walker.info["dx"] == moved.dx and walker.info["torso_x"] == moved.torso_x
 
 
 def test_a_fall_costs_the_penalty_once():
@@ -96,8 +98,8 @@ def test_a_fall_costs_the_penalty_once():
     walker.reset(4)
     _, reward = walker.go(0)  # lift the last down leg: 4 -> 5, a fall into the crouch
     fall = walker.last
-    assert fall.fell and fall.fallen and fall.torso_z < sim.FALL_HEIGHT
-    assert reward == sim.reward(fall.dx, True, 0.7)
+    assert fall.fell and fall.fallen and fall.torso_z < body.FALL_HEIGHT
+    assert reward == body.reward(fall.dx, True, 0.7)
     _, reward = walker.go(1)  # swinging a leg in the crouch: still down, no second fall
     assert walker.last.fallen and not walker.last.fell and reward == walker.last.dx
 
@@ -111,7 +113,7 @@ def test_bad_actions_are_rejected(walker, bad):
 
 def test_random_reset_draws_a_standing_state_from_the_seed(walker):
     drawn = [walker.reset("random", seed=seed) for seed in range(12)]
-    assert set(drawn) <= set(sim.STANDING_STATES) and len(set(drawn)) > 3
+    assert set(drawn) <= set(table.STANDING_STATES) and len(set(drawn)) > 3
     assert walker.reset("random", seed=5) == walker.reset("random", seed=5)
     with pytest.raises(InvalidArgumentError, match="state"):
         walker.reset("anywhere")
@@ -133,7 +135,7 @@ def test_physics_fault_is_a_specific_error_and_blocks_until_reset(tmp_path, monk
     assert walker.go(1) == (2, walker.last.dx)
 
 
-@settings(
+@hypothesis_settings(
     max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
 @given(start=st.integers(0, 15), sequence=st.lists(st.integers(0, 3), min_size=1, max_size=25))

@@ -20,7 +20,7 @@ def rows(walker):
 
 def test_all_64_transitions_agree_with_the_table(rows):
     assert len(rows) == 64 and trials.agreement(rows) == 64
-    assert [(r.state, r.action) for r in rows if r.sim != r.expected] == []
+    assert [(r.state, r.action) for r in rows if r.next_state != r.expected] == []
 
 
 def test_rows_name_their_move_typed_and_in_json(rows):
@@ -72,8 +72,8 @@ def test_what_the_sim_does_where_the_table_story_differs(rows):
 
 def test_walk_gait_walks_continuously(walker):
     walked = trials.walk_cycles(walker, trials.table_walk_policy(), 20, 1)
-    assert walked.transitions == 160 and walked.forward_pushes == 40
-    assert walked.agree == walked.transitions and walked.falls == 0
+    assert walked.steps == 160 and walked.forward_pushes == 40
+    assert walked.agree == walked.steps and walked.falls == 0
     assert walked.distance_per_push >= 0.25
     assert walked.distance == pytest.approx(sum(walked.dx))
     assert walked.speed == pytest.approx(walked.distance / (160 * walker.action_time))

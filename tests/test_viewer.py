@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from PIL import Image, ImageGrab
 
-from mjwalker import sim, solvers, table, validate
+from mjwalker import body, sim, solvers, table, validate
 from mjwalker.errors import InvalidArgumentError, PhysicsError
 
 XVFB, XDOTOOL = shutil.which("Xvfb"), shutil.which("xdotool")
@@ -68,7 +68,7 @@ def screenshot(display):
 
 def leg_mask(image, geom):
     """Pixels of the colour of ``geom`` (its hue, saturated) as models/walker.xml gives it."""
-    hue, saturation, _ = colorsys.rgb_to_hsv(*sim.load_model().geom(geom).rgba[:3])
+    hue, saturation, _ = colorsys.rgb_to_hsv(*body.load_model().geom(geom).rgba[:3])
     hsv = np.asarray(Image.fromarray(image).convert("HSV"), dtype=float) / 255
     distance = np.abs(hsv[..., 0] - hue)
     distance = np.minimum(distance, 1 - distance)  # hue is an angle
@@ -195,7 +195,7 @@ def test_the_viewer_takes_every_duration_the_cli_takes(fake_window, seconds):
 
     walker = sim.WalkerSim(1)
     shown = Viewer(walker, WALK, speed=validate.MAX_SPEED, report=lambda line: None).run(seconds)
-    assert shown.transitions > 0 and fake_window.closed
+    assert shown.steps > 0 and fake_window.closed
 
 
 def test_a_failure_after_the_window_opens_closes_it(fake_window, monkeypatch):

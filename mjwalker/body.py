@@ -1,0 +1,423 @@
+"""The MuJoCo biped: its model, named measurements, the rules that read them, and one action.
+
+Model
+    :func:`load_model` loads ``models/scene.xml`` (or another scene holding the walker) and
+    :func:`set_physics` gives it the physics variations of a
+    :class:`~mjwalker.settings.SimSettings`, each relative to the model as loaded.
+
+Measurements
+    :class:`Body` names what is read off MuJoCo's MjModel/MjData (torso position, joint angles,
+    floor contacts, foot heights) and :meth:`Body.reading` takes them together as a
+    :class:`Reading`.
+
+Rules
+    The torso's height and its floor contact say whether the body is standing or down
+    (:func:`is_down`); they do not change the state: with both legs up the body rests on its bent
+    legs (a crouch), which is the table's both-up state, reported as down. An action *falls* when
+    it takes the body from standing to down (:func:`fall_edge`), and its :func:`reward` is the
+    torso's forward displacement minus ``fall_penalty`` on a fall (:func:`fall_term`).
+
+An action
+    An action (:func:`mjwalker.table.leg_move`: which leg, from which pose to which) eases that
+    leg's joint targets in along a cosine ramp over ``EASE_FRACTION`` of the action time, moving
+    them every ``CONTROL_PERIOD`` (:class:`ActionSteps`), then holds them before the state is read
+    back. The ramp is slow enough for the push to be quasi-static: the stance foot stays put and the
+    body moves as far as the leg's stroke carries it (:mod:`mjwalker.fidelity` measures it).
+    :func:`take_action` does one action on a body and :func:`describe` says what it did, as a
+    :class:`Transition`: ``WalkerSim``, the dm_control task and the batch prober all use them.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from mjwalker import poses, table
+from mjwalker.errors import InvalidArgumentError, InvalidModelError, ModelNotFoundError
+from mjwalker.settings import SimSettings
+
+# m, torso origin (hip) height below which the body is down; standing: 0.49, crouching: 0.36. The
+# torso's underside is at its origin, so a torso touching the floor is always below this too.
+FALL_HEIGHT = 0.42
+# An action eases its targets in over EASE_FRACTION of action_time, moving them every
+# CONTROL_PERIOD, then holds them. At 0.8 s a push (the hip's 0.36 m stroke) peaks at about 0.6 g
+# of torso acceleration, well inside what friction 1 gives, so the stance foot stays put; a few
+# big target steps instead would jerk the body.
+EASE_FRACTION = 0.9
+CONTROL_PERIOD = 0.002  # s between target updates while easing
+SETTLE_TIME = 0.5  # s the body rests after being put into a state
+# m, torso x outside this (or z outside 0..2 m) counts as a physics fault; the longest walk the
+# CLI allows (validate.MAX_CYCLES cycles of at most 16 actions) covers well under 1e4 m.
+ARENA = (-1e6, 1e6)
+
+LEGS = table.LEG_NAMES
+LEG_JOINTS = [f"{leg}_{part}" for leg in LEGS for part in ("hip", "knee")]
+LEG_BODIES = [f"{leg}_{part}" for leg in LEGS for part in ("thigh", "shin")]
+FEET = [f"{leg}_foot" for leg in LEGS]
+# What Body reads from a model; load_model checks that a scene has them all.
+WALKER_ELEMENTS = {
+    "joint": ["rootx", "rootz", *LEG_JOINTS],
+    "actuator": LEG_JOINTS,
+    "body": ["torso"],
+    "geom": ["floor", "torso", *FEET],
+}
+
+
+# -- the model -------------------------------------------------------------------------------------
+
+
+def model_dir() -> Path:
+    """The folder with ``scene.xml`` and ``walker.xml``: ``mjwalker/models`` in an installed
+    package, or the top-level ``models/`` of a source checkout (and an editable install)."""
+    from importlib.resources import files
+
+    installed = Path(str(files("mjwalker").joinpath("models")))
+    source = Path(__file__).resolve().parent.parent / "models"
+    for folder in (installed, source):
+        if (folder / "scene.xml").is_file():
+            return folder
+    raise ModelNotFoundError(
+        "cannot find models/scene.xml: reinstall mjwalker (pip install .) or run from its checkout"
+    )
+
+
+def load_model(path: str | Path | None = None) -> mujoco.MjModel:
+    """The MJCF scene at ``path`` (default: the packaged one), checked to hold the walker."""
+    path = Path(path) if path is not None else model_dir() / "scene.xml"
+    if not path.is_file():
+        raise ModelNotFoundError(f"{path}: model file not found; pass an existing MJCF file")
+    try:
+        model = mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as error:  # MuJoCo's parse and compile errors, over several lines
+        lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+        raise InvalidModelError(f"{path}: MuJoCo cannot load it: {' '.join(lines)}") from None
+    missing = [
+        f"{kind} {name}"
+        for kind, names in WALKER_ELEMENTS.items()
+        for name in names
+        if mujoco.mj_name2id(model, getattr(mujoco.mjtObj, f"mjOBJ_{kind.upper()}"), name) < 0
+    ]
+    if missing:
+        raise InvalidModelError(f"{path}: not the walker model, it lacks {', '.join(missing)}")
+    return model
+
+
+def varied_model(nominal: mujoco.MjModel, settings: SimSettings) -> mujoco.MjModel:
+    """A copy of ``nominal`` with the physics variations of ``settings``."""
+    model = copy.copy(nominal)
+    set_physics(model, settings, nominal)
+    return model
+
+
+def set_physics(model: mujoco.MjModel, settings: SimSettings, nominal: mujoco.MjModel) -> None:
+    """Give ``model`` the physics variations of ``settings``, each relative to ``nominal`` (the
+    model as loaded), so that setting them again never compounds."""
+    model.opt.timestep = settings.timestep or nominal.opt.timestep
+    tilt = math.radians(settings.slope)  # uphill: gravity leans back, against walking forward
+    g = float(np.linalg.norm(nominal.opt.gravity))
+    model.opt.gravity[:] = (-g * math.sin(tilt), 0.0, -g * math.cos(tilt))
+    for name in ("floor", *FEET):
+        geom = model.geom(name).id
+        given = settings.friction
+        model.geom_friction[geom, 0] = nominal.geom_friction[geom, 0] if given is None else given
+    scales = {"torso": settings.torso_mass_scale} | dict.fromkeys(
+        LEG_BODIES, settings.leg_mass_scale
+    )
+    for name, scale in scales.items():
+        body = model.body(name).id
+        model.body_mass[body] = nominal.body_mass[body] * scale
+        model.body_inertia[body] = nominal.body_inertia[body] * scale
+    # A position servo's force is kp (target - q) - kv qdot: gain kp, bias -kp q.
+    model.actuator_gainprm[:, 0] = nominal.actuator_gainprm[:, 0] * settings.kp_scale
+    model.actuator_biasprm[:, 1] = nominal.actuator_biasprm[:, 1] * settings.kp_scale
+
+
+def gravity(model: mujoco.MjModel) -> float:
+    """The magnitude of the model's gravity, m/s^2."""
+    return float(np.linalg.norm(model.opt.gravity))
+
+
+# -- the rules -------------------------------------------------------------------------------------
+
+
+def is_down(torso_z: float, torso_contact: bool = False) -> bool:
+    """The down rule: the torso origin below FALL_HEIGHT, or the torso touching the floor."""
+    return torso_z < FALL_HEIGHT or torso_contact
+
+
+def fall_edge(was_down: bool, down: bool) -> bool:
+    """The fall rule: an action falls when it takes the body from standing to down."""
+    return down and not was_down
+
+
+def fall_term(fell: bool, fall_penalty: float) -> float:
+    """The reward's fall term: ``-fall_penalty`` on a fall, else 0."""
+    return -fall_penalty if fell else 0.0
+
+
+def reward(dx: float, fell: bool, fall_penalty: float) -> float:
+    """The reward of an action: forward torso displacement ``dx`` (m) plus its fall term."""
+    return dx + fall_term(fell, fall_penalty)
+
+
+# -- measurements ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Reading:
+    """What is measured of the body at one instant."""
+
+    torso_x: float  # m, forward position of the torso origin (the hips)
+    torso_z: float  # m, height of the torso origin above the floor
+    joint_angles: np.ndarray  # rad, [right_hip, right_knee, left_hip, left_knee]
+    foot_contacts: tuple[bool, bool]  # right, left foot on the floor
+    torso_contact: bool  # the torso touches the floor
+
+    @property
+    def down(self) -> bool:
+        return is_down(self.torso_z, self.torso_contact)
+
+
+class Body:
+    """Named measurements of the biped on MuJoCo's MjModel/MjData (ids looked up once)."""
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData):
+        self.model, self.data = model, data
+        # qpos and ctrl indices, public so that readers of raw state vectors can share them
+        self.rootx = model.joint("rootx").qposadr[0]
+        self.rootz = model.joint("rootz").qposadr[0]
+        self.leg_qpos = np.array([model.joint(name).qposadr[0] for name in LEG_JOINTS])
+        self.leg_ctrl = np.array([model.actuator(name).id for name in LEG_JOINTS])
+        # Each leg's (hip, knee) controls as a slice when adjacent: cheaper than fancy indexing.
+        self._leg_ctrl_index = [
+            slice(first, first + 2) if second == first + 1 else np.array([first, second])
+            for first, second in self.leg_ctrl.reshape(-1, 2).tolist()
+        ]
+        self.torso_origin = model.body("torso").pos.copy()
+        self.floor = model.geom("floor").id
+        self.torso_geom = model.geom("torso").id
+        self.feet = np.array([model.geom(name).id for name in FEET])
+
+    # The torso is read from qpos, not xpos: after mj_step, xpos still holds the previous step.
+    def torso_x(self, qpos: np.ndarray | None = None) -> float:
+        """Forward position of the torso origin (the hips), m; of ``qpos`` when given."""
+        qpos = self.data.qpos if qpos is None else qpos
+        return float(qpos[self.rootx] + self.torso_origin[0])
+
+    def torso_z(self, qpos: np.ndarray | None = None) -> float:
+        """Height of the torso origin (the hips) above the floor, m; of ``qpos`` when given."""
+        qpos = self.data.qpos if qpos is None else qpos
+        return float(qpos[self.rootz] + self.torso_origin[2])
+
+    def joint_angles(self) -> np.ndarray:
+        """``[right_hip, right_knee, left_hip, left_knee]``, rad."""
+        return self.data.qpos[self.leg_qpos].copy()
+
+    def set_joint_targets(self, leg: int, targets: np.ndarray | tuple[float, float]) -> None:
+        self.data.ctrl[self._leg_ctrl_index[leg]] = targets
+
+    def foot_heights(self) -> np.ndarray:
+        """Height of the bottom of each foot over the floor (right, left), m."""
+        return self.data.geom_xpos[self.feet, 2] - poses.FOOT_RADIUS
+
+    def floor_pairs(self) -> np.ndarray:
+        """``(n, 2)`` geom ids of the contacts that touch the floor."""
+        pairs = self.data.contact.geom[: self.data.ncon]
+        return pairs[(pairs == self.floor).any(axis=1)]
+
+    def floor_contacts(self) -> tuple[tuple[bool, bool], bool]:
+        """Which feet (right, left) and whether the torso touch the floor."""
+        # One array read of all contacts: iterating over MjContact structs is ~100x slower.
+        touching = set(self.floor_pairs().ravel().tolist())
+        right, left = (int(foot) in touching for foot in self.feet)
+        return (right, left), self.torso_geom in touching
+
+    def reading(self) -> Reading:
+        feet, torso_contact = self.floor_contacts()
+        return Reading(self.torso_x(), self.torso_z(), self.joint_angles(), feet, torso_contact)
+
+    def is_down(self) -> bool:
+        """Whether the body is down now (:func:`is_down`)."""
+        return self.reading().down
+
+    def put_in_pose(self, leg_poses: list[table.Pose]) -> None:
+        """Set the joints and their targets to ``leg_poses`` and lower the body onto the floor."""
+        targets = np.concatenate([poses.pose_targets(pose) for pose in leg_poses])
+        self.data.qpos[self.leg_qpos] = targets
+        self.data.ctrl[self.leg_ctrl] = targets
+        self.data.qpos[self.rootx] = 0.0
+        self.data.qpos[self.rootz] = 0.0
+        mujoco.mj_kinematics(self.model, self.data)
+        self.data.qpos[self.rootz] = -float(self.foot_heights().min())
+
+    def rest_in(self, state: int) -> None:
+        """Put the body into ``state``'s poses and let it settle on the floor, then move it to
+        x = 0 and time 0."""
+        self.put_in_pose(list(table.decode(state)))
+        mujoco.mj_step(self.model, self.data, round(SETTLE_TIME / self.model.opt.timestep))
+        self.data.qpos[self.rootx] -= self.torso_x()
+        self.data.time = 0.0
+        mujoco.mj_forward(self.model, self.data)
+
+    def move_leg(
+        self, leg: int, start_pose: int, end_pose: int, steps: ActionSteps, advance: Advance
+    ) -> None:
+        """Ease ``leg``'s targets from one pose to the next, then hold them; ``advance(n)``
+        steps physics ``n`` times."""
+        for targets, n_steps in steps.targets(start_pose, end_pose):
+            self.set_joint_targets(leg, targets)
+            advance(n_steps)
+
+
+def physics_fault(body: Body) -> str:
+    """What is physically wrong with the body now ("" when nothing): MuJoCo warnings, NaN or inf
+    in the state, or the torso outside a sane box."""
+    counts = body.data.warning.number
+    if counts.any():
+        warned = [mujoco.mjtWarning(i).name for i in np.flatnonzero(counts)]
+        return f"MuJoCo warned {', '.join(warned)}"
+    # MuJoCo itself warns on NaN/inf in qpos, qvel or qacc (mjWARN_BADQPOS, ...).
+    x, z = body.torso_x(), body.torso_z()
+    if not (math.isfinite(x) and math.isfinite(z)):
+        return "the state holds NaN or inf"
+    if not ARENA[0] < x < ARENA[1]:
+        return f"the torso walked out of the arena (x={x:.0f} m, the bound is {ARENA[1]:g} m)"
+    if not 0.0 < z < 2.0:
+        return f"the torso left the arena (z={z:.2f} m, outside 0..2 m)"
+    return ""
+
+
+# -- one action ------------------------------------------------------------------------------------
+
+Advance = Callable[[int], None]  # steps the physics n times
+
+
+@dataclass(frozen=True)
+class ActionSteps:
+    """How an action is stepped: ``chunks`` target updates ``chunk`` physics steps apart, then a
+    hold of ``hold`` steps."""
+
+    chunk: int
+    chunks: int
+    hold: int
+
+    @property
+    def total(self) -> int:
+        return self.chunk * self.chunks + self.hold
+
+    def targets(self, start_pose: int, end_pose: int) -> Iterator[tuple[np.ndarray, int]]:
+        """The moving leg's ``(hip, knee)`` targets from one pose to the next, each with the
+        physics steps it is held for: the easing chunks, then the hold of the last."""
+        schedule = poses.ease_schedule(start_pose, end_pose, self.chunks)
+        for targets in schedule:
+            yield targets, self.chunk
+        yield schedule[-1], self.hold
+
+
+def action_steps(action_time: float, timestep: float) -> ActionSteps:
+    """The physics steps of an action of ``action_time`` seconds at ``timestep``."""
+    chunk = max(1, round(CONTROL_PERIOD / timestep))
+
+    def plan(total: int) -> ActionSteps:
+        chunks = round(EASE_FRACTION * total) // chunk
+        return ActionSteps(chunk, chunks, total - chunk * chunks)
+
+    steps = plan(round(action_time / timestep))
+    if steps.chunks < 2 or steps.hold < 1:  # two target updates and a step to hold them
+        shortest = next(n for n in range(1, 10_000) if plan(n).chunks >= 2 and plan(n).hold >= 1)
+        raise InvalidArgumentError(
+            f"action_time {action_time:g} s is too short to ease a leg at a {timestep * 1e3:g} ms "
+            f"physics step: use at least {shortest * timestep:g} s"
+        )
+    return steps
+
+
+def action_controls(body: Body, state: int, action: int, steps: ActionSteps) -> np.ndarray:
+    """``(steps.total, nu)`` actuator targets of one action from rest in ``state``, as
+    :func:`take_action` sets them, for stepping it natively (``mujoco.rollout``)."""
+    leg, start_pose, end_pose = table.LEG_MOVES[state][action]
+    targets = np.zeros(body.model.nu)
+    targets[body.leg_ctrl] = np.concatenate(
+        [poses.pose_targets(pose) for pose in table.decode(state)]
+    )
+    moving = body.leg_ctrl[2 * leg : 2 * leg + 2]
+    rows = []
+    for leg_targets, n_steps in steps.targets(start_pose, end_pose):
+        targets[moving] = leg_targets
+        rows.extend([targets.copy()] * n_steps)
+    return np.array(rows)
+
+
+@dataclass(frozen=True)
+class Transition:
+    """What one action did to the body (``WalkerSim.last``)."""
+
+    state: int
+    action: int
+    next_state: int  # the state read from the body after the action
+    expected: int  # the table's next state
+    dx: float  # m, forward torso displacement
+    torso_x: float  # m, after the action
+    torso_z: float  # m, after the action
+    fell: bool  # the body went from standing to down during this action (fall_edge)
+    fallen: bool  # the body is down after it (is_down)
+    foot_contacts: tuple[bool, bool]  # right, left
+    torso_contact: bool
+    reward: float
+
+
+def describe(
+    state: int,
+    action: int,
+    before: Reading,
+    after: Reading,
+    next_state: int,
+    fall_penalty: float,
+) -> Transition:
+    """The transition an action from ``state`` made, from the readings before and after it and
+    the state read after it (through the sensor model, with its noise)."""
+    dx = after.torso_x - before.torso_x
+    fell = fall_edge(before.down, after.down)
+    return Transition(
+        state=state,
+        action=action,
+        next_state=next_state,
+        expected=table.TRANS[state][action],
+        dx=dx,
+        torso_x=after.torso_x,
+        torso_z=after.torso_z,
+        fell=fell,
+        fallen=after.down,
+        foot_contacts=after.foot_contacts,
+        torso_contact=after.torso_contact,
+        reward=reward(dx, fell, fall_penalty),
+    )
+
+
+def take_action(
+    body: Body,
+    state: int,
+    action: int,
+    steps: ActionSteps,
+    advance: Advance,
+    *,
+    read_state: Callable[[np.ndarray], int],
+    fall_penalty: float,
+    check: Callable[[], None] | None = None,
+) -> Transition:
+    """Do ``action`` from ``state`` on ``body`` and describe it: ease the moving leg in and hold
+    it (``advance(n)`` steps the physics), call ``check()`` (which raises on a physics fault),
+    read the state with ``read_state(joint_angles)`` and describe the transition."""
+    leg, start_pose, end_pose = table.LEG_MOVES[state][action]
+    before = body.reading()
+    body.move_leg(leg, start_pose, end_pose, steps, advance)
+    if check is not None:
+        check()
+    after = body.reading()
+    return describe(state, action, before, after, read_state(after.joint_angles), fall_penalty)
