@@ -279,6 +279,32 @@ def _checked_outcome(
     return int(state), float(reward)
 
 
+def epsilon_greedy(row: list[float], explore: bool, random_action: int, tie_break: float) -> int:
+    """Eq. (6)'s behaviour policy for one step: ``random_action`` when exploring, else the
+    greedy action of ``row`` (one state's Q values), ties broken by ``tie_break`` in [0, 1)."""
+    if explore:
+        return random_action
+    best = max(row)
+    if row.count(best) == 1:
+        return row.index(best)
+    ties = [a for a in range(len(row)) if row[a] == best]
+    return ties[int(tie_break * len(ties))]
+
+
+def q_update(
+    q: list[list[float]],
+    state: int,
+    action: int,
+    reward: float,
+    next_state: int,
+    eta: float,
+    gamma: float,
+) -> None:
+    """Eq. (6): ``Q(s,a) += eta [r + gamma max_a' Q(s',a') - Q(s,a)]``, in place."""
+    row = q[state]
+    row[action] += eta * (reward + gamma * max(q[next_state]) - row[action])
+
+
 @dataclass(frozen=True)
 class QSettings:
     """Q-learning's hyper-parameters but the discount; the defaults are :func:`q_learning`'s, the
@@ -391,6 +417,8 @@ def q_learning(
             tie_breaks = tie_rng.random(n).tolist()
             report_every = progress_every if on_progress is not None else 0
             for t in range(n):
+                # epsilon_greedy() and q_update(), inlined: function calls would cost ~20% here
+                # (tests/test_live.py checks that the two give the same Q tables)
                 row = q[state]
                 if explore[t]:
                     action = random_actions[t]
