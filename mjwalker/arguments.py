@@ -92,13 +92,15 @@ Q_OPTIONS = {
 }
 
 
-def _add_q_settings(parser: argparse.ArgumentParser) -> None:
+def _add_q_settings(parser: argparse.ArgumentParser, steps_help: str | None = None) -> None:
     from mjwalker import learning
 
     def shown(value: float | None) -> str:
         return "constant" if value is None else f"{value:g}"
 
     for name, (kind, check, what) in Q_OPTIONS.items():
+        if name == "steps" and steps_help is not None:
+            what = steps_help
         on_table = shown(getattr(learning.q_settings("table"), name))
         in_sim = shown(getattr(learning.q_settings("sim"), name))
         parser.add_argument(
@@ -109,7 +111,7 @@ def _add_q_settings(parser: argparse.ArgumentParser) -> None:
         )
 
 
-def _add_policy_source(parser: argparse.ArgumentParser, verb: str) -> None:
+def _add_policy_source(parser: argparse.ArgumentParser, verb: str) -> Any:
     source = parser.add_mutually_exclusive_group()
     source.add_argument(
         "--reward",
@@ -118,6 +120,7 @@ def _add_policy_source(parser: argparse.ArgumentParser, verb: str) -> None:
         help=f"solve this reward on the table and {verb} its policy (default: walk)",
     )
     source.add_argument("--policy", metavar="FILE", help="a policy JSON (from learn --out)")
+    return source
 
 
 def _add_plot(parser: argparse.ArgumentParser, what: str) -> None:
@@ -240,7 +243,13 @@ def build_parser() -> argparse.ArgumentParser:
     _add_json(video)
 
     view = commands.add_parser("view", help="watch or drive the robot in MuJoCo's viewer")
-    _add_policy_source(view, "walk")
+    _add_policy_source(view, "walk").add_argument(
+        "--learn",
+        action="store_true",
+        help="watch Q-learning in the sim, live, as learn --env sim learns (its reward: metres "
+        "walked minus --fall-penalty); keys change epsilon, alpha, gamma and the speed, skip "
+        "ahead, pause and reset (see the README)",
+    )
     view.add_argument(
         "--manual",
         action="store_true",
@@ -263,8 +272,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--start",
         type=_number(int, validate.state),
         default=None,
-        help="start state (default: 1 for a policy, 0 with --manual)",
+        help="start state (default: 1 for a policy, 0 with --manual or --learn)",
     )
+    _add_gamma(view)
+    _add_q_settings(
+        view,
+        steps_help="with --learn: actions over which epsilon falls to --epsilon-final (learning "
+        "goes on until the window closes)",
+    )
+    _add_seed(view)
     _add_sim_settings(view)
 
     fidelity = commands.add_parser(

@@ -409,9 +409,40 @@ def cmd_video(args: argparse.Namespace) -> int:
     return 0
 
 
+LEARN_ONLY = ("gamma", *arguments.Q_OPTIONS)  # view's options that only --learn takes
+
+
+def _view_learning(args: argparse.Namespace) -> int:
+    from mjwalker import learning, live, trials, viewer
+
+    if args.manual:
+        raise validate.InvalidArgumentError("--learn and --manual drive the robot each: pick one")
+    q = learning.q_settings("sim", **{name: getattr(args, name) for name in arguments.Q_OPTIONS})
+    validate.steps(q.steps, validate.MAX_SIM_STEPS)
+    _, learner = viewer.learn(
+        seconds=args.seconds,
+        speed=args.speed,
+        start=args.start if args.start is not None else 0,
+        settings=arguments.sim_settings(args),
+        gamma=args.gamma,
+        q_settings=q,
+        seed=args.seed,
+        report=lambda line: print(line, flush=True),
+    )
+    walked = trials.measure_gait(learner.greedy_policy(), learner.env.settings)
+    print(live.closing_line(learner, walked.speed, trials.EVALUATION_START))
+    return 0
+
+
 def cmd_view(args: argparse.Namespace) -> int:
     from mjwalker import viewer
 
+    if args.learn:
+        return _view_learning(args)
+    given = [name for name in LEARN_ONLY if getattr(args, name) not in (None, 0.9)]
+    if given:
+        options = ", ".join(f"--{name.replace('_', '-')}" for name in given)
+        raise validate.InvalidArgumentError(f"{options}: only with --learn")
     policy, source = (None, "your keys") if args.manual else _policy_from(args)
     start = args.start if args.start is not None else (0 if args.manual else 1)
     shown = viewer.view(
@@ -420,6 +451,7 @@ def cmd_view(args: argparse.Namespace) -> int:
         speed=args.speed,
         start=start,
         settings=arguments.sim_settings(args),
+        seed=args.seed,
         report=lambda line: print(line, flush=True),
     )
     print(

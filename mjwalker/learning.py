@@ -19,9 +19,7 @@ from mjwalker import identify, solvers, table, trials, validate
 from mjwalker.errors import InvalidArgumentError
 from mjwalker.sim import SimSettings, WalkerSim
 
-# In the sim, optimistic initial values explore and epsilon falls to 0, so that the last
-# transitions are greedy walking: the sim is not exactly Markov in the 16 states.
-SIM_Q_SETTINGS = solvers.QSettings(steps=3000, eta=0.3, epsilon=0.1, epsilon_final=0.0, q0=1.0)
+SIM_Q_SETTINGS = solvers.SIM_Q_SETTINGS  # defined beside the lab's, for the viewer too
 METHODS = ("q", "model")  # Q-learning, model identification
 
 

@@ -42,6 +42,11 @@ class Step:
     fell: bool
 
 
+def learner_options(settings: solvers.QSettings) -> dict:
+    """:class:`LiveLearner`'s keyword arguments for ``q_learning``'s ``settings``: the same run."""
+    return {"steps": settings.steps, **settings.options()}
+
+
 class LiveLearner:
     """Q-learning on ``env`` (anything with ``state`` and ``go(a) -> (state, reward)``), a step
     at a time. ``epsilon`` falls linearly to ``epsilon_final`` over the first ``steps`` actions
@@ -118,7 +123,7 @@ class LiveLearner:
         """Start again: every Q value ``q0``, no action learnt or measured (the random streams
         and the settings go on as they are)."""
         self._q = [[self.q0] * self.n_actions for _ in range(self.n_states)]
-        self.actions = 0
+        self.actions = self.falls = 0
         self.state = validate.state(self.env.state, self.n_states)
         self.last: Step | None = None
         self.pending: tuple[int, int, bool] | None = None  # (state, action, explored) under way
@@ -169,6 +174,7 @@ class LiveLearner:
         self._dx_sums[state, action] += dx
         self._dx_counts[state, action] += 1
         self.actions += 1
+        self.falls += bool(moved is not None and moved.fell)
         self.state, self.pending = next_state, None
         self.last = Step(
             self.actions,
@@ -268,6 +274,16 @@ def describe_gait(gait: solvers.Gait) -> str:
     """The gait's name and its cycle of states, e.g. "the 2-step scoot (0 -> 3 -> 0)"."""
     cycle = " -> ".join(map(str, gait.cycle + gait.cycle[:1]))
     return f"{gait_name(gait)} ({cycle})"
+
+
+def closing_line(learner: LiveLearner, walked_speed: float, start: int) -> str:
+    """What ``view --learn`` prints when the window closes: the actions learnt, the final
+    settings, and the greedy gait from ``start`` with the speed it walked in the sim."""
+    return (
+        f"learnt {learner.actions} actions; epsilon {learner.epsilon:.2f}, "
+        f"alpha {learner.eta:.2f}, gamma {learner.gamma:.2f}; greedy gait: "
+        f"{describe_gait(learner.gait(start))}, walked {walked_speed:.3f} m/s in the sim"
+    )
 
 
 # -- the window's keys ---------------------------------------------------------------------------

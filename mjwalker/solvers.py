@@ -308,7 +308,7 @@ def q_update(
 @dataclass(frozen=True)
 class QSettings:
     """Q-learning's hyper-parameters but the discount; the defaults are :func:`q_learning`'s, the
-    lab's (``mjwalker.learning.SIM_Q_SETTINGS`` holds the sim's)."""
+    lab's (``SIM_Q_SETTINGS`` holds the sim's)."""
 
     steps: int = 10_000
     eta: float = 0.5
@@ -322,6 +322,9 @@ class QSettings:
 
 
 LAB_Q_SETTINGS = QSettings()
+# In the sim (mjwalker.learning), optimistic initial values explore and epsilon falls to 0, so
+# that the last transitions are greedy walking: the sim is not exactly Markov in the 16 states.
+SIM_Q_SETTINGS = QSettings(steps=3000, eta=0.3, epsilon=0.1, epsilon_final=0.0, q0=1.0)
 
 
 def q_learning(
