@@ -419,7 +419,7 @@ def _view_learning(args: argparse.Namespace) -> int:
         raise validate.InvalidArgumentError("--learn and --manual drive the robot each: pick one")
     q = learning.q_settings("sim", **{name: getattr(args, name) for name in arguments.Q_OPTIONS})
     validate.steps(q.steps, validate.MAX_SIM_STEPS)
-    _, learner = viewer.learn(
+    _, learner, interruption = viewer.learn(
         seconds=args.seconds,
         speed=args.speed,
         start=args.start if args.start is not None else 0,
@@ -430,7 +430,9 @@ def _view_learning(args: argparse.Namespace) -> int:
         report=lambda line: print(line, flush=True),
     )
     walked = trials.measure_gait(learner.greedy_policy(), learner.env.settings)
-    print(live.closing_line(learner, walked.speed, trials.EVALUATION_START))
+    print(live.closing_line(learner, walked.speed, trials.EVALUATION_START), flush=True)
+    if interruption is not None:  # told what was learnt; now end as Ctrl-C ends every command
+        raise interruption
     return 0
 
 

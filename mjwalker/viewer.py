@@ -322,6 +322,7 @@ class LearningViewer(Viewer):
         self.learner = learner
         self.controls = live.LearnControls(learner, self.speed)
         self._synced = 0.0  # wall time of the last frame drawn at full speed
+        self.interruption: KeyboardInterrupt | None = None  # what ended learning, if not the end
 
     @property
     def manual(self) -> bool:
@@ -356,8 +357,15 @@ class LearningViewer(Viewer):
                 return
             self._take_key(key)
 
+    def _wait_for_key(self) -> None:
+        with contextlib.suppress(queue.Empty):
+            self._take_key(self.keys.get(timeout=FRAME_PERIOD))
+        self._show()
+
     def _frame(self) -> None:
         self._take_keys_waiting()
+        while self.controls.paused and not self._stopping():  # frozen mid-action
+            self._wait_for_key()
         if self._stopping() or not math.isinf(self.controls.speed):
             super()._frame()
             return
@@ -367,6 +375,12 @@ class LearningViewer(Viewer):
             self._synced = now
 
     def _loop(self) -> None:
+        try:
+            self._learn()
+        except KeyboardInterrupt as stop:  # Ctrl-C, SIGTERM: close, then say what was learnt
+            self.interruption = stop
+
+    def _learn(self) -> None:
         controls, learner = self.controls, self.learner
         while not self._stopping():
             self._take_keys_waiting()
@@ -378,9 +392,7 @@ class LearningViewer(Viewer):
                 controls.skips -= 1
                 self._skip()
             elif controls.paused:
-                with contextlib.suppress(queue.Empty):
-                    self._take_key(self.keys.get(timeout=FRAME_PERIOD))
-                self._show()
+                self._wait_for_key()
             else:
                 learner.step()
                 self._transitions += 1
@@ -441,7 +453,8 @@ def learn(
     (``settings``, :class:`mjwalker.sim.SimSettings`), the same ``q_settings`` (default:
     ``mjwalker.learning.SIM_Q_SETTINGS``; epsilon falls over its ``steps`` and stays there),
     ``gamma`` and ``seed`` give the same actions and Q table. Returns the
-    :class:`ViewReport` and the :class:`mjwalker.live.LiveLearner`.
+    :class:`ViewReport`, the :class:`mjwalker.live.LiveLearner` and the interruption (Ctrl-C
+    or a signal that ended it, which closed the window; None).
 
     Raises ``DisplayError`` when no window can be opened.
     """
@@ -465,8 +478,9 @@ def learn(
 
     walker = WalkerSim(start, settings=settings, seed=seed)
     learner = live.LiveLearner(walker, gamma=gamma, seed=seed, **live.learner_options(q))
-    shown = LearningViewer(walker, learner, speed=speed, report=report).run(seconds)
-    return shown, learner
+    window = LearningViewer(walker, learner, speed=speed, report=report)
+    shown = window.run(seconds)
+    return shown, learner, window.interruption
 
 
 def view(

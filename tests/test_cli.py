@@ -66,6 +66,11 @@ def test_learn_saves_a_policy_that_reads_back(capsys, tmp_path):
         (["video", "--fps", "-1"], "fps must be in 1..240"),
         (["video", "--seconds", "0"], "seconds must be in"),
         (["video", "--seconds", "nan"], "seconds must be in"),
+        (["view", "--learn", "--manual"], "--learn and --manual drive the robot each"),
+        (["view", "--learn", "--policy", "p.json"], "not allowed with argument --learn"),
+        (["view", "--eta", "0.5"], "--eta: only with --learn"),
+        (["view", "--learn", "--steps", "100001"], "steps must be in 1..100000,"),
+        (["view", "--learn", "--gamma", "1"], "gamma must be in (0, 1)"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_code_2(capsys, argv, message):

@@ -272,3 +272,155 @@ def test_a_failure_in_the_open_window_ends_the_process_cleanly(display, error, c
     assert "injected after the window opened" in done.stderr
     if code == 2:
         assert done.stderr.count("\n") == 1
+
+
+class Lines:
+    """A process's stdout, line by line as it comes, read in a thread of its own."""
+
+    def __init__(self, process):
+        import queue
+        import threading
+
+        self.process, self.seen, self._lines = process, [], queue.Queue()
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self):
+        for line in self.process.stdout:
+            self._lines.put(line.rstrip("\n"))
+        self._lines.put(None)
+
+    def wait_for(self, pattern, timeout=60.0):
+        """The match of the next line that matches ``pattern`` (lines before it are kept)."""
+        deadline = time.monotonic() + timeout
+        while True:
+            line = self._lines.get(timeout=max(deadline - time.monotonic(), 0.01))
+            assert line is not None, f"no line matched {pattern!r} in {self.seen}"
+            self.seen.append(line)
+            match = re.search(pattern, line)
+            if match:
+                return match
+
+
+ACTIONS = r"actions (\d+);"
+CLOSING = (
+    r"learnt (\d+) actions; epsilon ([\d.]+), alpha ([\d.]+), gamma ([\d.]+); "
+    r"greedy gait: (.+) \((\d+(?: -> \d+)+)\), walked ([\d.]+) m/s in the sim"
+)
+
+
+def ended(process):
+    """Wait for ``process`` to end (killed if it does not within seconds); its stderr."""
+    try:
+        _, err = process.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        _, err = process.communicate(timeout=30)
+    return err
+
+
+def press(display, *keys):
+    for key in keys:
+        subprocess.run([XDOTOOL, "key", key], env={**os.environ, "DISPLAY": display}, check=True)
+
+
+def overlay(shot):
+    return shot[:200, :380].astype(int)  # the top-left corner: the learning figures
+
+
+@needs_x
+def test_view_learn_learns_and_its_keys_change_it(display):
+    viewer = start_view(display, "--learn", "--seed", "0", "--speed", "4", "--seconds", "90")
+    lines = Lines(viewer)
+    try:
+        press(display, "End")  # slower: 2x
+        first_count = int(lines.wait_for(r"slower: " + ACTIONS).group(1))
+        first = screenshot(display)
+        time.sleep(2.0)
+        press(display, "End")  # 1x
+        second_count = int(lines.wait_for(r"slower: " + ACTIONS).group(1))
+        second = screenshot(display)
+        assert second_count > first_count  # it learns while the window is open
+        assert np.abs(overlay(first) - overlay(second)).mean() > 0.5  # and the overlay says so
+        press(display, "Up", "Right")
+        assert lines.wait_for(r"epsilon \+0\.05: .*epsilon 0\.15,")
+        assert lines.wait_for(r"alpha \+0\.05: .*alpha 0\.35,")
+        press(display, "Return")
+        paused = int(lines.wait_for(ACTIONS + r".*; paused$").group(1))
+        time.sleep(1.5)
+        press(display, "Return")
+        going_on = int(lines.wait_for(r"pause / go on: " + ACTIONS + r".*x$").group(1))
+        assert going_on == paused  # nothing learnt while paused
+        asked = time.monotonic()
+        press(display, "Insert")
+        skipped = lines.wait_for(r"skipped (\d+) actions in [\d.]+ s: " + ACTIONS, timeout=60)
+        assert time.monotonic() - asked < 30  # within seconds, on a busy 2-core machine too
+        assert int(skipped.group(1)) == 500 and int(skipped.group(2)) >= going_on + 500
+        viewer.send_signal(2)  # Ctrl-C: the window closes, and the closing line says it all
+        closing = lines.wait_for(CLOSING)
+    finally:
+        err = ended(viewer)
+    assert viewer.returncode == 130, err
+    assert int(closing.group(1)) >= int(skipped.group(2))
+    assert closing.group(2, 3, 4) == ("0.15", "0.35", "0.90")
+
+
+@needs_x
+def test_view_learn_seeded_with_speed_and_skips_ends_with_a_named_gait(display):
+    viewer = start_view(display, "--learn", "--seed", "0", "--seconds", "300")
+    lines = Lines(viewer)
+    try:
+        press(display, *["Home"] * 8)  # to full speed
+        assert lines.wait_for(r"faster: .*; full speed$")
+        press(display, *["Insert"] * 6)
+        for _ in range(6):
+            lines.wait_for(r"skipped 500 actions", timeout=120)
+        viewer.send_signal(2)
+        closing = lines.wait_for(CLOSING)
+    finally:
+        err = ended(viewer)
+    assert viewer.returncode == 130, err
+    actions, epsilon = int(closing.group(1)), float(closing.group(2))
+    assert actions >= 3000 and epsilon == 0.0  # epsilon has fallen to 0 over 3000 actions
+    # the gait the sim's reward pays most for (README: Learning in physics), or the table's walk
+    assert closing.group(5) in ("the 2-step scoot", "the 8-step walk"), closing.group(0)
+    assert float(closing.group(7)) > 0.1
+
+
+def test_a_failure_while_learning_in_the_window_closes_it(fake_window, monkeypatch):
+    from mjwalker import live
+    from mjwalker.viewer import LearningViewer
+
+    walker = sim.WalkerSim(0)
+    moves, real_go = [], walker.go
+
+    def go(action):
+        if len(moves) == 3:
+            raise PhysicsError("injected fault")
+        moves.append(action)
+        return real_go(action)
+
+    monkeypatch.setattr(walker, "go", go)
+    learner = live.LiveLearner(walker, seed=0)
+    with pytest.raises(PhysicsError, match="injected"):
+        LearningViewer(walker, learner, speed=validate.MAX_SPEED, report=lambda line: None).run(5)
+    assert fake_window.closed and learner.actions == 3
+
+
+def test_bad_learning_arguments_are_refused_before_any_window(monkeypatch):
+    import mujoco.viewer
+
+    from mjwalker import viewer
+
+    def no_window(*args, **kwargs):
+        raise AssertionError("a window was opened")
+
+    monkeypatch.setattr(mujoco.viewer, "launch_passive", no_window)
+    monkeypatch.setattr(viewer, "check_display", no_window)
+    for arguments, message in (
+        ({"gamma": 1.0}, "gamma"),
+        ({"q_settings": solvers.QSettings(eta=0.0)}, "eta"),
+        ({"speed": 0.0}, "speed"),
+        ({"seed": -1}, "seed"),
+    ):
+        with pytest.raises(InvalidArgumentError, match=message):
+            viewer.learn(**arguments)
