@@ -214,12 +214,18 @@ def build_parser() -> argparse.ArgumentParser:
     _add_json(walk)
 
     video = commands.add_parser("video", help="render a gait offscreen to MP4 or GIF")
-    _add_policy_source(video, "film")
+    _add_policy_source(video, "film").add_argument(
+        "--learn",
+        action="store_true",
+        help="a time-lapse of Q-learning in the sim (as learn --env sim learns): the first "
+        "actions at 1x, then every 2nd, 4th, ... action, then the learnt gait walking at 1x",
+    )
     video.add_argument(
         "--seconds",
         type=_number(float, validate.duration_arg("seconds", validate.MAX_SECONDS)),
-        default=10.0,
-        help=f"sim seconds to film, at most {validate.MAX_SECONDS:g} (default: 10)",
+        default=None,
+        help=f"sim seconds to film, at most {validate.MAX_SECONDS:g} (default: 10; with "
+        "--learn: of the learnt gait walking at the end, default 6.4)",
     )
     video.add_argument(
         "--out",
@@ -238,6 +244,8 @@ def build_parser() -> argparse.ArgumentParser:
             help=f"{what}, at most {high} (default: {default})",
         )
     video.add_argument("--camera", default="side", help="camera name (default: side)")
+    _add_gamma(video)
+    _add_q_settings(video, steps_help="with --learn: actions to learn (epsilon falls over them)")
     _add_sim_settings(video)
     _add_seed(video)
     _add_json(video)

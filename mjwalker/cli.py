@@ -379,9 +379,54 @@ def cmd_walk(args: argparse.Namespace) -> int:
     return 0
 
 
+def _refuse_learn_only(args: argparse.Namespace) -> None:
+    """Without --learn, the options only --learn takes are a mistake."""
+    given = [name for name in LEARN_ONLY if getattr(args, name) not in (None, 0.9)]
+    if given:
+        options = ", ".join(f"--{name.replace('_', '-')}" for name in given)
+        raise validate.InvalidArgumentError(f"{options}: only with --learn")
+
+
+def _video_learning(args: argparse.Namespace) -> int:
+    from mjwalker import learning, render
+
+    q = learning.q_settings("sim", **{name: getattr(args, name) for name in arguments.Q_OPTIONS})
+    validate.steps(q.steps, validate.MAX_SIM_STEPS)
+    with _progress(q.steps, "learning", True) as bar:
+        recorded = render.record_learning(
+            args.out,
+            q_settings=q,
+            gamma=args.gamma,
+            seed=args.seed,
+            settings=arguments.sim_settings(args),
+            walk_seconds=render.FINAL_WALK if args.seconds is None else args.seconds,
+            width=args.width,
+            height=args.height,
+            fps=args.fps,
+            camera=args.camera,
+            on_action=lambda: bar.update(1),
+        )
+    _emit(
+        args,
+        recorded,
+        lambda: (
+            f"a time-lapse of Q-learning in the sim: wrote {recorded['path']} "
+            f"({recorded['frames']} frames at {recorded['fps']} fps, "
+            f"{recorded['width']}x{recorded['height']}; {recorded['actions']} actions learnt, "
+            f"{recorded['shown']} of them shown; the learnt gait, {recorded['gait']}, walked "
+            f"{recorded['distance']:.2f} m at the end)"
+        ),
+    )
+    return 0
+
+
 def cmd_video(args: argparse.Namespace) -> int:
     from mjwalker import render
 
+    if args.learn:
+        return _video_learning(args)
+    _refuse_learn_only(args)
+    args.seconds = 10.0 if args.seconds is None else args.seconds
     policy, source = _policy_from(args)
     with _progress(round(args.seconds * args.fps), "rendering", True) as bar:
         recorded = render.record_walk(
@@ -441,10 +486,7 @@ def cmd_view(args: argparse.Namespace) -> int:
 
     if args.learn:
         return _view_learning(args)
-    given = [name for name in LEARN_ONLY if getattr(args, name) not in (None, 0.9)]
-    if given:
-        options = ", ".join(f"--{name.replace('_', '-')}" for name in given)
-        raise validate.InvalidArgumentError(f"{options}: only with --learn")
+    _refuse_learn_only(args)
     policy, source = (None, "your keys") if args.manual else _policy_from(args)
     start = args.start if args.start is not None else (0 if args.manual else 1)
     shown = viewer.view(
@@ -476,6 +518,10 @@ def cmd_fidelity(args: argparse.Namespace) -> int:
     wrote = [f"wrote {json_path} (every figure)", f"wrote {map_path} (the fidelity map)"]
     _emit(args, payload, lambda: "\n".join([*fidelity.summary_lines(report), "", *wrote]))
     return 0
+
+
+# the demo's time-lapse: short enough to keep the demo under a minute
+DEMO_LAPSE = solvers.QSettings(steps=300, eta=0.3, epsilon=0.1, epsilon_final=0.0, q0=1.0)
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
@@ -535,6 +581,15 @@ def cmd_demo(args: argparse.Namespace) -> int:
         f"{recorded['frames']} frames, "
         f"{recorded['distance']:.2f} m walked"
     )
+    lapse_path = out_dir / "learning.mp4"
+    lapse = render.record_learning(
+        lapse_path, q_settings=DEMO_LAPSE, seed=0, first=4, walk_seconds=4.8, width=400, height=300
+    )
+    print(
+        f"\n7. A time-lapse of Q-learning in the sim, {lapse['actions']} actions, seed 0: the "
+        f"first at 1x, then every 2nd, 4th, ... ({lapse['shown']} shown), then the learnt gait, "
+        f"{lapse['gait']}, walking: {lapse['frames']} frames"
+    )
     strip_path = cartoon.save_strip(gait.cycle + gait.cycle[:1], out_dir / "gait.png", gait.actions)
     from mjwalker import plots
 
@@ -564,6 +619,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     print(f"wrote {learning_path} (Q-learning's learning curve and Q table)")
     print(f"wrote {sim_policy_path} (policy and Q table learnt in the sim)")
     print(f"wrote {video_path} (video of the learnt gait walking in MuJoCo)")
+    print(f"wrote {lapse_path} (time-lapse of Q-learning in MuJoCo, as view --learn shows it)")
     return 0
 
 

@@ -77,12 +77,18 @@ def renderer(model, width: int = 640, height: int = 480, *, lean: bool = True):
     return made
 
 
-def captioned(frame: np.ndarray, text: str) -> np.ndarray:
-    """``frame`` with ``text`` written in its top-left corner."""
+def captioned(frame: np.ndarray, text: str, *, backdrop: bool = False) -> np.ndarray:
+    """``frame`` with ``text`` written in its top-left corner (``backdrop``: on a dark box, for
+    text of several lines)."""
     from PIL import Image, ImageDraw
 
     image = Image.fromarray(frame)
-    ImageDraw.Draw(image).text((8, 6), text, fill=(235, 235, 235))
+    draw = ImageDraw.Draw(image)
+    if backdrop:  # darkened, not hidden: the robot may be behind the text
+        left, top, right, bottom = draw.multiline_textbbox((8, 6), text)
+        box = (max(left - 4, 0), max(top - 3, 0), right + 4, bottom + 3)
+        image.paste(Image.eval(image.crop(box), lambda value: value * 2 // 5), box)
+    draw.multiline_text((8, 6), text, fill=(235, 235, 235))
     return np.asarray(image)
 
 
@@ -170,18 +176,14 @@ def record_walk(
     walker = WalkerSim(start, settings=settings, seed=seed)
     check_camera(walker.model, camera)
     with renderer(walker.model, width, height) as screen, output_path(path) as temporary:
-        streaming = not temporary.is_file()  # a device or FIFO, written directly
-        if path.suffix.lower() == ".gif":  # anything else is MP4 (a device or FIFO, say)
-            writer: GifWriter | Mp4Writer = GifWriter(temporary, fps)
-        else:
-            writer = Mp4Writer(temporary, width, height, fps, seekable=not streaming)
+        writer = _writer(path, temporary, width, height, fps)
+        snapshot = _Snapshots(screen, walker, camera)
         frames = 0
 
         def grab() -> None:
             nonlocal frames
             if frames < frames_wanted:
-                screen.update_scene(walker.data, camera=camera)
-                frame = screen.render()
+                frame = snapshot()
                 if caption:
                     frame = captioned(
                         frame,
@@ -209,6 +211,171 @@ def record_walk(
         "height": height,
         "distance": walker.body.torso_x() - x0,
         "transitions": transitions,
+    }
+
+
+def _writer(path: Path, temporary: Path, width: int, height: int, fps: int):
+    """The writer of ``path``'s video into ``temporary``: GIF by name, anything else MP4 (a
+    device or FIFO, written directly, gets a fragmented one)."""
+    if path.suffix.lower() == ".gif":
+        return GifWriter(temporary, fps)
+    return Mp4Writer(temporary, width, height, fps, seekable=temporary.is_file())
+
+
+FLOOR_PERIOD = 10.0  # m: a whole number of the floor's checker squares (0.5 m each)
+FLOOR_MARGIN = 1.5  # m kept between the robot and the end of the floor as drawn
+
+
+class _Snapshots:
+    """Frames of a walker from ``camera``. The floor is drawn finite (``models/scene.xml``),
+    physics' is not: a robot that has walked off the drawn floor is drawn FLOOR_PERIOD metres
+    at a time further back on it (a copy of its state, moved; the sim is untouched), where the
+    floor looks the same."""
+
+    def __init__(self, screen, walker, camera: str | int):
+        import mujoco
+
+        self.screen, self.walker, self.camera = screen, walker, camera
+        floor = walker.model.geom("floor")
+        self._low = floor.pos[0] - floor.size[0] + FLOOR_MARGIN
+        self._high = floor.pos[0] + floor.size[0] - FLOOR_MARGIN
+        self._moved = mujoco.MjData(walker.model)
+
+    def __call__(self) -> np.ndarray:
+        import mujoco
+
+        walker, data = self.walker, self.walker.data
+        x = walker.body.torso_x()
+        if not self._low <= x <= self._high:
+            moved, model = self._moved, walker.model
+            moved.qpos[:] = data.qpos
+            moved.qpos[walker.body.rootx] -= FLOOR_PERIOD * np.floor((x - self._low) / FLOOR_PERIOD)
+            mujoco.mj_kinematics(model, moved)
+            mujoco.mj_comPos(model, moved)  # the tracking camera follows the centre of mass
+            mujoco.mj_camlight(model, moved)
+            data = moved
+        self.screen.update_scene(data, camera=self.camera)
+        return self.screen.render()
+
+
+FIRST_SHOWN = 8  # actions a time-lapse shows in each stretch: one after another, then sampled
+FINAL_WALK = 6.4  # s of sim time the learnt gait walks at the end of a time-lapse (8 actions)
+
+
+def learning_schedule(steps: int, first: int = FIRST_SHOWN) -> list[int]:
+    """The actions (counted from 0) a time-lapse of ``steps`` shows: ``first`` one after
+    another, then ``first`` of every 2nd action, then of every 4th, ..., until ``steps``."""
+    steps, first = validate.steps(steps), validate.positive_int(first, "first")
+    shown, stride = [], 1
+    while not shown or shown[-1] + stride < steps:
+        shown.extend(range(shown[-1] + stride if shown else 0, steps, stride)[:first])
+        stride *= 2
+    return shown
+
+
+def _ordinal(n: int) -> str:
+    return {1: "every", 2: "every 2nd", 3: "every 3rd"}.get(n, f"every {n}th")
+
+
+def record_learning(
+    path: str | Path,
+    *,
+    q_settings=None,
+    gamma: float = 0.9,
+    seed: int | None = None,
+    start: int = 0,
+    settings: SimSettings | None = None,
+    first: int = FIRST_SHOWN,
+    walk_seconds: float = FINAL_WALK,
+    width: int = 640,
+    height: int = 480,
+    fps: int = 30,
+    camera: str = DEFAULT_CAMERA,
+    on_action: Callable[[], None] | None = None,
+) -> dict:
+    """A time-lapse of Q-learning in the sim, as ``mjwalker learn --env sim`` learns
+    (``q_settings``, default ``mjwalker.solvers.SIM_Q_SETTINGS``; ``gamma``, ``seed``, ``start``
+    and the sim's ``settings``: the same run, the same Q table), written as MP4 (or GIF).
+
+    The actions of :func:`learning_schedule` are shown at 1x, the others learnt without drawing;
+    then the learnt greedy gait walks ``walk_seconds`` at 1x. Each frame carries the overlay of
+    ``mjwalker view --learn`` (:func:`mjwalker.live.overlay_lines`). Checked and written as
+    :func:`record_walk` writes. Returns ``path``, ``frames``, ``fps``, ``width``, ``height``,
+    ``actions`` (learnt), ``shown`` (actions shown while learning), ``gait`` (the learnt one,
+    named) and ``distance`` (m, walked at the end); ``on_action()`` is called after each action
+    learnt.
+    """
+    from mjwalker import live, solvers
+    from mjwalker.files import output_path
+    from mjwalker.sim import SimSettings, WalkerSim
+
+    q = solvers.SIM_Q_SETTINGS if q_settings is None else q_settings
+    schedule = learning_schedule(q.steps, first)
+    strides = {  # shown action: how many actions apart the shown ones are there
+        action: action - before for before, action in zip([-1, *schedule], schedule, strict=False)
+    }
+    walk_seconds = validate.duration(walk_seconds, "walk_seconds", validate.MAX_SECONDS)
+    action_time = SimSettings.of(settings).action_time
+    plan = video_plan(
+        path,
+        seconds=len(schedule) * action_time + walk_seconds,
+        width=width,
+        height=height,
+        fps=fps,
+    )
+    path, width, height, fps = plan["path"], plan["width"], plan["height"], plan["fps"]
+    walker = WalkerSim(start, settings=settings, seed=seed)
+    learner = live.LiveLearner(walker, gamma=gamma, seed=seed, **live.learner_options(q))
+    check_camera(walker.model, camera)
+    frames, x0 = 0, 0.0
+    walking: solvers.Gait | None = None  # the learnt gait, once it walks
+
+    def caption() -> str:
+        if walking is None:
+            every = _ordinal(strides[learner.actions])
+            lines = [f"Q-learning in the sim, {every} action shown at 1x"]
+            lines += [f"{label}: {value}" for label, value in live.overlay_lines(learner)]
+        else:
+            lines = [
+                f"the learnt greedy gait, walking at 1x (after {learner.actions} actions)",
+                live.describe_gait(walking),
+                f"state {walker.state}, walked {walker.body.torso_x() - x0:+.2f} m",
+            ]
+        return "\n".join(lines)
+
+    with renderer(walker.model, width, height) as screen, output_path(path) as temporary:
+        writer = _writer(path, temporary, width, height, fps)
+        snapshot = _Snapshots(screen, walker, camera)
+
+        def grab() -> None:
+            nonlocal frames
+            frame = captioned(snapshot(), caption(), backdrop=True)
+            writer.append_data(frame)
+            frames += 1
+
+        with writer:
+            for action in range(q.steps):
+                walker.watch(grab if action in strides else None, 1.0 / fps)
+                learner.step()
+                if on_action is not None:
+                    on_action()
+            policy = learner.greedy_policy()
+            walking = learner.gait()
+            x0, until = walker.body.torso_x(), walker.data.time + walk_seconds
+            walker.watch(grab, 1.0 / fps)
+            while walker.data.time < until - 1e-9:
+                walker.go(int(policy[walker.state]))
+            walker.watch(None)
+    return {
+        "path": str(path),
+        "frames": frames,
+        "fps": fps,
+        "width": width,
+        "height": height,
+        "actions": learner.actions,
+        "shown": len(schedule),
+        "gait": live.describe_gait(walking),
+        "distance": walker.body.torso_x() - x0,
     }
 
 

@@ -66,6 +66,9 @@ def test_learn_saves_a_policy_that_reads_back(capsys, tmp_path):
         (["video", "--fps", "-1"], "fps must be in 1..240"),
         (["video", "--seconds", "0"], "seconds must be in"),
         (["video", "--seconds", "nan"], "seconds must be in"),
+        (["video", "--eta", "0.5"], "--eta: only with --learn"),
+        (["video", "--learn", "--policy", "p.json"], "not allowed with argument --learn"),
+        (["video", "--learn", "--steps", "100001"], "steps must be in 1..100000,"),
         (["view", "--learn", "--manual"], "--learn and --manual drive the robot each"),
         (["view", "--learn", "--policy", "p.json"], "not allowed with argument --learn"),
         (["view", "--eta", "0.5"], "--eta: only with --learn"),
@@ -122,6 +125,7 @@ def test_demo_writes_what_it_says(capsys, tmp_path):
         "learning.png",
         "sim_policy.json",
         "walk.mp4",
+        "learning.mp4",
     ):
         assert (tmp_path / name).stat().st_size > 0 and f"wrote {tmp_path / name}" in out
     assert "64/64 agree" in out and "160/160 agree, 0 falls" in out

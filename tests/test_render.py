@@ -150,3 +150,24 @@ def test_importing_mjwalker_picks_egl_on_a_headless_machine_without_loading_mujo
         [sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True
     )
     assert result.stdout.split()[0] == "osmesa"  # the user's choice stands
+
+
+def test_learning_schedule_shows_the_first_actions_then_every_kth_with_k_growing():
+    assert render.learning_schedule(40, 4) == [0, 1, 2, 3, 5, 7, 9, 11, 15, 19, 23, 27, 35]
+    assert render.learning_schedule(3, 8) == [0, 1, 2]
+
+
+def test_the_learning_time_lapse_has_the_frames_it_reports_and_its_overlay_changes(tmp_path):
+    from mjwalker import solvers
+
+    path = tmp_path / "learning.mp4"
+    q = solvers.QSettings(steps=40, eta=0.3, epsilon=0.1, epsilon_final=0.0, q0=1.0)
+    recorded = render.record_learning(
+        path, q_settings=q, seed=0, first=2, walk_seconds=1.6, width=160, height=120, fps=10
+    )
+    frames = read_frames(path, 160, 120)
+    assert len(frames) == recorded["frames"] > 0
+    assert recorded["actions"] == 40 and recorded["shown"] == len(render.learning_schedule(40, 2))
+    assert recorded["gait"].endswith(")")
+    corner = frames[:, :40, :110].astype(int)  # the overlay's first lines: count, epsilon
+    assert np.abs(corner[2] - corner[len(frames) // 2]).mean() > 1
