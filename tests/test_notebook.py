@@ -21,7 +21,7 @@ def test_the_notebook_is_stored_without_outputs(stored):
             assert cell.outputs == [] and cell.execution_count is None, cell.source[:60]
 
 
-def test_the_notebook_runs_top_to_bottom_and_shows_the_video(stored, tmp_path):
+def test_the_notebook_runs_top_to_bottom_and_shows_the_videos(stored, tmp_path):
     notebook = nbformat.from_dict(stored)
     # any error in any cell raises CellExecutionError, naming the cell
     NotebookClient(
@@ -34,8 +34,15 @@ def test_the_notebook_runs_top_to_bottom_and_shows_the_video(stored, tmp_path):
         for output in outputs
         if "text/html" in output.get("data", {}) and "<video" in output.data["text/html"]
     ]
-    assert len(videos) == 1 and "data:video/mp4;base64," in videos[0]
-    assert len(videos[0]) > 10_000  # the MP4 itself, embedded
+    assert len(videos) == 2  # the walk, and the time-lapse of learning in the sim
+    for video in videos:
+        assert "data:video/mp4;base64," in video and len(video) > 10_000  # the MP4, embedded
     pictures = [output for output in outputs if "image/png" in output.get("data", {})]
     assert len(pictures) >= 6
-    assert (tmp_path / "lab-out" / "walk.mp4").stat().st_size > 10_000
+    for name in ("walk.mp4", "learning.mp4"):
+        assert (tmp_path / "lab-out" / name).stat().st_size > 10_000
+    # the sliders' cell drew the defaults once, widgets or not
+    assert any(
+        "epsilon 0.3, alpha 0.5, gamma 0.9, 10000 steps:" in output.get("text", "")
+        for output in outputs
+    )
