@@ -75,6 +75,14 @@ def test_learn_saves_a_policy_that_reads_back(capsys, tmp_path):
         (["video", "--out", ""], "argument --out: the name is empty"),
         (["fidelity", "--out-dir", ""], "argument --out-dir: the name is empty: name the folder"),
         (["demo", "--out-dir", ""], "argument --out-dir: the name is empty: name the folder"),
+        (["video", "--eta", "0.5"], "--eta: only with --learn"),
+        (["video", "--learn", "--policy", "p.json"], "not allowed with argument --learn"),
+        (["video", "--learn", "--steps", "100001"], "steps must be in 1..100000,"),
+        (["view", "--learn", "--manual"], "--learn and --manual drive the robot each"),
+        (["view", "--learn", "--policy", "p.json"], "not allowed with argument --learn"),
+        (["view", "--eta", "0.5"], "--eta: only with --learn"),
+        (["view", "--learn", "--steps", "100001"], "steps must be in 1..100000,"),
+        (["view", "--learn", "--gamma", "1"], "gamma must be in (0, 1)"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_code_2(capsys, argv, message):
@@ -126,6 +134,7 @@ def test_demo_writes_what_it_says(capsys, tmp_path):
         "learning.png",
         "sim_policy.json",
         "walk.mp4",
+        "learning.mp4",
     ):
         assert (tmp_path / name).stat().st_size > 0 and f"wrote {tmp_path / name}" in out
     assert "64/64 agree" in out and "160/160 agree, 0 falls" in out
