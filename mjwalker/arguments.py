@@ -7,12 +7,20 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
-from dataclasses import fields
-from typing import Any
+from dataclasses import Field, fields
+from typing import Any, TypeVar
 
-from mjwalker import table, validate
+from mjwalker import settings, table, validate
 from mjwalker.errors import MjwalkerError
-from mjwalker.settings import SimSettings
+from mjwalker.settings import (
+    GAMMA,
+    WALK_START,
+    QSettings,
+    Settings,
+    SimSettings,
+    VideoSettings,
+    ViewSettings,
+)
 
 EXIT_USAGE = 2
 
@@ -51,6 +59,87 @@ def _output(what: str = "file") -> Callable[[str], str]:
     return lambda text: _checked(lambda name: validate.output_name(name, "the name", what), text)
 
 
+def _parse(item: Field) -> Callable[[str], Any]:
+    """The argparse type of a settings field: parsed as its ``kind``, checked by its ``check``."""
+    kind, check = item.metadata["kind"], item.metadata["check"]
+    if kind is str:
+        return lambda text: _checked(check, text)
+    return _number(kind, check)
+
+
+def _option(name: str) -> str:
+    return f"--{name.replace('_', '-')}"
+
+
+def _shown(value: Any) -> str:
+    return (
+        "the model" if value is None else f"{value:g}" if isinstance(value, float) else str(value)
+    )
+
+
+def _add_settings(
+    parser: argparse.ArgumentParser,
+    family: type[Settings],
+    *,
+    defaults: dict[str, Any] | None = None,
+    helps: dict[str, str] | None = None,
+) -> None:
+    """One option per field of a settings family (``--action-time``, ...), each checked by its
+    field's check; ``defaults`` and ``helps`` replace a field's own."""
+    for item in fields(family):  # type: ignore[arg-type]
+        default = (defaults or {}).get(item.name, item.default)
+        what = (helps or {}).get(item.name, item.metadata["help"])
+        parser.add_argument(
+            _option(item.name),
+            type=_parse(item),
+            default=default,
+            help=what if "(default" in what else f"{what} (default: {_shown(default)})",
+        )
+
+
+def _add_q_settings(parser: argparse.ArgumentParser, steps_help: str | None = None) -> None:
+    """Q-learning's options: unset (None) unless given, the preset of the env filling them in."""
+
+    def shown(value: Any) -> str:
+        return "constant" if value is None else f"{value:g}"
+
+    helps = {}
+    for item in fields(QSettings):
+        what = steps_help if item.name == "steps" and steps_help else item.metadata["help"]
+        on_table, in_sim = (shown(getattr(q, item.name)) for q in settings.Q_PRESETS.values())
+        helps[item.name] = f"{what} (default: {on_table} on the table, {in_sim} in the sim)"
+    _add_settings(parser, QSettings, defaults=dict.fromkeys(helps), helps=helps)
+
+
+F = TypeVar("F", bound=Settings)
+
+
+def settings_of(args: argparse.Namespace, family: type[F]) -> F:
+    """The settings of ``family`` the options give."""
+    return family(**{item.name: getattr(args, item.name) for item in fields(family)})
+
+
+def sim_settings(args: argparse.Namespace) -> SimSettings:
+    """The :class:`mjwalker.settings.SimSettings` the options give."""
+    return settings_of(args, SimSettings)
+
+
+def q_settings(args: argparse.Namespace, env: str) -> QSettings:
+    """The Q-learning settings the options give, on ``env``'s preset ("table" or "sim"); in the
+    sim, at most ``validate.MAX_SIM_STEPS`` steps."""
+    given = {item.name: getattr(args, item.name) for item in fields(QSettings)}
+    q = settings.q_settings(env, **given)
+    if env == "sim":
+        validate.steps(q.steps, validate.MAX_SIM_STEPS)
+    return q
+
+
+def q_options_given(args: argparse.Namespace) -> list[str]:
+    """The Q-learning options (and --gamma) given on the command line."""
+    names = ["gamma", *(item.name for item in fields(QSettings))]
+    return [_option(name) for name in names if getattr(args, name) is not None]
+
+
 def _add_reward(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--reward",
@@ -61,67 +150,24 @@ def _add_reward(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _add_gamma(parser: argparse.ArgumentParser, default: float = 0.9) -> None:
+def _add_gamma(parser: argparse.ArgumentParser, default: float | None = GAMMA) -> None:
     parser.add_argument(
         "--gamma",
         type=_number(float, validate.gamma),
         default=default,
-        help=f"discount factor in (0, 1) (default: {default})",
+        help=f"discount factor in (0, 1) (default: {GAMMA})",
     )
 
 
-def _add_sim_settings(parser: argparse.ArgumentParser) -> None:
-    """One option per field of :class:`mjwalker.settings.SimSettings` (``--action-time``, ...)."""
-
-    for setting in fields(SimSettings):
-        parser.add_argument(
-            f"--{setting.name.replace('_', '-')}",
-            type=_number(float, setting.metadata["check"]),
-            default=setting.default,
-            help=f"{setting.metadata['help']} (default: "
-            f"{'the model' if setting.default is None else setting.default})",
-        )
+def _add_start(parser: argparse.ArgumentParser, default: int | None, what: str) -> None:
+    parser.add_argument(
+        "--start", type=_number(int, validate.state), default=default, help=f"{what}"
+    )
 
 
-# Q-learning's options: (parse, check, what), their defaults from mjwalker.learning per --env.
-Q_OPTIONS = {
-    "steps": (
-        int,
-        validate.steps,
-        f"actions to take, at most {validate.MAX_STEPS} on the table and "
-        f"{validate.MAX_SIM_STEPS} in the sim",
-    ),
-    "eta": (float, validate.eta, "learning rate in (0, 1]"),
-    "epsilon": (float, validate.epsilon, "exploration rate in [0, 1]"),
-    "epsilon_final": (float, validate.epsilon, "let epsilon fall linearly to this over the run"),
-    "q0": (
-        float,
-        lambda q: validate.real(q, "q0", -1e6, 1e6),
-        "initial Q values; optimism explores",
-    ),
-}
-
-
-def _add_q_settings(parser: argparse.ArgumentParser, steps_help: str | None = None) -> None:
-    from mjwalker import learning
-
-    def shown(value: float | None) -> str:
-        return "constant" if value is None else f"{value:g}"
-
-    for name, (kind, check, what) in Q_OPTIONS.items():
-        if name == "steps" and steps_help is not None:
-            what = steps_help
-        on_table = shown(getattr(learning.q_settings("table"), name))
-        in_sim = shown(getattr(learning.q_settings("sim"), name))
-        parser.add_argument(
-            f"--{name.replace('_', '-')}",
-            type=_number(kind, check),
-            default=None,
-            help=f"{what} (default: {on_table} on the table, {in_sim} in the sim)",
-        )
-
-
-def _add_policy_source(parser: argparse.ArgumentParser, verb: str) -> Any:
+def _add_policy_source(parser: argparse.ArgumentParser, verb: str, learn: str = "") -> None:
+    """Where the policy comes from: --reward (solved), --policy (a file) or, where ``learn``
+    says what it does, --learn (learnt while filming or watching), one at most."""
     source = parser.add_mutually_exclusive_group()
     source.add_argument(
         "--reward",
@@ -130,7 +176,8 @@ def _add_policy_source(parser: argparse.ArgumentParser, verb: str) -> Any:
         help=f"solve this reward on the table and {verb} its policy (default: walk)",
     )
     source.add_argument("--policy", metavar="FILE", help="a policy JSON (from learn --out)")
-    return source
+    if learn:
+        source.add_argument("--learn", action="store_true", help=learn)
 
 
 def _add_plot(parser: argparse.ArgumentParser, what: str) -> None:
@@ -152,36 +199,40 @@ def _add_json(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print JSON instead of a report")
 
 
-def sim_settings(args: argparse.Namespace) -> Any:
-    """The :class:`mjwalker.settings.SimSettings` the options give."""
+def _add_sim(parser: argparse.ArgumentParser, json: bool = True) -> None:
+    """The sim's settings, the seed of its reading noise, and --json for commands that have it."""
+    _add_settings(parser, SimSettings)
+    _add_seed(parser)
+    if json:
+        _add_json(parser)
 
-    return SimSettings(**{field.name: getattr(args, field.name) for field in fields(SimSettings)})
 
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(
-        prog="mjwalker", description="Teach a two-legged robot to walk with tabular RL."
+def _add_out_dir(parser: argparse.ArgumentParser, default: str) -> None:
+    parser.add_argument(
+        "--out-dir",
+        type=_output("folder"),
+        default=default,
+        help=f"where to write (default: {default})",
     )
-    commands = parser.add_subparsers(
-        dest="command", required=True, metavar="COMMAND", parser_class=_Parser
-    )
 
+
+Commands = Any  # argparse's subparsers action
+
+
+def _solve(commands: Commands) -> None:
     solve = commands.add_parser("solve", help="policy iteration on the abstract table")
     _add_reward(solve)
     _add_gamma(solve)
-    solve.add_argument(
-        "--start",
-        type=_number(int, validate.state),
-        default=0,
-        help="start state of the shown gait (default: 0)",
-    )
+    _add_start(solve, 0, "start state of the shown gait (default: 0)")
     _add_plot(solve, "the 16 states with the policy's actions and values")
     _add_json(solve)
 
+
+def _learn(commands: Commands) -> None:
     learn = commands.add_parser("learn", help="Q-learning through the lab's go() interface")
     learn.add_argument(
         "--env",
-        choices=["table", "sim"],
+        choices=list(settings.Q_PRESETS),
         default="table",
         help="learn against the abstract table or the MuJoCo sim (default: table)",
     )
@@ -196,21 +247,21 @@ def build_parser() -> argparse.ArgumentParser:
     _add_gamma(learn)
     _add_q_settings(learn)
     _add_seed(learn)
-    learn.add_argument(
-        "--start", type=_number(int, validate.state), default=0, help="start state (default: 0)"
-    )
+    _add_start(learn, 0, "start state (default: 0)")
     learn.add_argument(
         "--out", type=_output(), metavar="FILE", help="save the policy and Q table as JSON"
     )
-    _add_sim_settings(learn)
+    _add_settings(learn, SimSettings)
     _add_plot(learn, "the learning curve and the Q table")
     _add_json(learn)
 
-    check = commands.add_parser("check", help="every (state, action) in the sim vs the table")
-    _add_sim_settings(check)
-    _add_seed(check)
-    _add_json(check)
 
+def _check(commands: Commands) -> None:
+    check = commands.add_parser("check", help="every (state, action) in the sim vs the table")
+    _add_sim(check)
+
+
+def _walk(commands: Commands) -> None:
     walk = commands.add_parser("walk", help="run a policy in the sim, continuously")
     _add_policy_source(walk, "walk")
     walk.add_argument(
@@ -219,26 +270,17 @@ def build_parser() -> argparse.ArgumentParser:
         default=20,
         help=f"gait cycles to walk, at most {validate.MAX_CYCLES} (default: 20)",
     )
-    walk.add_argument(
-        "--start", type=_number(int, validate.state), default=1, help="start state (default: 1)"
-    )
-    _add_sim_settings(walk)
-    _add_seed(walk)
-    _add_json(walk)
+    _add_start(walk, WALK_START, f"start state (default: {WALK_START})")
+    _add_sim(walk)
 
+
+def _video(commands: Commands) -> None:
     video = commands.add_parser("video", help="render a gait offscreen to MP4 or GIF")
-    _add_policy_source(video, "film").add_argument(
-        "--learn",
-        action="store_true",
-        help="a time-lapse of Q-learning in the sim (as learn --env sim learns): the first "
+    _add_policy_source(
+        video,
+        "film",
+        learn="a time-lapse of Q-learning in the sim (as learn --env sim learns): the first "
         "actions at 1x, then every 2nd, 4th, ... action, then the learnt gait walking at 1x",
-    )
-    video.add_argument(
-        "--seconds",
-        type=_number(float, validate.duration_arg("seconds", validate.MAX_SECONDS)),
-        default=None,
-        help=f"sim seconds to film, at most {validate.MAX_SECONDS:g} (default: 10; with "
-        "--learn: of the learnt gait walking at the end, default 6.4)",
     )
     video.add_argument(
         "--out",
@@ -246,29 +288,27 @@ def build_parser() -> argparse.ArgumentParser:
         default="walk.mp4",
         help="output file, .mp4 or .gif, or a device or FIFO (MP4) (default: walk.mp4)",
     )
-    for name, default, high, what in (
-        ("width", 640, 1280, "frame width in pixels (MP4: rounded up to even)"),
-        ("height", 480, 720, "frame height in pixels (MP4: rounded up to even)"),
-        ("fps", 30, validate.MAX_FPS, "frames per second of sim time"),
-    ):
-        video.add_argument(
-            f"--{name}",
-            type=_number(int, validate.positive_int_arg(name, high)),
-            default=default,
-            help=f"{what}, at most {high} (default: {default})",
-        )
-    video.add_argument("--camera", default="side", help="camera name (default: side)")
-    _add_gamma(video)
+    seconds = fields(VideoSettings)[0]
+    _add_settings(
+        video,
+        VideoSettings,
+        defaults={"seconds": None},
+        helps={
+            "seconds": f"{seconds.metadata['help']} (default: {seconds.default:g}; with "
+            "--learn: of the learnt gait walking at the end, default 6.4)"
+        },
+    )
+    _add_gamma(video, None)
     _add_q_settings(video, steps_help="with --learn: actions to learn (epsilon falls over them)")
-    _add_sim_settings(video)
-    _add_seed(video)
-    _add_json(video)
+    _add_sim(video)
 
+
+def _view(commands: Commands) -> None:
     view = commands.add_parser("view", help="watch or drive the robot in MuJoCo's viewer")
-    _add_policy_source(view, "walk").add_argument(
-        "--learn",
-        action="store_true",
-        help="watch Q-learning in the sim, live, as learn --env sim learns (its reward: metres "
+    _add_policy_source(
+        view,
+        "walk",
+        learn="watch Q-learning in the sim, live, as learn --env sim learns (its reward: metres "
         "walked minus --fall-penalty); keys change epsilon, alpha, gamma and the speed, skip "
         "ahead, pause and reset (see the README)",
     )
@@ -278,33 +318,20 @@ def build_parser() -> argparse.ArgumentParser:
         help="drive it yourself: arrow keys Right/Down/Left/Up take actions 0/1/2/3, "
         "Enter resets; each transition is printed",
     )
-    view.add_argument(
-        "--seconds",
-        type=_number(float, validate.duration_arg("seconds", validate.MAX_VIEW_SECONDS)),
-        default=None,
-        help="close the viewer after this many seconds (default: when you close it)",
+    _add_settings(view, ViewSettings)
+    _add_start(
+        view, None, f"start state (default: {WALK_START} for a policy, 0 with --manual or --learn)"
     )
-    view.add_argument(
-        "--speed",
-        type=_number(float, validate.speed),
-        default=1.0,
-        help="sim time per second of wall time (default: 1, real time)",
-    )
-    view.add_argument(
-        "--start",
-        type=_number(int, validate.state),
-        default=None,
-        help="start state (default: 1 for a policy, 0 with --manual or --learn)",
-    )
-    _add_gamma(view)
+    _add_gamma(view, None)
     _add_q_settings(
         view,
         steps_help="with --learn: actions over which epsilon falls to --epsilon-final (learning "
         "goes on until the window closes)",
     )
-    _add_seed(view)
-    _add_sim_settings(view)
+    _add_sim(view, json=False)
 
+
+def _fidelity(commands: Commands) -> None:
     fidelity = commands.add_parser(
         "fidelity", help="measure the body as a physicist would: stroke, flight, slip, margins"
     )
@@ -314,19 +341,26 @@ def build_parser() -> argparse.ArgumentParser:
         default=20,
         help="random physics variations to walk (default: 20; 100 for the robustness target)",
     )
-    fidelity.add_argument(
-        "--out-dir",
-        type=_output("folder"),
-        default="fidelity-out",
-        help="where to write (default: fidelity-out)",
-    )
+    _add_out_dir(fidelity, "fidelity-out")
     _add_json(fidelity)
 
+
+def _demo(commands: Commands) -> None:
     demo = commands.add_parser("demo", help="the whole story in under a minute")
-    demo.add_argument(
-        "--out-dir",
-        type=_output("folder"),
-        default="mjwalker-out",
-        help="where to write (default: mjwalker-out)",
+    _add_out_dir(demo, "mjwalker-out")
+
+
+COMMANDS = (_solve, _learn, _check, _walk, _video, _view, _fidelity, _demo)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of every command; it imports no physics, so --help answers at once."""
+    parser = _Parser(
+        prog="mjwalker", description="Teach a two-legged robot to walk with tabular RL."
     )
+    commands = parser.add_subparsers(
+        dest="command", required=True, metavar="COMMAND", parser_class=_Parser
+    )
+    for add in COMMANDS:
+        add(commands)
     return parser

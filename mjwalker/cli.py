@@ -14,17 +14,35 @@ import json
 import os
 import sys
 from collections.abc import Callable, Sequence
-from dataclasses import asdict
+from dataclasses import asdict, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from mjwalker import arguments, cartoon, figures, files, signals, solvers, table, validate
+from mjwalker import (
+    arguments,
+    cartoon,
+    figures,
+    files,
+    live,
+    plots,
+    signals,
+    solvers,
+    table,
+    validate,
+)
 from mjwalker.arguments import EXIT_USAGE
 from mjwalker.errors import MjwalkerError
-from mjwalker.settings import EVALUATION_STEPS, WALK_START
+from mjwalker.settings import (
+    EVALUATION_STEPS,
+    GAMMA,
+    SIM_Q_SETTINGS,
+    WALK_START,
+    QSettings,
+    VideoSettings,
+)
 
-EXIT_INTERRUPTED = 130  # 128 + SIGINT; SIGTERM and SIGHUP give 143 and 129
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE
 
 
@@ -74,16 +92,12 @@ def _plot(args: argparse.Namespace, draw: Callable[[], Any]) -> None:
 
 
 def _policy_grid(policy: Any, value: Any, start: int, rew: Any, title: str) -> Any:
-    from mjwalker import plots
-
     return plots.policy_grid(policy, value, start=start, rew=rew, title=title)
 
 
 def _learning_plot(
     q: Any, result: solvers.QLearningResult | None, title: str, **reference: Any
 ) -> Any:
-    from mjwalker import plots
-
     curve, steps = (None, None) if result is None else (result.reward_rate(CURVE_WINDOW), result)
     return plots.learning(
         q,
@@ -149,7 +163,26 @@ def _stop_if_interrupted(args: argparse.Namespace, result: solvers.QLearningResu
     raise KeyboardInterrupt(f"after {result.steps} of {args.steps} steps{saved}")
 
 
-def _learn_table(args: argparse.Namespace, q: solvers.QSettings) -> int:
+def _save_policy(
+    args: argparse.Namespace, policy: Any, q: Any, steps: int, **by: str | None
+) -> None:
+    """Write what was learnt to ``--out``, when given, with how it was learnt (``by``: the
+    method in the sim, the reward on the table)."""
+    if args.out:
+        method, reward = by.get("method"), by.get("reward")
+        files.write_policy(
+            args.out,
+            policy,
+            q,
+            env=args.env,
+            **({"method": method} if method else {}),
+            steps=steps,
+            gamma=args.gamma,
+            **({"reward": reward} if reward else {}),
+        )
+
+
+def _learn_table(args: argparse.Namespace, q: QSettings) -> int:
     from mjwalker import learning
 
     with _progress(q.steps, "Q-learning", q.steps >= 100_000) as bar:
@@ -165,16 +198,7 @@ def _learn_table(args: argparse.Namespace, q: solvers.QSettings) -> int:
     result = learnt.result
     _stop_if_interrupted(args, result)
     payload = learnt.summary()
-    if args.out:
-        files.write_policy(
-            args.out,
-            result.policy,
-            result.Q,
-            env=args.env,
-            steps=result.steps,
-            gamma=args.gamma,
-            reward=str(args.reward),
-        )
+    _save_policy(args, result.policy, result.Q, result.steps, reward=str(args.reward))
     _plot(
         args,
         lambda: _learning_plot(
@@ -209,7 +233,7 @@ def _learn_table(args: argparse.Namespace, q: solvers.QSettings) -> int:
     return 0
 
 
-def _learn_sim(args: argparse.Namespace, q: solvers.QSettings) -> int:
+def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
     from mjwalker import learning
 
     with _progress(q.steps, "Q-learning in the sim", args.method == "q") as bar:
@@ -227,16 +251,7 @@ def _learn_sim(args: argparse.Namespace, q: solvers.QSettings) -> int:
         _stop_if_interrupted(args, learnt.result)
     walked, reference = learnt.walked, learnt.reference
     payload = learnt.summary()
-    if args.out:
-        files.write_policy(
-            args.out,
-            learnt.policy,
-            learnt.Q,
-            env="sim",
-            method=args.method,
-            steps=learnt.steps,
-            gamma=args.gamma,
-        )
+    _save_policy(args, learnt.policy, learnt.Q, learnt.steps, method=args.method)
     _plot(
         args,
         lambda: _learning_plot(
@@ -279,15 +294,12 @@ def _learn_sim(args: argparse.Namespace, q: solvers.QSettings) -> int:
 
 
 def cmd_learn(args: argparse.Namespace) -> int:
-    from mjwalker import learning
 
     _check_plot(args)
     if args.env == "table" and args.method == "model":
         raise validate.InvalidArgumentError("--method model learns from the sim: add --env sim")
-    q = learning.q_settings(args.env, **{name: getattr(args, name) for name in arguments.Q_OPTIONS})
+    q = arguments.q_settings(args, args.env)
     args.steps = q.steps
-    if args.env == "sim":
-        validate.steps(q.steps, validate.MAX_SIM_STEPS)
     if args.out:
         files.check_output(args.out)  # before learning, not after
     return _learn_sim(args, q) if args.env == "sim" else _learn_table(args, q)
@@ -297,7 +309,7 @@ def _policy_from(args: argparse.Namespace) -> tuple[np.ndarray, str]:
     """The policy a command runs: read from ``--policy FILE`` or solved from ``--reward``."""
     if args.policy:
         return files.read_policy(args.policy), f"policy {args.policy}"
-    policy, _ = solvers.policy_iteration(table.TRANS, table.rewards(args.reward), 0.9)
+    policy, _ = solvers.policy_iteration(table.TRANS, table.rewards(args.reward), GAMMA)
     return policy, f"policy iteration on reward {args.reward}"
 
 
@@ -377,41 +389,45 @@ def cmd_walk(args: argparse.Namespace) -> int:
 
 def _refuse_learn_only(args: argparse.Namespace) -> None:
     """Without --learn, the options only --learn takes are a mistake."""
-    given = [name for name in LEARN_ONLY if getattr(args, name) not in (None, 0.9)]
+    given = arguments.q_options_given(args)
     if given:
-        options = ", ".join(f"--{name.replace('_', '-')}" for name in given)
-        raise validate.InvalidArgumentError(f"{options}: only with --learn")
+        raise validate.InvalidArgumentError(f"{', '.join(given)}: only with --learn")
+
+
+def _wrote(recorded: dict, what: str) -> str:
+    """A line for a video written: where, its frames and size, and ``what`` it shows."""
+    return (
+        f"wrote {recorded['path']} ({recorded['frames']} frames at {recorded['fps']} fps, "
+        f"{recorded['width']}x{recorded['height']}; {what})"
+    )
+
+
+def _frames(args: argparse.Namespace) -> dict[str, Any]:
+    """The video options that say how each frame is made."""
+    return {name: getattr(args, name) for name in ("width", "height", "fps", "camera")}
 
 
 def _video_learning(args: argparse.Namespace) -> int:
-    from mjwalker import learning, render
+    from mjwalker import render
 
-    q = learning.q_settings("sim", **{name: getattr(args, name) for name in arguments.Q_OPTIONS})
-    validate.steps(q.steps, validate.MAX_SIM_STEPS)
+    q = arguments.q_settings(args, "sim")
     with _progress(q.steps, "learning", True) as bar:
         recorded = render.record_learning(
             args.out,
             q_settings=q,
-            gamma=args.gamma,
+            gamma=GAMMA if args.gamma is None else args.gamma,
             seed=args.seed,
             settings=arguments.sim_settings(args),
             walk_seconds=render.FINAL_WALK if args.seconds is None else args.seconds,
-            width=args.width,
-            height=args.height,
-            fps=args.fps,
-            camera=args.camera,
+            **_frames(args),
             on_action=lambda: bar.update(1),
         )
+    what = (
+        f"{recorded['steps']} actions learnt, {recorded['shown']} of them shown; the learnt "
+        f"gait, {recorded['gait']}, walked {recorded['distance']:.2f} m at the end"
+    )
     _emit(
-        args,
-        recorded,
-        lambda: (
-            f"a time-lapse of Q-learning in the sim: wrote {recorded['path']} "
-            f"({recorded['frames']} frames at {recorded['fps']} fps, "
-            f"{recorded['width']}x{recorded['height']}; {recorded['steps']} actions learnt, "
-            f"{recorded['shown']} of them shown; the learnt gait, {recorded['gait']}, walked "
-            f"{recorded['distance']:.2f} m at the end)"
-        ),
+        args, recorded, lambda: f"a time-lapse of Q-learning in the sim: {_wrote(recorded, what)}"
     )
     return 0
 
@@ -422,50 +438,35 @@ def cmd_video(args: argparse.Namespace) -> int:
     if args.learn:
         return _video_learning(args)
     _refuse_learn_only(args)
-    args.seconds = 10.0 if args.seconds is None else args.seconds
+    args.seconds = VideoSettings().seconds if args.seconds is None else args.seconds
     policy, source = _policy_from(args)
     with _progress(round(args.seconds * args.fps), "rendering", True) as bar:
         recorded = render.record_walk(
             policy,
             args.out,
             seconds=args.seconds,
-            width=args.width,
-            height=args.height,
-            fps=args.fps,
-            camera=args.camera,
+            **_frames(args),
             settings=arguments.sim_settings(args),
             seed=args.seed,
             on_frame=lambda: bar.update(1),
         )
-    _emit(
-        args,
-        recorded,
-        lambda: (
-            f"{source}: wrote {recorded['path']} "
-            f"({recorded['frames']} frames at {recorded['fps']} fps, "
-            f"{recorded['width']}x{recorded['height']}; the robot walked "
-            f"{recorded['distance']:.2f} m in {recorded['steps']} actions)"
-        ),
-    )
+    what = f"the robot walked {recorded['distance']:.2f} m in {recorded['steps']} actions"
+    _emit(args, recorded, lambda: f"{source}: {_wrote(recorded, what)}")
     return 0
 
 
-LEARN_ONLY = ("gamma", *arguments.Q_OPTIONS)  # view's options that only --learn takes
-
-
 def _view_learning(args: argparse.Namespace) -> int:
-    from mjwalker import learning, live, trials, viewer
+    from mjwalker import trials, viewer
 
     if args.manual:
         raise validate.InvalidArgumentError("--learn and --manual drive the robot each: pick one")
-    q = learning.q_settings("sim", **{name: getattr(args, name) for name in arguments.Q_OPTIONS})
-    validate.steps(q.steps, validate.MAX_SIM_STEPS)
+    q = arguments.q_settings(args, "sim")
     _, learner, interruption = viewer.learn(
         seconds=args.seconds,
         speed=args.speed,
         start=args.start if args.start is not None else 0,
         settings=arguments.sim_settings(args),
-        gamma=args.gamma,
+        gamma=GAMMA if args.gamma is None else args.gamma,
         q_settings=q,
         seed=args.seed,
         report=lambda line: print(line, flush=True),
@@ -516,27 +517,38 @@ def cmd_fidelity(args: argparse.Namespace) -> int:
     return 0
 
 
-# the demo's time-lapse: short enough to keep the demo under a minute
-DEMO_LAPSE = solvers.QSettings(steps=300, eta=0.3, epsilon=0.1, epsilon_final=0.0, q0=1.0)
+# The demo's lengths and sizes, chosen to keep it under a minute.
+DEMO_SEED = 0
+DEMO_CYCLES = 20  # gait cycles the table's gait walks in physics
+DEMO_FILM = VideoSettings(seconds=6.4, width=480, height=360)  # 8 actions of the learnt gait
+DEMO_LAPSE = replace(SIM_Q_SETTINGS, steps=300)  # the time-lapse's Q-learning
+DEMO_LAPSE_FILM = VideoSettings(seconds=4.8, width=400, height=300)  # its closing walk
+DEMO_LAPSE_FIRST = 4  # actions the time-lapse shows at 1x before it samples
 
 
-def cmd_demo(args: argparse.Namespace) -> int:
-    from mjwalker import learning, render, trials
-    from mjwalker.sim import WalkerSim
+def _demo_table() -> tuple[Any, Any]:
+    """Steps 1 and 2: policy iteration and Q-learning on the table."""
+    from mjwalker import learning, trials
 
-    out_dir = files.make_folder(args.out_dir)
-    files.check_output(out_dir / "policy.json")
     policy = trials.table_walk_policy()
     gait = solvers.gait_cycle(policy, table.TRANS, 0, table.REWARDS[table.DEFAULT_REWARD])
-    print("1. Policy iteration on the abstract table (reward 'walk', gamma 0.9):")
+    print(f"1. Policy iteration on the abstract table (reward 'walk', gamma {GAMMA}):")
     print(_gait_report(gait))
-    on_table = learning.learn_on_table(seed=0)
+    on_table = learning.learn_on_table(seed=DEMO_SEED)
     print(
-        f"\n2. Q-learning on the table, {on_table.result.steps} steps, seed 0 "
+        f"\n2. Q-learning on the table, {on_table.result.steps} steps, seed {DEMO_SEED} "
         f"({on_table.wall_s:.2f} s): "
         f"gait of {len(on_table.gait.cycle)} steps at {on_table.gait.reward_per_step:.3f} "
         f"reward/step (policy iteration: {on_table.optimal_gait.reward_per_step:.3f})"
     )
+    return policy, on_table
+
+
+def _demo_body(policy: Any) -> None:
+    """Steps 3 and 4: the 64 pairs from rest and the table's gait walked in physics."""
+    from mjwalker import trials
+    from mjwalker.sim import WalkerSim
+
     walker = WalkerSim()
     rows = trials.check(walker)
     pushes = [row.dx for row in rows if row.move is table.Move.FORWARD_PUSH]
@@ -544,14 +556,16 @@ def cmd_demo(args: argparse.Namespace) -> int:
         f"\n3. The MuJoCo body, every (state, action) from rest: {trials.agreement(rows)}/"
         f"{len(rows)} agree with the table; forward pushes move the torso {min(pushes):.2f} m"
     )
-    walked = trials.walk_cycles(walker, policy, 20, 1)
+    walked = trials.walk_cycles(walker, policy, DEMO_CYCLES, WALK_START)
     print(
         f"\n4. The policy-iteration gait walked in physics for {walked.steps} actions: "
         + _walk_report(walked)
     )
-    policy_path = out_dir / "policy.json"
-    learnt = on_table.result
-    files.write_policy(policy_path, learnt.policy, learnt.Q, env="table", steps=learnt.steps)
+
+
+def _demo_learning_in_physics() -> tuple[Any, Any]:
+    """Step 5: model identification and Q-learning in the sim."""
+    from mjwalker import learning
 
     model = learning.learn_in_sim("model")
     print(
@@ -559,53 +573,78 @@ def cmd_demo(args: argparse.Namespace) -> int:
         f"transitions, {model.wall_s:.2f} s; its gait walks {model.walked.speed:.3f} m/s "
         f"({model.speed_ratio:.0%} of the table gait's speed)"
     )
-    in_sim = learning.learn_in_sim("q", seed=0, reference=model.reference)
+    in_sim = learning.learn_in_sim("q", seed=DEMO_SEED, reference=model.reference)
     print(
-        f"   Q-learning in the sim, {in_sim.steps} transitions, seed 0 "
+        f"   Q-learning in the sim, {in_sim.steps} transitions, seed {DEMO_SEED} "
         f"({in_sim.wall_s:.1f} s): its gait walks {in_sim.walked.speed:.3f} m/s "
         f"({in_sim.speed_ratio:.0%}), {in_sim.walked.falls} falls"
     )
-    sim_policy_path = out_dir / "sim_policy.json"
-    files.write_policy(sim_policy_path, in_sim.policy, in_sim.Q, env="sim", steps=in_sim.steps)
+    return model, in_sim
 
+
+def _demo_films(out_dir: Path, policy: Any) -> tuple[Path, Path]:
+    """Steps 6 and 7: the learnt gait filmed, and a time-lapse of Q-learning."""
+    from mjwalker import render
+
+    film, lapse_film = DEMO_FILM, DEMO_LAPSE_FILM
     video_path = out_dir / "walk.mp4"
-    recorded = render.record_walk(model.policy, video_path, seconds=6.4, width=480, height=360)
+    recorded = render.record_walk(
+        policy, video_path, seconds=film.seconds, width=film.width, height=film.height
+    )
     print(
-        f"\n6. Filmed 6.4 s (8 actions) of the gait learnt by model identification, offscreen: "
-        f"{recorded['frames']} frames, "
+        f"\n6. Filmed {film.seconds:g} s ({recorded['steps']} actions) of the gait learnt by "
+        f"model identification, offscreen: {recorded['frames']} frames, "
         f"{recorded['distance']:.2f} m walked"
     )
     lapse_path = out_dir / "learning.mp4"
     lapse = render.record_learning(
-        lapse_path, q_settings=DEMO_LAPSE, seed=0, first=4, walk_seconds=4.8, width=400, height=300
+        lapse_path,
+        q_settings=DEMO_LAPSE,
+        seed=DEMO_SEED,
+        first=DEMO_LAPSE_FIRST,
+        walk_seconds=lapse_film.seconds,
+        width=lapse_film.width,
+        height=lapse_film.height,
     )
     print(
-        f"\n7. A time-lapse of Q-learning in the sim, {lapse['steps']} actions, seed 0: the "
-        f"first at 1x, then every 2nd, 4th, ... ({lapse['shown']} shown), then the learnt gait, "
-        f"{lapse['gait']}, walking: {lapse['frames']} frames"
+        f"\n7. A time-lapse of Q-learning in the sim, {lapse['steps']} actions, seed "
+        f"{DEMO_SEED}: the first at 1x, then every 2nd, 4th, ... ({lapse['shown']} shown), "
+        f"then the learnt gait, {lapse['gait']}, walking: {lapse['frames']} frames"
     )
-    strip_path = cartoon.save_strip(gait.cycle + gait.cycle[:1], out_dir / "gait.png", gait.actions)
+    return video_path, lapse_path
 
+
+def _demo_pictures(out_dir: Path, policy: Any, on_table: Any) -> tuple[Path, Path, Path]:
+    """The gait's cartoon strip, the policy grid and Q-learning's curve and Q table."""
     rew = table.REWARDS[table.DEFAULT_REWARD]
-    grid_path = figures.save(
-        _policy_grid(
-            policy,
-            solvers.evaluate(policy, table.TRANS, rew, 0.9),
-            0,
-            rew,
-            "policy iteration, reward walk, gamma 0.9",
-        ),
-        out_dir / "policy_grid.png",
+    gait = solvers.gait_cycle(policy, table.TRANS, 0, rew)
+    strip = cartoon.save_strip(gait.cycle + gait.cycle[:1], out_dir / "gait.png", gait.actions)
+    value = solvers.evaluate(policy, table.TRANS, rew, GAMMA)
+    title = f"policy iteration, reward walk, gamma {GAMMA}"
+    grid = figures.save(_policy_grid(policy, value, 0, rew, title), out_dir / "policy_grid.png")
+    learnt = on_table.result
+    curve = _learning_plot(
+        learnt.Q,
+        learnt,
+        f"Q-learning on the table, reward walk, {learnt.steps} steps, seed {DEMO_SEED}",
+        optimal_rate=on_table.optimal_gait.reward_per_step,
     )
-    learning_path = figures.save(
-        _learning_plot(
-            learnt.Q,
-            learnt,
-            f"Q-learning on the table, reward walk, {learnt.steps} steps, seed 0",
-            optimal_rate=on_table.optimal_gait.reward_per_step,
-        ),
-        out_dir / "learning.png",
-    )
+    return strip, grid, figures.save(curve, out_dir / "learning.png")
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    out_dir = files.make_folder(args.out_dir)
+    files.check_output(out_dir / "policy.json")
+    policy, on_table = _demo_table()
+    _demo_body(policy)
+    learnt = on_table.result
+    policy_path = out_dir / "policy.json"
+    files.write_policy(policy_path, learnt.policy, learnt.Q, env="table", steps=learnt.steps)
+    model, in_sim = _demo_learning_in_physics()
+    sim_policy_path = out_dir / "sim_policy.json"
+    files.write_policy(sim_policy_path, in_sim.policy, in_sim.Q, env="sim", steps=in_sim.steps)
+    video_path, lapse_path = _demo_films(out_dir, model.policy)
+    strip_path, grid_path, learning_path = _demo_pictures(out_dir, policy, on_table)
     print(f"\nwrote {policy_path} (learned policy and Q table)")
     print(f"wrote {strip_path} (cartoon strip of the gait)")
     print(f"wrote {grid_path} (the 16 states with the policy's actions and values, gait marked)")

@@ -223,9 +223,9 @@ class WalkerSimEnv(gym.Env):
         *,
         terminate_on_fall: bool = True,
         start_state: int | str = 0,
-        width: int = 640,
-        height: int = 480,
-        camera: str = render.DEFAULT_CAMERA,
+        width: int = render.VIDEO.width,
+        height: int = render.VIDEO.height,
+        camera: str = render.VIDEO.camera,
         randomise: bool = False,
         **sim_settings: Any,
     ):

@@ -11,24 +11,23 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from mjwalker import identify, solvers, table, trials, validate
 from mjwalker.errors import InvalidArgumentError
-from mjwalker.settings import GAMMA, WALK_START, SimSettings
+from mjwalker.settings import (
+    GAMMA,
+    LAB_Q_SETTINGS,
+    SIM_Q_SETTINGS,
+    WALK_START,
+    QSettings,
+    SimSettings,
+)
 from mjwalker.sim import WalkerSim
 
-SIM_Q_SETTINGS = solvers.SIM_Q_SETTINGS  # defined beside the lab's, for the viewer too
 METHODS = ("q", "model")  # Q-learning, model identification
-
-
-def q_settings(env: str, **given: object) -> solvers.QSettings:
-    """The Q-learning settings for ``env`` ("table" or "sim"), with the ``given`` ones that are
-    not None in place of its defaults."""
-    defaults = SIM_Q_SETTINGS if env == "sim" else solvers.LAB_Q_SETTINGS
-    return replace(defaults, **{name: value for name, value in given.items() if value is not None})
 
 
 @dataclass(frozen=True)
@@ -36,7 +35,7 @@ class TableLearning:
     """Q-learning on the abstract table, next to policy iteration on the same rewards."""
 
     result: solvers.QLearningResult
-    settings: solvers.QSettings
+    settings: QSettings
     gamma: float
     seed: int | None
     wall_s: float  # s spent learning
@@ -72,7 +71,7 @@ class TableLearning:
 def learn_on_table(
     rew: object = table.DEFAULT_REWARD,
     *,
-    settings: solvers.QSettings = solvers.LAB_Q_SETTINGS,
+    settings: QSettings = LAB_Q_SETTINGS,
     gamma: float = GAMMA,
     seed: int | None = None,
     start: int = 0,
@@ -119,7 +118,7 @@ class SimLearning:
     gamma: float
     seed: int | None
     settings: SimSettings
-    q_settings: solvers.QSettings | None  # Q-learning's (None for model identification)
+    q_settings: QSettings | None  # Q-learning's (None for model identification)
     result: solvers.QLearningResult | None  # Q-learning's (None for model identification)
     model: identify.Identification | None  # model identification's (None for Q-learning)
     interrupted: bool
@@ -165,7 +164,7 @@ def learn_in_sim(
     method: str = "q",
     *,
     gamma: float = GAMMA,
-    q_settings: solvers.QSettings = SIM_Q_SETTINGS,
+    q_settings: QSettings = SIM_Q_SETTINGS,
     seed: int | None = None,
     start: int = 0,
     settings: SimSettings | None = None,

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjwalker import solvers, table, validate
-from mjwalker.settings import GAMMA, WALK_START
+from mjwalker.settings import GAMMA, LAB_Q_SETTINGS, WALK_START, QSettings
 
 SPEED_WINDOW = 100  # actions the recent speed averages over
 SKIP_ACTIONS = 500  # actions one skip learns without drawing them
@@ -43,7 +43,7 @@ class Step:
     fell: bool
 
 
-def learner_options(settings: solvers.QSettings) -> dict:
+def learner_options(settings: QSettings) -> dict:
     """:class:`LiveLearner`'s keyword arguments for ``q_learning``'s ``settings``: the same run."""
     return {"steps": settings.steps, **settings.options()}
 
@@ -58,12 +58,12 @@ class LiveLearner:
         self,
         env: solvers.SupportsGo,
         *,
-        eta: float = solvers.LAB_Q_SETTINGS.eta,
+        eta: float = LAB_Q_SETTINGS.eta,
         gamma: float = GAMMA,
-        epsilon: float = solvers.LAB_Q_SETTINGS.epsilon,
+        epsilon: float = LAB_Q_SETTINGS.epsilon,
         epsilon_final: float | None = None,
-        steps: int = solvers.LAB_Q_SETTINGS.steps,
-        q0: float = solvers.LAB_Q_SETTINGS.q0,
+        steps: int = LAB_Q_SETTINGS.steps,
+        q0: float = LAB_Q_SETTINGS.q0,
         seed: int | None = None,
     ):
         self.env = env
@@ -75,7 +75,7 @@ class LiveLearner:
         self._epsilon_final = None if epsilon_final is None else validate.epsilon(epsilon_final)
         self._falling = epsilon_final is not None
         self.run_length = validate.steps(steps)  # q_learning's steps: epsilon's fall, a block
-        self.q0 = validate.real(q0, "q0", -1e12, 1e12)
+        self.q0 = validate.q0(q0)
         self.action_time: float | None = getattr(env, "action_time", None)  # s, a body's
         self._rng = np.random.default_rng(validate.seed(seed))
         self._streams: tuple | None = None

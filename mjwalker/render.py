@@ -16,18 +16,15 @@ import threading
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mjwalker import signals, validate
+from mjwalker import live, signals, solvers, validate
 from mjwalker.errors import InvalidArgumentError, RenderError
+from mjwalker.files import check_output, is_stream, output_path
+from mjwalker.settings import GAMMA, SIM_Q_SETTINGS, WALK_START, SimSettings, VideoSettings
 
-if TYPE_CHECKING:  # mujoco loads only when rendering: the GL backend must be chosen first
-    from mjwalker.settings import SimSettings
-
-DEFAULT_CAMERA = "side"
-MAX_WIDTH, MAX_HEIGHT = 1280, 720  # pixels, the offscreen buffer of models/scene.xml
+VIDEO = VideoSettings()  # the defaults of a video
 MAX_GIF_PIXELS = 600_000_000  # a GIF's frames wait in memory, a byte a pixel, until written
 GL_HELP = (
     "install Debian's libegl1 and libgl1-mesa-dri and set MUJOCO_GL=egl "
@@ -42,7 +39,7 @@ def use_egl_by_default() -> None:
         os.environ.setdefault("MUJOCO_GL", "egl")
 
 
-def renderer(model, width: int = 640, height: int = 480, *, lean: bool = True):
+def renderer(model, width: int = VIDEO.width, height: int = VIDEO.height, *, lean: bool = True):
     """A ``mujoco.Renderer``; ``lean`` turns off the effects that cost most on a CPU."""
     import mujoco
 
@@ -105,7 +102,6 @@ def video_plan(path: str | Path, *, seconds: float, width: int, height: int, fps
     """What a video of these settings will be, checked against the limits before any work:
     ``path``, ``frames`` (at least 1, at most MAX_FRAMES), ``fps``, and the frame size as written
     (MP4: rounded up to even numbers, at most the model's offscreen buffer, 1280x720)."""
-    from mjwalker.files import check_output, is_stream
 
     path = Path(path)
     if path.suffix.lower() not in (".mp4", ".gif") and not is_stream(path):
@@ -131,9 +127,10 @@ def video_plan(path: str | Path, *, seconds: float, width: int, height: int, fps
             f"is written ({MAX_GIF_PIXELS // 10**6} million pixels in all): film fewer seconds, "
             "a smaller size, or MP4"
         )
-    if width > MAX_WIDTH or height > MAX_HEIGHT:
+    if width > validate.MAX_WIDTH or height > validate.MAX_HEIGHT:
         raise InvalidArgumentError(
-            f"{width}x{height} is larger than the offscreen buffer {MAX_WIDTH}x{MAX_HEIGHT}: "
+            f"{width}x{height} is larger than the offscreen buffer "
+            f"{validate.MAX_WIDTH}x{validate.MAX_HEIGHT}: "
             "pick a smaller size"
         )
     check_output(path)
@@ -144,12 +141,12 @@ def record_walk(
     policy: Sequence[int],
     path: str | Path,
     *,
-    seconds: float = 10.0,
-    width: int = 640,
-    height: int = 480,
-    fps: int = 30,
-    camera: str = DEFAULT_CAMERA,
-    start: int = 1,
+    seconds: float = VIDEO.seconds,
+    width: int = VIDEO.width,
+    height: int = VIDEO.height,
+    fps: int = VIDEO.fps,
+    camera: str = VIDEO.camera,
+    start: int = WALK_START,
     caption: bool = True,
     settings: SimSettings | None = None,
     on_frame: Callable[[], None] | None = None,
@@ -166,7 +163,6 @@ def record_walk(
     Returns what was recorded: ``frames``, ``fps``, ``width``, ``height``, ``distance`` (m),
     ``steps`` (actions), ``path``.
     """
-    from mjwalker.files import output_path
     from mjwalker.sim import WalkerSim
 
     plan = video_plan(path, seconds=seconds, width=width, height=height, fps=fps)
@@ -204,14 +200,15 @@ def record_walk(
                 steps += 1
             walker.watch(None)
     return {
-        "path": str(path),
-        "frames": frames,
-        "fps": fps,
-        "width": width,
-        "height": height,
+        **_written(path, frames, fps, width, height),
         "distance": walker.body.torso_x() - x0,
         "steps": steps,
     }
+
+
+def _written(path: Path, frames: int, fps: int, width: int, height: int) -> dict:
+    """What a video says of itself once written."""
+    return {"path": str(path), "frames": frames, "fps": fps, "width": width, "height": height}
 
 
 def _writer(path: Path, temporary: Path, width: int, height: int, fps: int):
@@ -281,20 +278,20 @@ def record_learning(
     path: str | Path,
     *,
     q_settings=None,
-    gamma: float = 0.9,
+    gamma: float = GAMMA,
     seed: int | None = None,
     start: int = 0,
     settings: SimSettings | None = None,
     first: int = FIRST_SHOWN,
     walk_seconds: float = FINAL_WALK,
-    width: int = 640,
-    height: int = 480,
-    fps: int = 30,
-    camera: str = DEFAULT_CAMERA,
+    width: int = VIDEO.width,
+    height: int = VIDEO.height,
+    fps: int = VIDEO.fps,
+    camera: str = VIDEO.camera,
     on_action: Callable[[], None] | None = None,
 ) -> dict:
     """A time-lapse of Q-learning in the sim, as ``mjwalker learn --env sim`` learns
-    (``q_settings``, default ``mjwalker.solvers.SIM_Q_SETTINGS``; ``gamma``, ``seed``, ``start``
+    (``q_settings``, default ``mjwalker.SIM_Q_SETTINGS``; ``gamma``, ``seed``, ``start``
     and the sim's ``settings``: the same run, the same Q table), written as MP4 (or GIF).
 
     The actions of :func:`learning_schedule` are shown at 1x, the others learnt without drawing;
@@ -305,11 +302,9 @@ def record_learning(
     named) and ``distance`` (m, walked at the end); ``on_action()`` is called after each action
     learnt.
     """
-    from mjwalker import live, solvers
-    from mjwalker.files import output_path
     from mjwalker.sim import SimSettings, WalkerSim
 
-    q = solvers.SIM_Q_SETTINGS if q_settings is None else q_settings
+    q = SIM_Q_SETTINGS if q_settings is None else q_settings
     schedule = learning_schedule(q.steps, first)
     strides = {  # shown action: how many actions apart the shown ones are there
         action: action - before for before, action in zip([-1, *schedule], schedule, strict=False)
@@ -367,11 +362,7 @@ def record_learning(
                 walker.go(int(policy[walker.state]))
             walker.watch(None)
     return {
-        "path": str(path),
-        "frames": frames,
-        "fps": fps,
-        "width": width,
-        "height": height,
+        **_written(path, frames, fps, width, height),
         "steps": learner.steps,
         "shown": len(schedule),
         "gait": live.describe_gait(walking),
@@ -511,7 +502,7 @@ class ThreadRenderer:
     cannot be used.
     """
 
-    def __init__(self, model, width: int, height: int, camera: str | int = DEFAULT_CAMERA):
+    def __init__(self, model, width: int, height: int, camera: str | int = VIDEO.camera):
         self.model, self.width, self.height = model, width, height
         self.camera = check_camera(model, camera)
         self.__setstate__({})

@@ -1,10 +1,13 @@
-"""Settings as data: every family of settings a frozen dataclass whose fields carry their check
-and help, and the lab's defaults, each named once. Nothing here imports MuJoCo, so that the
-command line's parser (:mod:`mjwalker.arguments`), which generates one option per field, builds
-without loading the physics.
+"""Settings as data: every family of settings a frozen dataclass whose fields carry their check,
+help and command-line type, and the lab's defaults, each named once. Nothing here imports MuJoCo,
+so that the command line's parser (:mod:`mjwalker.arguments`), which generates one option per
+field, builds without loading the physics.
 
 - :class:`SimSettings`: the sim's action time, fall penalty and physics variations, taken by
   ``WalkerSim``, the dm_control task, ``WalkerSim-v0`` and every sim command (``--friction``, ...).
+- :class:`QSettings`: Q-learning's, with the lab's preset (:data:`LAB_Q_SETTINGS`, on the table)
+  and the sim's (:data:`SIM_Q_SETTINGS`).
+- :class:`VideoSettings` and :class:`ViewSettings`: ``mjwalker video`` and ``mjwalker view``.
 - :data:`VARIATION_RANGES` and :func:`draw_variation`: domain randomisation and the robustness
   target of ``mjwalker fidelity``.
 - The lab's defaults: :data:`GAMMA`, :data:`WALK_START`, :data:`EVALUATION_STEPS`.
@@ -13,7 +16,7 @@ without loading the physics.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import Field, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any, TypeVar
 
 import numpy as np
@@ -24,6 +27,7 @@ from mjwalker.errors import InvalidArgumentError
 GAMMA = 0.9  # the lab's discount factor, for policy iteration and Q-learning alike
 WALK_START = 1  # the first state of the table's walk gait: walks and videos start there
 EVALUATION_STEPS = 80  # actions a learnt gait is walked to measure it (ten 8-step cycles)
+CAMERA = "side"  # the model's camera that tracks the torso (models/scene.xml)
 
 DEFAULT_ACTION_TIME = 0.8  # s of sim time per action (mjwalker.body: why so slow)
 # Subtracted from the reward (m of displacement) when the body falls: worth more than two pushes,
@@ -31,10 +35,10 @@ DEFAULT_ACTION_TIME = 0.8  # s of sim time per action (mjwalker.body: why so slo
 DEFAULT_FALL_PENALTY = 1.0
 
 
-def setting(default: Any, check: Callable[[Any], Any], help: str) -> Any:
+def setting(default: Any, check: Callable[[Any], Any], help: str, kind: type = float) -> Any:
     """A settings field: its default, its ``check`` (value -> canonical value, or
-    InvalidArgumentError) and a ``help`` line for the command line."""
-    return field(default=default, metadata={"check": check, "help": help})
+    InvalidArgumentError), a ``help`` line and the ``kind`` its command-line option parses as."""
+    return field(default=default, metadata={"check": check, "help": help, "kind": kind})
 
 
 def _or_none(check: Callable[[Any], Any]) -> Callable[[Any], Any]:
@@ -68,11 +72,6 @@ class Settings:
                 f"unknown {kind} setting {unknown[0]!r}: use one of {', '.join(names)}"
             )
         return replace(settings or cls(), **changes)  # type: ignore[type-var]
-
-    @classmethod
-    def options(cls) -> tuple[Field, ...]:
-        """The fields, for generating command-line options."""
-        return fields(cls)  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
@@ -145,3 +144,83 @@ VARIATION_RANGES: dict[str, tuple[float, float]] = {
 def draw_variation(rng: np.random.Generator) -> dict[str, float]:
     """One physics variation drawn uniformly from VARIATION_RANGES with ``rng``."""
     return {name: float(rng.uniform(low, high)) for name, (low, high) in VARIATION_RANGES.items()}
+
+
+@dataclass(frozen=True)
+class QSettings(Settings):
+    """Q-learning's hyper-parameters but the discount; the defaults are the lab's, those of
+    :func:`mjwalker.solvers.q_learning`."""
+
+    steps: int = setting(
+        10_000,
+        validate.steps,
+        f"actions to take, at most {validate.MAX_STEPS} on the table and "
+        f"{validate.MAX_SIM_STEPS} in the sim",
+        int,
+    )
+    eta: float = setting(0.5, validate.eta, "learning rate (alpha) in (0, 1]")
+    epsilon: float = setting(0.3, validate.epsilon, "exploration rate in [0, 1]")
+    epsilon_final: float | None = setting(
+        None, _or_none(validate.epsilon), "let epsilon fall linearly to this over the run"
+    )
+    q0: float = setting(0.0, validate.q0, "initial Q values; optimism explores")
+
+    def options(self) -> dict:
+        """The keyword arguments of :func:`mjwalker.solvers.q_learning` but ``steps``."""
+        return {name: value for name, value in asdict(self).items() if name != "steps"}
+
+
+LAB_Q_SETTINGS = QSettings()
+# In the sim, optimistic initial values explore and epsilon falls to 0, so that the last actions
+# are greedy walking: the sim is not exactly Markov in the 16 states.
+SIM_Q_SETTINGS = QSettings(steps=3000, eta=0.3, epsilon=0.1, epsilon_final=0.0, q0=1.0)
+Q_PRESETS = {"table": LAB_Q_SETTINGS, "sim": SIM_Q_SETTINGS}
+
+
+def q_settings(env: str, **given: object) -> QSettings:
+    """The Q-learning settings for ``env`` ("table" or "sim"), with the ``given`` ones that are
+    not None in place of its defaults."""
+    changes = {name: value for name, value in given.items() if value is not None}
+    return QSettings.of(Q_PRESETS[env], **changes)
+
+
+@dataclass(frozen=True)
+class VideoSettings(Settings):
+    """What ``mjwalker video`` films: how long, how large, how often, from which camera."""
+
+    seconds: float = setting(
+        10.0,
+        lambda value: validate.duration(value, "seconds", validate.MAX_SECONDS),
+        f"sim seconds to film, at most {validate.MAX_SECONDS:g}",
+    )
+    width: int = setting(
+        640,
+        lambda value: validate.integer(value, "width", 1, validate.MAX_WIDTH),
+        f"frame width in pixels, at most {validate.MAX_WIDTH} (MP4: rounded up to even)",
+        int,
+    )
+    height: int = setting(
+        480,
+        lambda value: validate.integer(value, "height", 1, validate.MAX_HEIGHT),
+        f"frame height in pixels, at most {validate.MAX_HEIGHT} (MP4: rounded up to even)",
+        int,
+    )
+    fps: int = setting(
+        30,
+        lambda value: validate.integer(value, "fps", 1, validate.MAX_FPS),
+        f"frames per second of sim time, at most {validate.MAX_FPS}",
+        int,
+    )
+    camera: str = setting(CAMERA, str, "camera name", str)
+
+
+@dataclass(frozen=True)
+class ViewSettings(Settings):
+    """How ``mjwalker view`` shows the robot: for how long, how fast."""
+
+    seconds: float | None = setting(
+        None,
+        _or_none(lambda value: validate.duration(value, "seconds", validate.MAX_VIEW_SECONDS)),
+        "close the viewer after this many seconds (default: when you close it)",
+    )
+    speed: float = setting(1.0, validate.speed, "sim time per second of wall time")

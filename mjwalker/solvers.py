@@ -9,12 +9,13 @@ from __future__ import annotations
 
 import numbers
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import NamedTuple, Protocol
 
 import numpy as np
 
 from mjwalker import validate
+from mjwalker.settings import GAMMA, LAB_Q_SETTINGS
 
 # Action values closer than this to the best one count as ties, broken towards the lowest action,
 # so that rounding noise never decides between actions that are equally good.
@@ -305,34 +306,12 @@ def q_update(
     row[action] += eta * (reward + gamma * max(q[next_state]) - row[action])
 
 
-@dataclass(frozen=True)
-class QSettings:
-    """Q-learning's hyper-parameters but the discount; the defaults are :func:`q_learning`'s, the
-    lab's (``SIM_Q_SETTINGS`` holds the sim's)."""
-
-    steps: int = 10_000
-    eta: float = 0.5
-    epsilon: float = 0.3
-    epsilon_final: float | None = None  # None: epsilon stays constant
-    q0: float = 0.0  # initial Q values
-
-    def options(self) -> dict:
-        """The keyword arguments of :func:`q_learning` but ``steps``."""
-        return {name: value for name, value in asdict(self).items() if name != "steps"}
-
-
-LAB_Q_SETTINGS = QSettings()
-# In the sim (mjwalker.learning), optimistic initial values explore and epsilon falls to 0, so
-# that the last transitions are greedy walking: the sim is not exactly Markov in the 16 states.
-SIM_Q_SETTINGS = QSettings(steps=3000, eta=0.3, epsilon=0.1, epsilon_final=0.0, q0=1.0)
-
-
 def q_learning(
     env: SupportsGo,
     steps: int = LAB_Q_SETTINGS.steps,
     *,
     eta: float = LAB_Q_SETTINGS.eta,
-    gamma: float = 0.9,
+    gamma: float = GAMMA,
     epsilon: float = LAB_Q_SETTINGS.epsilon,
     epsilon_final: float | None = LAB_Q_SETTINGS.epsilon_final,
     seed: int | None = None,
@@ -360,121 +339,185 @@ def q_learning(
     without ``state`` and ``go`` (a Gymnasium env, say) raises TypeError. ``steps`` is at most
     ``validate.MAX_STEPS``; memory stays bounded however many (see TRACE_STEPS).
     """
-    name = _check_env(env)
-    steps = validate.steps(steps)
-    eta, gamma, epsilon = validate.eta(eta), validate.gamma(gamma), validate.epsilon(epsilon)
-    if epsilon_final is not None:
-        epsilon_final = validate.epsilon(epsilon_final)
-    q0 = validate.real(q0, "q0", -1e12, 1e12)
+    run = _QRun.checked(env, steps, eta, gamma, epsilon, epsilon_final, q0, n_states, n_actions)
     progress_every = validate.positive_int(progress_every, "progress_every")
-    n_states = validate.integer(
-        n_states or getattr(env, "n_states", 16), "n_states", 1, validate.MAX_STATES
-    )
-    n_actions = validate.integer(
-        n_actions or getattr(env, "n_actions", 4), "n_actions", 1, validate.MAX_ACTIONS
-    )
     rng = np.random.default_rng(validate.seed(seed))
+    history = _QHistory(run.steps)
+    streams = _random_streams(rng, run.steps, run.n_actions)
+    q = [[run.q0] * run.n_actions for _ in range(run.n_states)]
+    state, interrupted = run.start, False
+    report_every = progress_every if on_progress is not None else 0
     try:
-        state = validate.state(env.state, n_states)
-    except validate.InvalidArgumentError as error:
-        raise validate.InvalidArgumentError(f"{name}.state: {error}") from None
-    limit = validate.MAX_VALUE_SCALE * (1.0 - gamma)
-
-    keep_trace = steps <= TRACE_STEPS
-    curve_step = 1 if keep_trace else -(-steps // CURVE_POINTS)
-    reward_sums = np.zeros(0 if keep_trace else -(-steps // curve_step))
-    trace: list[tuple[int, float, int]] = []  # (action, reward, next state) of every step
-    explored: list[np.ndarray] = []
-    explore_rng, action_rng, tie_rng = _random_streams(rng, steps, n_actions)
-    q = [[q0] * n_actions for _ in range(n_states)]
-    start, go = state, env.go
-    interrupted = False
-    done = 0  # steps recorded
-    taken: list[tuple[int, float, int]] = []
-
-    def record() -> None:
-        nonlocal done, taken
-        if keep_trace:
-            trace.extend(taken)
-        elif taken:  # one reward sum per curve_step steps
-            rewards = np.array([reward for _, reward, _ in taken])
-            first_bin = done // curve_step
-            sums = np.bincount(
-                (done + np.arange(len(taken))) // curve_step - first_bin, weights=rewards
+        for first in range(0, run.steps, _CHUNK):
+            n = min(_CHUNK, run.steps - first)
+            draws = run.draws(streams, first, n, history)
+            state = _learn(
+                run, env.go, q, state, draws, history.taken, first, report_every, on_progress
             )
-            reward_sums[first_bin : first_bin + len(sums)] += sums
-        done += len(taken)
-        taken = []
-
-    try:
-        for first in range(0, steps, _CHUNK):
-            # Each chunk's randomness is drawn at once; the loop then works on plain Python
-            # numbers, which is several times faster than indexing numpy arrays one at a time.
-            n = min(_CHUNK, steps - first)
-            rates = _explore_rates(epsilon, epsilon_final, steps, first, n)
-            explore_chunk = explore_rng.random(n) < rates
-            if keep_trace:
-                explored.append(explore_chunk)
-            explore = explore_chunk.tolist()
-            random_actions = action_rng.integers(n_actions, size=n).tolist()
-            tie_breaks = tie_rng.random(n).tolist()
-            report_every = progress_every if on_progress is not None else 0
-            for t in range(n):
-                # epsilon_greedy() and q_update(), inlined: function calls would cost ~20% here
-                # (tests/test_live.py checks that the two give the same Q tables)
-                row = q[state]
-                if explore[t]:
-                    action = random_actions[t]
-                else:
-                    best = max(row)
-                    if row.count(best) == 1:
-                        action = row.index(best)
-                    else:
-                        ties = [a for a in range(n_actions) if row[a] == best]
-                        action = ties[int(tie_breaks[t] * len(ties))]
-                outcome = go(action)
-                try:
-                    next_state, reward = outcome
-                except (TypeError, ValueError):
-                    next_state = reward = None
-                if (
-                    type(next_state) is not int
-                    or not 0 <= next_state < n_states
-                    or type(reward) is not float
-                    or not -limit <= reward <= limit
-                ):
-                    next_state, reward = _checked_outcome(name, action, outcome, n_states, limit)
-                row[action] += eta * (reward + gamma * max(q[next_state]) - row[action])
-                taken.append((action, reward, next_state))
-                state = next_state
-                if report_every and (first + t + 1) % report_every == 0:
-                    on_progress(report_every)
-            record()
+            history.record()
     except KeyboardInterrupt:
         if not stop_on_interrupt:
             raise
         interrupted = True
-        record()
-    if on_progress is not None and done % progress_every:
-        on_progress(done % progress_every)
-    history = {}
-    if keep_trace:
-        actions, rewards, next_states = zip(*trace, strict=True) if trace else ((), (), ())
-        history = {
-            "states": np.array([start, *next_states], dtype=np.int64),
-            "actions": np.array(actions, dtype=np.int64),
-            "rewards": np.array(rewards, dtype=float),
-            "explored": np.concatenate(explored)[:done] if explored else np.zeros(0, bool),
-        }
-        reward_sums = history["rewards"]  # curve_step is 1
-    return QLearningResult(
-        Q=np.array(q),
-        steps=done,
-        reward_sums=reward_sums[: -(-done // curve_step)],
-        curve_step=curve_step,
-        interrupted=interrupted,
-        **history,
+        history.record()
+    if on_progress is not None and history.done % progress_every:
+        on_progress(history.done % progress_every)
+    return history.result(np.array(q), run.start, interrupted)
+
+
+@dataclass(frozen=True)
+class _QRun:
+    """Q-learning's checked arguments, and what follows from them."""
+
+    name: str  # the env, for error messages
+    steps: int
+    eta: float
+    gamma: float
+    epsilon: float
+    epsilon_final: float | None
+    q0: float
+    n_states: int
+    n_actions: int
+    start: int  # the env's state when learning starts
+    limit: float  # the largest reward magnitude at this gamma
+
+    @classmethod
+    def checked(
+        cls, env, steps, eta, gamma, epsilon, epsilon_final, q0, n_states, n_actions
+    ) -> _QRun:
+        name = _check_env(env)
+        gamma = validate.gamma(gamma)
+        n_states = validate.integer(
+            n_states or getattr(env, "n_states", 16), "n_states", 1, validate.MAX_STATES
+        )
+        n_actions = validate.integer(
+            n_actions or getattr(env, "n_actions", 4), "n_actions", 1, validate.MAX_ACTIONS
+        )
+        try:
+            start = validate.state(env.state, n_states)
+        except validate.InvalidArgumentError as error:
+            raise validate.InvalidArgumentError(f"{name}.state: {error}") from None
+        return cls(
+            name=name,
+            steps=validate.steps(steps),
+            eta=validate.eta(eta),
+            gamma=gamma,
+            epsilon=validate.epsilon(epsilon),
+            epsilon_final=None if epsilon_final is None else validate.epsilon(epsilon_final),
+            q0=validate.q0(q0),
+            n_states=n_states,
+            n_actions=n_actions,
+            start=start,
+            limit=validate.MAX_VALUE_SCALE * (1.0 - gamma),
+        )
+
+    def draws(self, streams, first: int, n: int, history: _QHistory) -> tuple[list, list, list]:
+        """Steps ``first .. first + n - 1``'s random numbers: whether each explores, its random
+        action and its tie break, as plain Python lists (several times faster to index)."""
+        explore_rng, action_rng, tie_rng = streams
+        rates = _explore_rates(self.epsilon, self.epsilon_final, self.steps, first, n)
+        explore = explore_rng.random(n) < rates
+        history.explored(explore)
+        random_actions = action_rng.integers(self.n_actions, size=n).tolist()
+        return explore.tolist(), random_actions, tie_rng.random(n).tolist()
+
+
+def _learn(run, go, q, state, draws, taken, first, report_every, on_progress) -> int:
+    """One chunk of steps of eq. (6), each appended to ``taken`` as (action, reward, next
+    state); the state it ends in. :func:`epsilon_greedy` and :func:`q_update`, inlined: function
+    calls would cost ~20% here (tests/test_live.py checks that the two give the same Q tables)."""
+    explore, random_actions, tie_breaks = draws
+    eta, gamma, limit, n_states, n_actions = (
+        run.eta,
+        run.gamma,
+        run.limit,
+        run.n_states,
+        run.n_actions,
     )
+    record = taken.append
+    for t in range(len(explore)):
+        row = q[state]
+        if explore[t]:
+            action = random_actions[t]
+        else:
+            best = max(row)
+            if row.count(best) == 1:
+                action = row.index(best)
+            else:
+                ties = [a for a in range(n_actions) if row[a] == best]
+                action = ties[int(tie_breaks[t] * len(ties))]
+        outcome = go(action)
+        try:
+            next_state, reward = outcome
+        except (TypeError, ValueError):
+            next_state = reward = None
+        if (
+            type(next_state) is not int
+            or not 0 <= next_state < n_states
+            or type(reward) is not float
+            or not -limit <= reward <= limit
+        ):
+            next_state, reward = _checked_outcome(run.name, action, outcome, n_states, limit)
+        row[action] += eta * (reward + gamma * max(q[next_state]) - row[action])
+        record((action, reward, next_state))
+        state = next_state
+        if report_every and (first + t + 1) % report_every == 0:
+            on_progress(report_every)
+    return state
+
+
+class _QHistory:
+    """What a run of Q-learning keeps of its steps: every step for runs of up to TRACE_STEPS,
+    else reward sums over bins of ``curve_step`` steps, so that memory stays flat."""
+
+    def __init__(self, steps: int):
+        self.keep_trace = steps <= TRACE_STEPS
+        self.curve_step = 1 if self.keep_trace else -(-steps // CURVE_POINTS)
+        self.reward_sums = np.zeros(0 if self.keep_trace else -(-steps // self.curve_step))
+        self.trace: list[tuple[int, float, int]] = []  # (action, reward, next state) each step
+        self._explored: list[np.ndarray] = []
+        self.taken: list[tuple[int, float, int]] = []  # the steps not recorded yet
+        self.done = 0  # steps recorded
+
+    def explored(self, explore: np.ndarray) -> None:
+        if self.keep_trace:
+            self._explored.append(explore)
+
+    def record(self) -> None:
+        taken = self.taken
+        if self.keep_trace:
+            self.trace.extend(taken)
+        elif taken:  # one reward sum per curve_step steps
+            rewards = np.array([reward for _, reward, _ in taken])
+            first_bin = self.done // self.curve_step
+            bins = (self.done + np.arange(len(taken))) // self.curve_step - first_bin
+            sums = np.bincount(bins, weights=rewards)
+            self.reward_sums[first_bin : first_bin + len(sums)] += sums
+        self.done += len(taken)
+        self.taken = []
+
+    def result(self, q: np.ndarray, start: int, interrupted: bool) -> QLearningResult:
+        done, reward_sums, history = self.done, self.reward_sums, {}
+        if self.keep_trace:
+            actions, rewards, next_states = (
+                zip(*self.trace, strict=True) if self.trace else ((), (), ())
+            )
+            explored = self._explored
+            history = {
+                "states": np.array([start, *next_states], dtype=np.int64),
+                "actions": np.array(actions, dtype=np.int64),
+                "rewards": np.array(rewards, dtype=float),
+                "explored": np.concatenate(explored)[:done] if explored else np.zeros(0, bool),
+            }
+            reward_sums = history["rewards"]  # curve_step is 1
+        return QLearningResult(
+            Q=q,
+            steps=done,
+            reward_sums=reward_sums[: -(-done // self.curve_step)],
+            curve_step=self.curve_step,
+            interrupted=interrupted,
+            **history,
+        )
 
 
 class Gait(NamedTuple):

@@ -16,12 +16,14 @@ import numpy as np
 from mjwalker.errors import InvalidArgumentError
 
 # Upper bounds on every size and count, checked before any work starts (README: Reliability).
-MAX_STEPS = 100_000_000  # Q-learning steps (about 80 s on the table)
-MAX_SIM_STEPS = 100_000  # Q-learning transitions in the sim from the CLI (about 7 min)
+MAX_STEPS = 100_000_000  # Q-learning steps (about 70 s on the table)
+MAX_SIM_STEPS = 100_000  # Q-learning actions in the sim from the CLI (about 7 min)
 MAX_CYCLES = 1000  # gait cycles of one walk (at most 16,000 actions, about 80 s)
 MAX_ACTION_TIME = 10.0  # s of sim time per action
 MAX_SECONDS = 3600.0  # s of sim time in one video
 MAX_VIEW_SECONDS = 24 * 3600.0  # s of wall time the viewer stays open
+MAX_WIDTH, MAX_HEIGHT = 1280, 720  # pixels of a frame: the offscreen buffer of models/scene.xml
+MAX_Q0 = 1e6  # size of the initial Q values: rewards are metres or units of the table
 MIN_SPEED, MAX_SPEED = 0.01, 100.0  # the viewer's sim time per second of wall time
 MAX_FPS = 240  # video frames per second of sim time
 MAX_FRAMES = 108_000  # frames in one video (an hour at 30 fps)
@@ -102,6 +104,11 @@ def epsilon(value: object) -> float:
 
 def steps(value: object, high: int = MAX_STEPS) -> int:
     return integer(value, "steps", 1, high)
+
+
+def q0(value: object) -> float:
+    """Q-learning's initial Q value."""
+    return real(value, "q0", -MAX_Q0, MAX_Q0)
 
 
 def seed(value: object) -> int | None:

@@ -28,8 +28,9 @@ import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from mjwalker import table, validate
+from mjwalker import live, table, validate
 from mjwalker.errors import DisplayError
+from mjwalker.settings import GAMMA, SIM_Q_SETTINGS, WALK_START, QSettings
 
 # GLFW key codes: MuJoCo's viewer binds every letter and the digits 0-5 to its own toggles, so
 # the actions take the arrow keys, which it leaves alone in a passive viewer.
@@ -316,8 +317,6 @@ class LearningViewer(Viewer):
         speed: float = 1.0,
         report: Callable[[str], None] = print,
     ):
-        from mjwalker import live
-
         super().__init__(walker, None, speed=speed, report=report)
         self.learner = learner
         self.controls = live.LearnControls(learner, self.speed)
@@ -329,8 +328,6 @@ class LearningViewer(Viewer):
         return False
 
     def _opening_line(self, seconds: float | None) -> str:
-        from mjwalker import live
-
         until = f"closes after {seconds:g} s" if seconds is not None else "close it to stop"
         keys = ", ".join(f"{key}: {does}" for key, does in live.legend())
         return (
@@ -399,8 +396,6 @@ class LearningViewer(Viewer):
                 self._falls += learner.last.fell
 
     def _skip(self) -> None:
-        from mjwalker import live
-
         started, falls = time.perf_counter(), self.learner.falls
         self.walker.watch(None)  # learnt at full speed, nothing drawn
         try:
@@ -417,8 +412,6 @@ class LearningViewer(Viewer):
         self._show()
 
     def _overlay(self, mujoco) -> list[tuple]:
-        from mjwalker import live
-
         controls = self.controls
         lines = [
             *live.overlay_lines(self.learner),
@@ -443,35 +436,29 @@ def learn(
     speed: float = 1.0,
     start: int = 0,
     settings=None,
-    gamma: float = 0.9,
+    gamma: float = GAMMA,
     q_settings=None,
     seed: int | None = None,
     report: Callable[[str], None] = print,
 ):
     """Q-learn in the sim from ``start`` in MuJoCo's viewer, live, until the window is closed
     (or ``seconds`` have passed), as ``mjwalker learn --env sim`` learns: the same sim
-    (``settings``, :class:`mjwalker.sim.SimSettings`), the same ``q_settings`` (default:
-    ``mjwalker.learning.SIM_Q_SETTINGS``; epsilon falls over its ``steps`` and stays there),
+    (``settings``, :class:`mjwalker.settings.SimSettings`), the same ``q_settings`` (default:
+    ``mjwalker.settings.SIM_Q_SETTINGS``; epsilon falls over its ``steps`` and stays there),
     ``gamma`` and ``seed`` give the same actions and Q table. Returns the
     :class:`ViewReport`, the :class:`mjwalker.live.LiveLearner` and the interruption (Ctrl-C
     or a signal that ended it, which closed the window; None).
 
     Raises ``DisplayError`` when no window can be opened.
     """
-    from mjwalker import live, solvers
-
     # Every argument is checked before a window opens.
     start, speed = validate.state(start), validate.speed(speed)
     if seconds is not None:
         seconds = validate.duration(seconds, "seconds", validate.MAX_VIEW_SECONDS)
     gamma, seed = validate.gamma(gamma), validate.seed(seed)
-    q = q_settings if q_settings is not None else solvers.SIM_Q_SETTINGS
-    if not isinstance(q, solvers.QSettings):
-        raise validate.InvalidArgumentError("q_settings must be a mjwalker.solvers.QSettings")
-    validate.steps(q.steps), validate.eta(q.eta), validate.epsilon(q.epsilon)
-    if q.epsilon_final is not None:
-        validate.epsilon(q.epsilon_final)
-    validate.real(q.q0, "q0", -1e12, 1e12)
+    q = q_settings if q_settings is not None else SIM_Q_SETTINGS
+    if not isinstance(q, QSettings):  # a QSettings has checked its fields itself
+        raise validate.InvalidArgumentError("q_settings must be a mjwalker.settings.QSettings")
     check_display()
     use_glfw()
     from mjwalker.sim import WalkerSim
@@ -488,7 +475,7 @@ def view(
     *,
     seconds: float | None = None,
     speed: float = 1.0,
-    start: int = 1,
+    start: int = WALK_START,
     settings=None,
     seed: int | None = None,
     report: Callable[[str], None] = print,

@@ -14,11 +14,12 @@ import dataclasses
 import statistics
 
 from mjwalker import files, learning, trials
+from mjwalker.settings import SIM_Q_SETTINGS
 
 
 def q_learning_runs(seeds: int, steps: int, gamma: float, reference: trials.WalkReport) -> list:
     runs = []
-    settings = dataclasses.replace(learning.SIM_Q_SETTINGS, steps=steps)
+    settings = dataclasses.replace(SIM_Q_SETTINGS, steps=steps)
     for seed in range(seeds):
         learnt = learning.learn_in_sim(
             "q", gamma=gamma, q_settings=settings, seed=seed, reference=reference
@@ -41,7 +42,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="2 seeds, 300 steps: a smoke test")
     parser.add_argument("--json", default="bench_learning.json")
     args = parser.parse_args()
-    seeds, steps = (2, 300) if args.quick else (args.seeds, learning.SIM_Q_SETTINGS.steps)
+    seeds, steps = (2, 300) if args.quick else (args.seeds, SIM_Q_SETTINGS.steps)
 
     walked = trials.measure_gait(trials.table_walk_policy())
     reference = walked.speed

@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mjwalker import files, learning, solvers, table, trials
-from mjwalker.settings import SimSettings
+from mjwalker import files, solvers, table, trials
+from mjwalker.settings import SIM_Q_SETTINGS, SimSettings
 from mjwalker.sim import WalkerSim
 
 
@@ -43,7 +43,7 @@ def save_figure(fig, path: Path) -> None:
 
 def sim_options(**changes) -> dict:
     """Q-learning's settings for the sim (all but the step count), with ``changes``."""
-    return {**learning.SIM_Q_SETTINGS.options(), **changes}
+    return {**SIM_Q_SETTINGS.options(), **changes}
 
 
 def learning_curves(

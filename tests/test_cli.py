@@ -191,3 +191,19 @@ def test_interrupted_learning_saves_what_was_learnt(capsys, tmp_path, monkeypatc
     assert code == 130 and "after 1234 of 10000 steps" in err and str(out) in err
     assert saved["steps"] == 1234 and saved["interrupted"] and len(saved["policy"]) == 16
     assert [p.name for p in tmp_path.iterdir()] == ["policy.json"]  # no temporary left
+
+
+def test_help_loads_no_physics():
+    # the parser is built from mjwalker.settings, which imports no MuJoCo: --help answers at once
+    code = (
+        "import sys\n"
+        "from mjwalker import cli\n"
+        "for argv in (['--help'], *([name, '--help'] for name in cli.COMMANDS)):\n"
+        "    try:\n"
+        "        cli.main(argv)\n"
+        "    except SystemExit:\n"
+        "        pass\n"
+        "print('mujoco' in sys.modules, 'dm_control' in sys.modules)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.splitlines()[-1] == "False False"

@@ -690,8 +690,10 @@ def test_api_raises_the_documented_error_in_one_line(run, error, message, tmp_pa
     assert after == [name for name in before if not name.endswith(".xml")]
 
 
-def test_the_battery_has_at_least_100_cases():
-    assert len(CLI_CASES) + len(API_CASES) >= 100
+def test_every_command_meets_the_battery():
+    # a command added without hostile cases would go unchecked
+    battered = {command.split()[0] for command, _ in CLI_CASES if command.split()}
+    assert battered >= set(cli.COMMANDS)
 
 
 # -- sinks, FIFOs, symlinks and permissions --------------------------------------------------------

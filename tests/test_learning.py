@@ -5,12 +5,13 @@ import pytest
 
 from mjwalker import learning, settings, solvers, table, trials
 from mjwalker.errors import InvalidArgumentError
+from mjwalker.settings import LAB_Q_SETTINGS, QSettings, q_settings
 
 
 def test_q_settings_fill_defaults_per_env():
-    assert learning.q_settings("table") == solvers.LAB_Q_SETTINGS == solvers.QSettings()
-    assert learning.q_settings("sim", eta=0.2) == solvers.QSettings(3000, 0.2, 0.1, 0.0, 1.0)
-    assert learning.q_settings("table", steps=None, q0=0.5).q0 == 0.5
+    assert q_settings("table") == LAB_Q_SETTINGS == QSettings()
+    assert q_settings("sim", eta=0.2) == QSettings(3000, 0.2, 0.1, 0.0, 1.0)
+    assert q_settings("table", steps=None, q0=0.5).q0 == 0.5
 
 
 def test_learning_on_the_table_reaches_the_optimum():
@@ -45,7 +46,7 @@ def test_model_identification_finds_the_split_stance_scoot(reference):
 
 
 def test_q_learning_in_the_sim_finds_a_walking_gait_on_a_small_budget(reference):
-    settings = learning.q_settings("sim", steps=1500, epsilon_final=0.1)  # constant epsilon
+    settings = q_settings("sim", steps=1500, epsilon_final=0.1)  # constant epsilon
     learnt = learning.learn_in_sim("q", q_settings=settings, seed=3, reference=reference)
     assert learnt.steps == 1500 and learnt.result.steps == 1500
     assert learnt.walked.falls == 0 and learnt.walked.speed > 0.9 * reference.speed

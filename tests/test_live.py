@@ -5,6 +5,7 @@ import pytest
 
 from mjwalker import live, solvers, table, trials, validate
 from mjwalker.errors import InvalidArgumentError
+from mjwalker.settings import SIM_Q_SETTINGS
 
 
 def learner(**options):
@@ -16,7 +17,7 @@ def learner(**options):
     [
         {"steps": 10_000, "seed": 0},
         {"steps": 10_000, "seed": 3, "epsilon": 0.0},
-        {"steps": 3000, "seed": 5, **solvers.SIM_Q_SETTINGS.options()},  # epsilon falling
+        {"steps": 3000, "seed": 5, **SIM_Q_SETTINGS.options()},  # epsilon falling
         {"steps": 70_000, "seed": 1, "eta": 0.2, "epsilon": 0.5},  # past one chunk of draws
     ],
 )

@@ -1,4 +1,5 @@
-"""README.md's Python examples run as they are written, so the README cannot drift."""
+"""README.md's Python examples run as they are written, and CI runs README's test command (the
+figures in its prose come from the scripts and commands it names, not from these tests)."""
 
 import re
 from pathlib import Path

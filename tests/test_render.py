@@ -11,6 +11,7 @@ import pytest
 
 from mjwalker import render, sim, solvers, table
 from mjwalker.errors import InvalidArgumentError, InvalidFileError
+from mjwalker.settings import QSettings
 
 WALK_POLICY = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
 
@@ -158,10 +159,9 @@ def test_learning_schedule_shows_the_first_actions_then_every_kth_with_k_growing
 
 
 def test_the_learning_time_lapse_has_the_frames_it_reports_and_its_overlay_changes(tmp_path):
-    from mjwalker import solvers
 
     path = tmp_path / "learning.mp4"
-    q = solvers.QSettings(steps=40, eta=0.3, epsilon=0.1, epsilon_final=0.0, q0=1.0)
+    q = QSettings(steps=40, eta=0.3, epsilon=0.1, epsilon_final=0.0, q0=1.0)
     recorded = render.record_learning(
         path, q_settings=q, seed=0, first=2, walk_seconds=1.6, width=160, height=120, fps=10
     )

@@ -15,6 +15,7 @@ from PIL import Image, ImageGrab
 
 from mjwalker import body, sim, solvers, table, validate
 from mjwalker.errors import InvalidArgumentError, PhysicsError
+from mjwalker.settings import QSettings
 
 XVFB, XDOTOOL = shutil.which("Xvfb"), shutil.which("xdotool")
 # CI installs both (.ci/run); elsewhere the window tests need them installed
@@ -418,9 +419,11 @@ def test_bad_learning_arguments_are_refused_before_any_window(monkeypatch):
     monkeypatch.setattr(viewer, "check_display", no_window)
     for arguments, message in (
         ({"gamma": 1.0}, "gamma"),
-        ({"q_settings": solvers.QSettings(eta=0.0)}, "eta"),
+        ({"q_settings": {"eta": 0.5}}, "QSettings"),
         ({"speed": 0.0}, "speed"),
         ({"seed": -1}, "seed"),
     ):
         with pytest.raises(InvalidArgumentError, match=message):
             viewer.learn(**arguments)
+    with pytest.raises(InvalidArgumentError, match="eta"):  # settings check themselves
+        QSettings(eta=0.0)
