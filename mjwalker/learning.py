@@ -191,16 +191,7 @@ def learn_in_sim(
         policy, steps = model.policy, model.steps
         q = model.rew + gamma * model.value[model.trans]
     else:
-        result = solvers.q_learning(
-            walker,
-            q_settings.steps,
-            gamma=gamma,
-            seed=seed,
-            on_progress=on_progress,
-            progress_every=100,
-            stop_on_interrupt=stop_on_interrupt,
-            **q_settings.options(),
-        )
+        result = _q_learn(walker, q_settings, gamma, seed, on_progress, stop_on_interrupt)
         policy, q, steps = result.policy, result.Q, result.steps
         interrupted = result.interrupted
     wall_s = time.perf_counter() - started
@@ -222,4 +213,25 @@ def learn_in_sim(
         interrupted=interrupted,
         walked=walked,
         reference=reference,
+    )
+
+
+def _q_learn(
+    walker: WalkerSim,
+    q_settings: QSettings,
+    gamma: float,
+    seed: int | None,
+    on_progress: Callable[[int], None] | None,
+    stop_on_interrupt: bool,
+) -> solvers.QLearningResult:
+    """Q-learning through the sim's ``go()``, progress told every 100 actions."""
+    return solvers.q_learning(
+        walker,
+        q_settings.steps,
+        gamma=gamma,
+        seed=seed,
+        on_progress=on_progress,
+        progress_every=100,
+        stop_on_interrupt=stop_on_interrupt,
+        **q_settings.options(),
     )

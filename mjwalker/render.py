@@ -181,12 +181,7 @@ def record_walk(
             if frames < frames_wanted:
                 frame = snapshot()
                 if caption:
-                    frame = captioned(
-                        frame,
-                        f"state {walker.state:>2}   "
-                        f"x {walker.body.torso_x() - x0:5.2f} m   "
-                        f"t {walker.data.time - t0:5.2f} s",
-                    )
+                    frame = captioned(frame, _walk_caption(walker, x0, t0))
                 writer.append_data(frame)
                 frames += 1
                 if on_frame is not None:
@@ -204,6 +199,15 @@ def record_walk(
         "distance": walker.body.torso_x() - x0,
         "steps": steps,
     }
+
+
+def _walk_caption(walker, x0: float, t0: float) -> str:
+    """The abstract state, the distance walked and the sim time, for a frame of a walk."""
+    return (
+        f"state {walker.state:>2}   "
+        f"x {walker.body.torso_x() - x0:5.2f} m   "
+        f"t {walker.data.time - t0:5.2f} s"
+    )
 
 
 def _written(path: Path, frames: int, fps: int, width: int, height: int) -> dict:
@@ -302,7 +306,7 @@ def record_learning(
     named) and ``distance`` (m, walked at the end); ``on_action()`` is called after each action
     learnt.
     """
-    from mjwalker.sim import SimSettings, WalkerSim
+    from mjwalker.sim import WalkerSim
 
     q = SIM_Q_SETTINGS if q_settings is None else q_settings
     schedule = learning_schedule(q.steps, first)
@@ -322,52 +326,62 @@ def record_learning(
     walker = WalkerSim(start, settings=settings, seed=seed)
     learner = live.LiveLearner(walker, gamma=gamma, seed=seed, **live.learner_options(q))
     check_camera(walker.model, camera)
-    frames, x0 = 0, 0.0
-    walking: solvers.Gait | None = None  # the learnt gait, once it walks
+    with renderer(walker.model, width, height) as screen, output_path(path) as temporary:
+        writer = _writer(path, temporary, width, height, fps)
+        lapse = _TimeLapse(learner, strides, writer, _Snapshots(screen, walker, camera))
+        with writer:
+            for action in range(q.steps):
+                walker.watch(lapse.grab if action in strides else None, 1.0 / fps)
+                learner.step()
+                if on_action is not None:
+                    on_action()
+            lapse.walk_learnt_gait(walk_seconds, fps)
+    return {
+        **_written(path, lapse.frames, fps, width, height),
+        "steps": learner.steps,
+        "shown": len(schedule),
+        "gait": live.describe_gait(lapse.walking),
+        "distance": walker.body.torso_x() - lapse.x0,
+    }
 
-    def caption() -> str:
-        if walking is None:
-            every = _ordinal(strides[learner.steps])
+
+class _TimeLapse:
+    """The frames of a time-lapse: while learning, the overlay of ``view --learn``; then the
+    learnt gait walking, captioned with its name and the distance it walked."""
+
+    def __init__(self, learner: live.LiveLearner, strides: dict[int, int], writer, snapshot):
+        self.learner, self.walker = learner, learner.env
+        self.strides, self.writer, self.snapshot = strides, writer, snapshot
+        self.frames, self.x0 = 0, 0.0
+        self.walking: solvers.Gait | None = None  # the learnt gait, once it walks
+
+    def caption(self) -> str:
+        learner, walker = self.learner, self.walker
+        if self.walking is None:
+            every = _ordinal(self.strides[learner.steps])
             lines = [f"Q-learning in the sim, {every} action shown at 1x"]
             lines += [f"{label}: {value}" for label, value in live.overlay_lines(learner)]
         else:
             lines = [
                 f"the learnt greedy gait, walking at 1x (after {learner.steps} actions)",
-                live.describe_gait(walking),
-                f"state {walker.state}, walked {walker.body.torso_x() - x0:+.2f} m",
+                live.describe_gait(self.walking),
+                f"state {walker.state}, walked {walker.body.torso_x() - self.x0:+.2f} m",
             ]
         return "\n".join(lines)
 
-    with renderer(walker.model, width, height) as screen, output_path(path) as temporary:
-        writer = _writer(path, temporary, width, height, fps)
-        snapshot = _Snapshots(screen, walker, camera)
+    def grab(self) -> None:
+        self.writer.append_data(captioned(self.snapshot(), self.caption(), backdrop=True))
+        self.frames += 1
 
-        def grab() -> None:
-            nonlocal frames
-            frame = captioned(snapshot(), caption(), backdrop=True)
-            writer.append_data(frame)
-            frames += 1
-
-        with writer:
-            for action in range(q.steps):
-                walker.watch(grab if action in strides else None, 1.0 / fps)
-                learner.step()
-                if on_action is not None:
-                    on_action()
-            policy = learner.greedy_policy()
-            walking = learner.gait()
-            x0, until = walker.body.torso_x(), walker.data.time + walk_seconds
-            walker.watch(grab, 1.0 / fps)
-            while walker.data.time < until - 1e-9:
-                walker.go(int(policy[walker.state]))
-            walker.watch(None)
-    return {
-        **_written(path, frames, fps, width, height),
-        "steps": learner.steps,
-        "shown": len(schedule),
-        "gait": live.describe_gait(walking),
-        "distance": walker.body.torso_x() - x0,
-    }
+    def walk_learnt_gait(self, seconds: float, fps: int) -> None:
+        """The greedy policy of what was learnt, walked ``seconds`` of sim time, filmed."""
+        walker, policy = self.walker, self.learner.greedy_policy()
+        self.walking = self.learner.gait()
+        self.x0, until = walker.body.torso_x(), walker.data.time + seconds
+        walker.watch(self.grab, 1.0 / fps)
+        while walker.data.time < until - 1e-9:
+            walker.go(int(policy[walker.state]))
+        walker.watch(None)
 
 
 class GifWriter:

@@ -531,9 +531,15 @@ def rollout(policy: Sequence[int], trans: object, start: int, steps: int) -> lis
     """The ``steps + 1`` states visited by following ``policy`` on ``trans`` from ``start``."""
     trans = validate.transition_table(trans)
     policy = validate.policy(policy, trans.shape[0], trans.shape[1])
-    state = validate.state(start, trans.shape[0])
+    return _rollout(
+        policy, trans, validate.state(start, trans.shape[0]), validate.integer(steps, "steps", 0)
+    )
+
+
+def _rollout(policy: np.ndarray, trans: np.ndarray, state: int, steps: int) -> list[int]:
+    """:func:`rollout` of arguments already checked."""
     states = [state]
-    for _ in range(validate.integer(steps, "steps", 0)):
+    for _ in range(steps):
         state = int(trans[state, policy[state]])
         states.append(state)
     return states
@@ -543,7 +549,7 @@ def gait_cycle(policy: Sequence[int], trans: object, start: int = 0, rew: object
     """The cycle a deterministic policy settles into from ``start``, and its reward per step."""
     trans = validate.transition_table(trans)
     policy = validate.policy(policy, trans.shape[0], trans.shape[1])
-    states = rollout(policy, trans, start, trans.shape[0])
+    states = _rollout(policy, trans, validate.state(start, trans.shape[0]), trans.shape[0])
     first_repeat = next(i for i, s in enumerate(states) if s in states[:i])
     cycle_start = states.index(states[first_repeat])
     cycle = states[cycle_start:first_repeat]
