@@ -140,10 +140,12 @@ def q_options_given(args: argparse.Namespace) -> list[str]:
     return [_option(name) for name in names if getattr(args, name) is not None]
 
 
-def _add_reward(parser: argparse.ArgumentParser) -> None:
+def _add_reward(
+    parser: argparse.ArgumentParser, default: str | None = table.DEFAULT_REWARD
+) -> None:
     parser.add_argument(
         "--reward",
-        default=table.DEFAULT_REWARD,
+        default=default,
         metavar="PRESET|FILE",
         help=f"reward preset ({', '.join(table.REWARDS)}) or a .json/.csv file of 16 rows of 4 "
         f"numbers (default: {table.DEFAULT_REWARD})",
@@ -243,7 +245,7 @@ def _learn(commands: Commands) -> None:
         help="q: Q-learning; model: identify the sim's tables and solve them "
         "(sim only) (default: q)",
     )
-    _add_reward(learn)
+    _add_reward(learn, None)  # the table's: the sim's reward is its own (cli.cmd_learn)
     _add_gamma(learn)
     _add_q_settings(learn)
     _add_seed(learn)

@@ -298,6 +298,12 @@ def cmd_learn(args: argparse.Namespace) -> int:
     _check_plot(args)
     if args.env == "table" and args.method == "model":
         raise validate.InvalidArgumentError("--method model learns from the sim: add --env sim")
+    if args.env == "sim" and args.reward is not None:  # once ignored without a word
+        raise validate.InvalidArgumentError(
+            "--reward is the table's: in the sim the reward is metres walked minus "
+            "--fall-penalty (drop --reward, or learn with --env table)"
+        )
+    args.reward = table.DEFAULT_REWARD if args.reward is None else args.reward
     q = arguments.q_settings(args, args.env)
     args.steps = q.steps
     if args.out:
@@ -322,20 +328,20 @@ def _make_sim(args: argparse.Namespace) -> Any:
 def cmd_check(args: argparse.Namespace) -> int:
     from mjwalker import trials
 
-    sim = _make_sim(args)
-    rows = trials.check(sim)
+    walker = _make_sim(args)
+    rows = trials.check(walker)
     agree = trials.agreement(rows)
     payload = {
         "agree": agree,
         "total": len(rows),
-        "action_time": sim.action_time,
+        "action_time": walker.action_time,
         "rows": [row.summary() for row in rows],
-        "settings": asdict(sim.settings),
+        "settings": asdict(walker.settings),
     }
 
     def report() -> str:
         lines = [
-            f"sim vs table, every (state, action) from rest, action_time {sim.action_time} s",
+            f"sim vs table, every (state, action) from rest, action_time {walker.action_time} s",
             "state  action  move           expected  sim      dx  fell",
         ]
         for row in rows:
@@ -363,15 +369,15 @@ def cmd_walk(args: argparse.Namespace) -> int:
     from mjwalker import trials
 
     policy, source = _policy_from(args)
-    sim = _make_sim(args)
-    walked = trials.walk_cycles(sim, policy, args.cycles, args.start)
+    walker = _make_sim(args)
+    walked = trials.walk_cycles(walker, policy, args.cycles, args.start)
     payload = {
         key: value
         for key, value in walked.summary().items()
         if key not in ("states", "actions", "dx")
     }
-    payload.update(policy=policy.tolist(), source=source, action_time=sim.action_time)
-    payload["settings"] = asdict(sim.settings)
+    payload.update(policy=policy.tolist(), source=source, action_time=walker.action_time)
+    payload["settings"] = asdict(walker.settings)
     _emit(
         args,
         payload,

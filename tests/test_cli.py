@@ -56,6 +56,7 @@ def test_learn_saves_a_policy_that_reads_back(capsys, tmp_path):
         (["learn", "--env", "sim", "--steps", "-5"], "steps must be in 1..100000000"),
         (["learn", "--q0", "inf"], "q0 must be in"),
         (["learn", "--method", "model"], "--method model learns from the sim: add --env sim"),
+        (["learn", "--env", "sim", "--reward", "minimal"], "--reward is the table's"),
         (["walk-backwards"], "invalid choice"),
         (["walk", "--action-time", "0"], "action_time must be in (0, 10]"),
         (["walk", "--cycles", "0"], "cycles must be in 1..1000,"),
