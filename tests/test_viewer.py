@@ -199,19 +199,25 @@ def test_the_viewer_takes_every_duration_the_cli_takes(fake_window, seconds):
     assert shown.steps > 0 and fake_window.closed
 
 
+def failing_after(walker, moves, monkeypatch):
+    """Make ``walker.go`` raise a PhysicsError after ``moves`` actions; the actions taken."""
+    taken, real_go = [], walker.go
+
+    def go(action):
+        if len(taken) == moves:
+            raise PhysicsError("injected fault")
+        taken.append(action)
+        return real_go(action)
+
+    monkeypatch.setattr(walker, "go", go)
+    return taken
+
+
 def test_a_failure_after_the_window_opens_closes_it(fake_window, monkeypatch):
     from mjwalker.viewer import Viewer
 
     walker = sim.WalkerSim(1)
-    moves, real_go = [], walker.go
-
-    def go(action):
-        if len(moves) == 3:
-            raise PhysicsError("injected fault")
-        moves.append(action)
-        return real_go(action)
-
-    monkeypatch.setattr(walker, "go", go)
+    moves = failing_after(walker, 3, monkeypatch)
     with pytest.raises(PhysicsError, match="injected"):
         Viewer(walker, WALK, report=lambda line: None).run(5.0)
     assert fake_window.closed and len(moves) == 3
@@ -392,15 +398,7 @@ def test_a_failure_while_learning_in_the_window_closes_it(fake_window, monkeypat
     from mjwalker.viewer import LearningViewer
 
     walker = sim.WalkerSim(0)
-    moves, real_go = [], walker.go
-
-    def go(action):
-        if len(moves) == 3:
-            raise PhysicsError("injected fault")
-        moves.append(action)
-        return real_go(action)
-
-    monkeypatch.setattr(walker, "go", go)
+    failing_after(walker, 3, monkeypatch)
     learner = live.LiveLearner(walker, seed=0)
     with pytest.raises(PhysicsError, match="injected"):
         LearningViewer(walker, learner, speed=validate.MAX_SPEED, report=lambda line: None).run(5)
