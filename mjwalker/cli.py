@@ -112,8 +112,9 @@ def _learning_plot(
 def cmd_solve(args: argparse.Namespace) -> int:
     _check_plot(args)
     rew = table.rewards(args.reward)
-    policy, value = solvers.policy_iteration(table.TRANS, rew, args.gamma)
-    gait = solvers.gait_cycle(policy, table.TRANS, args.start, rew)
+    mdp = solvers.MDP.checked(table.TRANS, rew, args.gamma)
+    policy, value = mdp.solve()
+    gait = mdp.gait(policy, args.start)
     payload = {
         "policy": policy.tolist(),
         "value": value.tolist(),
@@ -623,9 +624,10 @@ def _demo_films(out_dir: Path, policy: Any) -> tuple[Path, Path]:
 def _demo_pictures(out_dir: Path, policy: Any, on_table: Any) -> tuple[Path, Path, Path]:
     """The gait's cartoon strip, the policy grid and Q-learning's curve and Q table."""
     rew = table.REWARDS[table.DEFAULT_REWARD]
-    gait = solvers.gait_cycle(policy, table.TRANS, 0, rew)
+    mdp = solvers.MDP.checked(table.TRANS, rew, GAMMA)
+    gait = mdp.gait(policy, 0)
     strip = cartoon.save_strip(gait.cycle + gait.cycle[:1], out_dir / "gait.png", gait.actions)
-    value = solvers.evaluate(policy, table.TRANS, rew, GAMMA)
+    value = mdp.evaluate(policy)
     title = f"policy iteration, reward walk, gamma {GAMMA}"
     grid = figures.save(_policy_grid(policy, value, 0, rew, title), out_dir / "policy_grid.png")
     learnt = on_table.result

@@ -91,17 +91,18 @@ def learn_on_table(
         **settings.options(),
     )
     wall_s = time.perf_counter() - started
-    optimal_policy, optimal_value = solvers.policy_iteration(table.TRANS, rew, gamma)
+    mdp = solvers.MDP.checked(table.TRANS, rew, gamma)  # the table, checked once
+    optimal = mdp.solve()
     return TableLearning(
         result=result,
         settings=settings,
-        gamma=gamma,
+        gamma=mdp.gamma,
         seed=seed,
         wall_s=wall_s,
-        value=solvers.evaluate(result.policy, table.TRANS, rew, gamma),
-        optimal_value=optimal_value,
-        gait=solvers.gait_cycle(result.policy, table.TRANS, start, rew),
-        optimal_gait=solvers.gait_cycle(optimal_policy, table.TRANS, start, rew),
+        value=mdp.evaluate(result.policy),
+        optimal_value=optimal.value,
+        gait=mdp.gait(result.policy, start),
+        optimal_gait=mdp.gait(optimal.policy, start),
     )
 
 

@@ -55,6 +55,53 @@ def greedy(q: np.ndarray, tolerance: float = TIE_TOLERANCE) -> np.ndarray:
     return np.argmax(q >= q.max(axis=1, keepdims=True) - tolerance, axis=1)
 
 
+@dataclass(frozen=True)
+class MDP:
+    """A deterministic table checked once (:meth:`checked`): next states, rewards and the
+    discount. Its solvers trust it, so a table carried through several of them (solve, evaluate,
+    walk its gait) is checked only where it entered."""
+
+    trans: np.ndarray  # (n_states, n_actions) next states
+    rew: np.ndarray  # (n_states, n_actions) rewards
+    gamma: float
+
+    @classmethod
+    def checked(cls, trans: object, rew: object, gamma: float) -> MDP:
+        trans, rew = _tables(trans, rew)
+        gamma = validate.gamma(gamma)
+        _check_value_scale(rew, gamma)
+        return cls(trans, rew, gamma)
+
+    def solve(self, *, tol: float = 1e-10, max_iterations: int = 100_000) -> Solution:
+        """:func:`policy_iteration` of this table."""
+        trans, rew, gamma = self.trans, self.rew, self.gamma
+        states = np.arange(trans.shape[0])
+        value = np.zeros(trans.shape[0])
+        policy = np.full(trans.shape[0], -1)
+        # Eq. (4)'s sweeps settle in a few rounds for the lab's tables; with gamma very close to
+        # 1 the finite-horizon policies may keep changing, so Howard's rounds take over after a
+        # while.
+        for _ in range(min(max_iterations, 16 + trans.shape[0])):
+            improved = greedy(rew + gamma * value[trans], _tie_tolerance(value))
+            if np.array_equal(improved, policy):
+                break
+            policy = improved
+            value = rew[states, policy] + gamma * value[trans[states, policy]]
+        return _howard(policy, trans, rew, gamma, tol, max_iterations)
+
+    def evaluate(self, policy: Sequence[int]) -> np.ndarray:
+        """:func:`evaluate` of ``policy`` on this table."""
+        return _evaluate(self._policy(policy), self.trans, self.rew, self.gamma)
+
+    def gait(self, policy: Sequence[int], start: int = 0) -> Gait:
+        """:func:`gait_cycle` of ``policy`` on this table, from ``start``, with its rewards."""
+        start = validate.state(start, self.trans.shape[0])
+        return _gait(self._policy(policy), self.trans, start, self.rew)
+
+    def _policy(self, policy: Sequence[int]) -> np.ndarray:
+        return validate.policy(policy, *self.trans.shape)
+
+
 def policy_iteration(
     trans: object, rew: object, gamma: float, *, tol: float = 1e-10, max_iterations: int = 100_000
 ) -> Solution:
@@ -70,21 +117,7 @@ def policy_iteration(
     another is better by more than that tolerance, so it ends in finitely many rounds for every
     gamma in (0, 1) and every reward matrix whose values stay below MAX_VALUE_SCALE.
     """
-    trans, rew = _tables(trans, rew)
-    gamma = validate.gamma(gamma)
-    _check_value_scale(rew, gamma)
-    states = np.arange(trans.shape[0])
-    value = np.zeros(trans.shape[0])
-    policy = np.full(trans.shape[0], -1)
-    # Eq. (4)'s sweeps settle in a few rounds for the lab's tables; with gamma very close to 1 the
-    # finite-horizon policies may keep changing, so Howard's rounds take over after a while.
-    for _ in range(min(max_iterations, 16 + trans.shape[0])):
-        improved = greedy(rew + gamma * value[trans], _tie_tolerance(value))
-        if np.array_equal(improved, policy):
-            break
-        policy = improved
-        value = rew[states, policy] + gamma * value[trans[states, policy]]
-    return _howard(policy, trans, rew, gamma, tol, max_iterations)
+    return MDP.checked(trans, rew, gamma).solve(tol=tol, max_iterations=max_iterations)
 
 
 def _tie_tolerance(value: np.ndarray) -> float:
@@ -145,11 +178,7 @@ def _evaluate(policy: np.ndarray, trans: np.ndarray, rew: np.ndarray, gamma: flo
 
 def evaluate(policy: Sequence[int], trans: object, rew: object, gamma: float) -> np.ndarray:
     """The exact discounted value of a deterministic policy on deterministic ``trans``."""
-    trans, rew = _tables(trans, rew)
-    gamma = validate.gamma(gamma)
-    _check_value_scale(rew, gamma)
-    policy = validate.policy(policy, trans.shape[0], trans.shape[1])
-    return _evaluate(policy, trans, rew, gamma)
+    return MDP.checked(trans, rew, gamma).evaluate(policy)
 
 
 # Q-learning keeps its per-step history (states, actions, rewards, explored) for runs of up to
@@ -549,7 +578,14 @@ def gait_cycle(policy: Sequence[int], trans: object, start: int = 0, rew: object
     """The cycle a deterministic policy settles into from ``start``, and its reward per step."""
     trans = validate.transition_table(trans)
     policy = validate.policy(policy, trans.shape[0], trans.shape[1])
-    states = _rollout(policy, trans, validate.state(start, trans.shape[0]), trans.shape[0])
+    start = validate.state(start, trans.shape[0])
+    rew = None if rew is None else validate.matrix(rew, "reward matrix", trans.shape)
+    return _gait(policy, trans, start, rew)
+
+
+def _gait(policy: np.ndarray, trans: np.ndarray, start: int, rew: np.ndarray | None) -> Gait:
+    """:func:`gait_cycle` of arguments already checked."""
+    states = _rollout(policy, trans, start, trans.shape[0])
     first_repeat = next(i for i, s in enumerate(states) if s in states[:i])
     cycle_start = states.index(states[first_repeat])
     cycle = states[cycle_start:first_repeat]
@@ -557,6 +593,5 @@ def gait_cycle(policy: Sequence[int], trans: object, start: int = 0, rew: object
     if rew is None:
         rate = float("nan")
     else:
-        rew = validate.matrix(rew, "reward matrix", trans.shape)
         rate = float(np.mean([rew[s, a] for s, a in zip(cycle, actions, strict=True)]))
     return Gait(states[:cycle_start], cycle, actions, rate)

@@ -161,3 +161,20 @@ def test_rollout_and_gait_cycle_prefix():
     assert solvers.rollout(policy, table.TRANS, 0, 3) == [0, 1, 2, 3]
     gait = solvers.gait_cycle(policy, table.TRANS, 0, WALK)
     assert gait.prefix == [0] and gait.cycle == WALK_CYCLE
+
+
+def test_a_table_checked_once_solves_evaluates_and_walks_as_the_functions_do():
+    rew = table.REWARDS["walk"]
+    mdp = solvers.MDP.checked(table.TRANS, rew, 0.9)
+    solved = mdp.solve()
+    expected = solvers.policy_iteration(table.TRANS, rew, 0.9)
+    assert np.array_equal(solved.policy, expected.policy)
+    assert np.array_equal(solved.value, expected.value)
+    assert np.array_equal(
+        mdp.evaluate(solved.policy), solvers.evaluate(solved.policy, table.TRANS, rew, 0.9)
+    )
+    assert mdp.gait(solved.policy, 1) == solvers.gait_cycle(solved.policy, table.TRANS, 1, rew)
+    with pytest.raises(InvalidArgumentError, match="gamma"):
+        solvers.MDP.checked(table.TRANS, rew, 1.0)
+    with pytest.raises(InvalidArgumentError, match="policy"):
+        mdp.evaluate([0] * 15)
