@@ -60,12 +60,22 @@ LEGS = table.LEG_NAMES
 LEG_JOINTS = [f"{leg}_{part}" for leg in LEGS for part in ("hip", "knee")]
 LEG_BODIES = [f"{leg}_{part}" for leg in LEGS for part in ("thigh", "shin")]
 FEET = [f"{leg}_foot" for leg in LEGS]
+# The model's named measurements (models/walker.xml's <sensor>): touch on each foot's site, the
+# torso site's position, velocity and acceleration, and each leg joint's angle, speed and force.
+FOOT_TOUCH = [f"{foot}_touch" for foot in FEET]
+TORSO_SENSORS = ["torso_pos", "torso_linvel", "torso_accel"]
+SENSORS = [
+    *FOOT_TOUCH,
+    *TORSO_SENSORS,
+    *(f"{joint}_{kind}" for kind in ("pos", "vel", "frc") for joint in LEG_JOINTS),
+]
 # What Body reads from a model; load_model checks that a scene has them all.
 WALKER_ELEMENTS = {
     "joint": ["rootx", "rootz", *LEG_JOINTS],
     "actuator": LEG_JOINTS,
     "body": ["torso"],
     "geom": ["floor", "torso", *FEET],
+    "sensor": SENSORS,
 }
 
 
@@ -203,6 +213,12 @@ class Body:
         self.floor = model.geom("floor").id
         self.torso_geom = model.geom("torso").id
         self.feet = np.array([model.geom(name).id for name in FEET])
+        self._sensors = {
+            name: slice(
+                model.sensor(name).adr[0], model.sensor(name).adr[0] + model.sensor(name).dim[0]
+            )
+            for name in SENSORS
+        }
 
     # The torso is read from qpos, not xpos: after mj_step, xpos still holds the previous step.
     def torso_x(self, qpos: np.ndarray | None = None) -> float:
@@ -225,6 +241,26 @@ class Body:
     def foot_heights(self) -> np.ndarray:
         """Height of the bottom of each foot over the floor (right, left), m."""
         return self.data.geom_xpos[self.feet, 2] - poses.FOOT_RADIUS
+
+    # Sensors are computed in mj_step's forward pass, before it integrates: after a step they
+    # describe the state the step started from, as the contacts and actuator forces do.
+    def sensor(self, name: str) -> np.ndarray:
+        """The reading of the model's sensor ``name`` (one of :data:`SENSORS`)."""
+        return self.data.sensordata[self._sensors[name]].copy()
+
+    def foot_forces(self) -> np.ndarray:
+        """Normal force on each foot (right, left) from its touch sensor, N; 0 in the air."""
+        return np.array([self.data.sensordata[self._sensors[name]][0] for name in FOOT_TOUCH])
+
+    def actuator_forces(self) -> np.ndarray:
+        """``[right_hip, right_knee, left_hip, left_knee]`` servo torques, N m."""
+        return np.array(
+            [self.data.sensordata[self._sensors[f"{joint}_frc"]][0] for joint in LEG_JOINTS]
+        )
+
+    def torso_acceleration(self) -> np.ndarray:
+        """The torso's accelerometer (x, y, z in its frame), m/s^2; 1 g up at rest."""
+        return self.sensor("torso_accel")
 
     def floor_pairs(self) -> np.ndarray:
         """``(n, 2)`` geom ids of the contacts that touch the floor."""

@@ -51,6 +51,11 @@
         <geom type="sphere" size="0.03" pos="0 0 -0.25" mass="0.05" contype="1" conaffinity="1"
               condim="3" friction="1 0.005 0.0001" solref="0.005 1" group="2"/>
       </default>
+      <default class="foot_touch">
+        <!-- A touch sensor's zone: the foot sphere and a 2 mm shell round it. Group 5 is hidden
+             in MuJoCo's renderer and viewer by default, so pictures stay as they were. -->
+        <site type="sphere" size="0.032" pos="0 0 -0.25" group="5"/>
+      </default>
     </default>
   </default>
 
@@ -58,6 +63,7 @@
     <body name="torso" pos="0 0 0.5" childclass="walker">
       <joint name="rootx" type="slide" axis="1 0 0" damping="0" armature="0"/>
       <joint name="rootz" type="slide" axis="0 0 1" damping="0" armature="0"/>
+      <site name="torso" group="5"/>
       <geom name="torso" type="box" size="0.15 0.12 0.05" pos="0 0 0.05" mass="4"
             contype="1" conaffinity="1" rgba="0.3 0.4 0.6 1"/>
       <geom name="nose" type="sphere" size="0.03" pos="0.16 0 0.05" mass="0" rgba="0.9 0.9 0.9 1"/>
@@ -70,6 +76,7 @@
           <joint name="right_knee" class="knee" axis="0 -1 0"/>
           <geom name="right_shin" class="shin" rgba="0.85 0.3 0.25 1"/>
           <geom name="right_foot" class="foot" rgba="0.5 0.15 0.1 1"/>
+          <site name="right_foot" class="foot_touch"/>
         </body>
       </body>
       <body name="left_thigh" pos="0 0.08 0">
@@ -79,6 +86,7 @@
           <joint name="left_knee" class="knee" axis="0 -1 0"/>
           <geom name="left_shin" class="shin" rgba="0.25 0.45 0.85 1"/>
           <geom name="left_foot" class="foot" rgba="0.1 0.2 0.5 1"/>
+          <site name="left_foot" class="foot_touch"/>
         </body>
       </body>
     </body>
@@ -90,6 +98,31 @@
     <position name="left_hip" class="hip" joint="left_hip"/>
     <position name="left_knee" class="knee" joint="left_knee"/>
   </actuator>
+
+  <!-- Measurements, each named after what it measures. Sensors are computed in mj_step's forward
+       pass, before integration: after a step they describe the state the step started from, one
+       step behind qpos/qvel (mjwalker.body.Body reads the torso and the joint angles from qpos for
+       that reason). They do not change the dynamics: the physics is bit-identical with or
+       without them. -->
+  <sensor>
+    <touch name="right_foot_touch" site="right_foot"/>
+    <touch name="left_foot_touch" site="left_foot"/>
+    <framepos name="torso_pos" objtype="site" objname="torso"/>
+    <framelinvel name="torso_linvel" objtype="site" objname="torso"/>
+    <accelerometer name="torso_accel" site="torso"/>
+    <jointpos name="right_hip_pos" joint="right_hip"/>
+    <jointpos name="right_knee_pos" joint="right_knee"/>
+    <jointpos name="left_hip_pos" joint="left_hip"/>
+    <jointpos name="left_knee_pos" joint="left_knee"/>
+    <jointvel name="right_hip_vel" joint="right_hip"/>
+    <jointvel name="right_knee_vel" joint="right_knee"/>
+    <jointvel name="left_hip_vel" joint="left_hip"/>
+    <jointvel name="left_knee_vel" joint="left_knee"/>
+    <actuatorfrc name="right_hip_frc" actuator="right_hip"/>
+    <actuatorfrc name="right_knee_frc" actuator="right_knee"/>
+    <actuatorfrc name="left_hip_frc" actuator="left_hip"/>
+    <actuatorfrc name="left_knee_frc" actuator="left_knee"/>
+  </sensor>
 
   <keyframe>
     <!-- state 3 of mjwalker.table: right leg down & forward, left leg down & back, on the floor -->

@@ -97,3 +97,55 @@ def test_models_ship_inside_the_wheel(tmp_path):
     (wheel,) = tmp_path.glob("mjwalker-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
     assert {"mjwalker/models/scene.xml", "mjwalker/models/walker.xml"} <= set(names)
+
+
+def test_every_measurement_is_a_named_sensor(model):
+    assert [model.sensor(i).name for i in range(model.nsensor)] == body.SENSORS
+    assert all(model.site(i).name for i in range(model.nsite))
+    assert (model.site_group == 5).all()  # hidden in pictures: renders stay as they were
+
+
+def without_sensors(tmp_path: Path) -> mujoco.MjModel:
+    folder = tmp_path / "models"
+    folder.mkdir()
+    for name in ("scene.xml", "walker.xml"):
+        text = (body.model_dir() / name).read_text()
+        start, end = text.find("<sensor>"), text.find("</sensor>")
+        if start >= 0:
+            text = text[:start] + text[end + len("</sensor>") :]
+        (folder / name).write_text(text)
+    return mujoco.MjModel.from_xml_path(str(folder / "scene.xml"))
+
+
+def test_sensors_leave_the_physics_bit_identical(model, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    bare = without_sensors(tmp_path)
+    assert bare.nsensor == 0 and bare.nq == model.nq
+    low, high = model.actuator_ctrlrange.T
+    controls = np.random.default_rng(1).uniform(low, high, (100, model.nu))
+    ends = []
+    for m in (model, bare):
+        data = mujoco.MjData(m)
+        mujoco.mj_resetDataKeyframe(m, data, m.key("home").id)
+        for ctrl in controls:
+            data.ctrl[:] = ctrl
+            mujoco.mj_step(m, data, 20)
+        ends.append((data.qpos.tobytes(), data.qvel.tobytes(), data.qacc_warmstart.tobytes()))
+    assert ends[0] == ends[1]
+
+
+def test_body_reads_its_sensors(model):
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    mujoco.mj_step(model, data, 500)  # stand still on both feet
+    walker_body = body.Body(model, data)
+    # Both feet carry the body's weight, shared between them.
+    weight = float(model.body_mass.sum()) * body.gravity(model)
+    np.testing.assert_allclose(walker_body.foot_forces().sum(), weight, rtol=0.02)
+    assert walker_body.actuator_forces().tobytes() == data.actuator_force.tobytes()
+    np.testing.assert_allclose(walker_body.torso_acceleration(), [0, 0, 9.81], atol=0.05)
+    # One step behind qpos: the sensors describe the state the last step started from.
+    mujoco.mj_forward(model, data)
+    angles = [walker_body.sensor(f"{joint}_pos")[0] for joint in body.LEG_JOINTS]
+    assert np.array(angles).tobytes() == walker_body.joint_angles().tobytes()
+    assert walker_body.sensor("torso_pos")[0] == walker_body.torso_x()
