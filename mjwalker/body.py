@@ -37,6 +37,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+from mujoco import rollout
 
 from mjwalker import poses, table
 from mjwalker.errors import InvalidArgumentError, InvalidModelError, ModelNotFoundError
@@ -332,6 +333,11 @@ def physics_fault(body: Body) -> str:
 # -- one action ------------------------------------------------------------------------------------
 
 Advance = Callable[[int], None]  # steps the physics n times
+# Steps the physics once per row of (n, nu) controls in one call; False (nothing stepped) where
+# it cannot, for the caller to step them in Python.
+Stepper = Callable[[np.ndarray], bool]
+FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
+CTRL = mujoco.mjtState.mjSTATE_CTRL.value
 
 
 @dataclass(frozen=True)
@@ -374,6 +380,21 @@ def action_steps(action_time: float, timestep: float) -> ActionSteps:
     return steps
 
 
+def move_controls(
+    body: Body, leg: int, start_pose: int, end_pose: int, steps: ActionSteps, ctrl: np.ndarray
+) -> np.ndarray:
+    """``(steps.total, nu)`` actuator targets, one row per physics step, that
+    :meth:`Body.move_leg` sets from targets ``ctrl``: the other leg keeps its targets in ``ctrl``
+    (its commanded poses), the moving leg's are overwritten chunk by chunk."""
+    rows = np.tile(ctrl, (steps.total, 1))
+    moving = body.leg_ctrl[2 * leg : 2 * leg + 2]
+    row = 0
+    for targets, n_steps in steps.targets(start_pose, end_pose):
+        rows[row : row + n_steps, moving] = targets
+        row += n_steps
+    return rows
+
+
 def action_controls(body: Body, state: int, action: int, steps: ActionSteps) -> np.ndarray:
     """``(steps.total, nu)`` actuator targets of one action from rest in ``state``, as
     :func:`take_action` sets them, for stepping it natively (``mujoco.rollout``)."""
@@ -382,12 +403,53 @@ def action_controls(body: Body, state: int, action: int, steps: ActionSteps) -> 
     targets[body.leg_ctrl] = np.concatenate(
         [poses.pose_targets(pose) for pose in table.decode(state)]
     )
-    moving = body.leg_ctrl[2 * leg : 2 * leg + 2]
-    rows = []
-    for leg_targets, n_steps in steps.targets(start_pose, end_pose):
-        targets[moving] = leg_targets
-        rows.extend([targets.copy()] * n_steps)
-    return np.array(rows)
+    return move_controls(body, leg, start_pose, end_pose, steps, targets)
+
+
+class NativeStepper:
+    """Steps one MjData through a control array in one ``mujoco.rollout`` call, leaving it as
+    ``mj_step`` row by row would: state, warm start, contacts, sensors, ``warning`` and time.
+
+    ``mujoco.rollout`` stops at a MuJoCo warning, where a Python loop steps on (and MuJoCo's reset
+    on a bad state zeroes the controls until the loop sets them again); then the data is put back
+    as it was and the call says so, for the caller to step the action in Python.
+    """
+
+    def __init__(self) -> None:
+        self._runner: rollout.Rollout | None = None  # made on first use: it does not pickle
+
+    def __getstate__(self) -> dict:
+        return {}
+
+    def __setstate__(self, state: dict) -> None:
+        self._runner = None
+
+    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData, controls: np.ndarray) -> bool:
+        """Step ``data`` once per row of ``controls``; False (and ``data`` untouched) where MuJoCo
+        warned."""
+        if self._runner is None:
+            self._runner = rollout.Rollout(nthread=0)
+        start = np.empty((1, mujoco.mj_stateSize(model, FULL)))
+        mujoco.mj_getState(model, data, start[0], FULL)
+        warm, ctrl = data.qacc_warmstart.copy(), data.ctrl.copy()
+        self._runner.rollout(
+            [model],
+            [data],
+            nstep=len(controls),
+            control_spec=CTRL,
+            initial_state=start,
+            initial_warmstart=warm[None],
+            control=np.ascontiguousarray(controls[None]),
+            state=None,
+            sensordata=None,
+            skip_checks=True,
+        )
+        if not data.warning.number.any():
+            return True
+        mujoco.mj_setState(model, data, start[0], FULL)
+        data.qacc_warmstart[:], data.ctrl[:] = warm, ctrl
+        data.warning.number[:] = 0  # as every action starts: a warning blocks the next one
+        return False
 
 
 @dataclass(frozen=True)
@@ -446,13 +508,20 @@ def take_action(
     read_state: Callable[[np.ndarray], int],
     fall_penalty: float,
     check: Callable[[], None] | None = None,
+    native: Stepper | None = None,
 ) -> Transition:
     """Do ``action`` from ``state`` on ``body`` and describe it: ease the moving leg in and hold
-    it (``advance(n)`` steps the physics), call ``check()`` (which raises on a physics fault),
-    read the state with ``read_state(joint_angles)`` and describe the transition."""
+    it, call ``check()`` (which raises on a physics fault), read the state with
+    ``read_state(joint_angles)`` and describe the transition. Given ``native``, the action's
+    :func:`move_controls` are stepped by ``native(controls)`` in one call, bit-identically;
+    otherwise (or where it cannot) ``advance(n)`` steps the physics between target updates."""
     leg, start_pose, end_pose = table.LEG_MOVES[state][action]
     before = body.reading()
-    body.move_leg(leg, start_pose, end_pose, steps, advance)
+    stepped = native is not None and native(
+        move_controls(body, leg, start_pose, end_pose, steps, body.data.ctrl)
+    )
+    if not stepped:
+        body.move_leg(leg, start_pose, end_pose, steps, advance)
     if check is not None:
         check()
     after = body.reading()

@@ -22,6 +22,7 @@ import numpy as np
 from mjwalker import poses, table, validate
 from mjwalker.body import (
     Body,
+    NativeStepper,
     Transition,
     action_steps,
     load_model,
@@ -97,6 +98,7 @@ class WalkerSim(SettingsView):
         self.data = mujoco.MjData(self.model)
         self.body = Body(self.model, self.data)
         self._observer: Callable[[], None] | None = None
+        self._native = NativeStepper()
         self.np_random = np.random.default_rng(validate.seed(seed))
         self.configure(settings, **changes)
 
@@ -202,6 +204,7 @@ class WalkerSim(SettingsView):
             read_state=self.read_state,
             fall_penalty=self.fall_penalty,
             check=self._check_physics,
+            native=self._step_natively if self._observer is None else None,
         )
         self.last, self._state = moved, moved.next_state
         return moved.next_state, moved.reward
@@ -223,6 +226,10 @@ class WalkerSim(SettingsView):
             ),
         )
         self._steps_to_observation = 0
+
+    def _step_natively(self, controls: np.ndarray) -> bool:
+        """The whole action in one ``mujoco.rollout`` call (nothing watches between steps)."""
+        return self._native(self.model, self.data, controls)
 
     def _advance(self, n_steps: int) -> None:
         if self._observer is None:

@@ -182,3 +182,84 @@ def test_same_seed_gives_bit_identical_results_across_processes():
         for _ in range(2)
     ]
     assert prints[0] == prints[1] and len(prints[0].strip()) == 64
+
+
+# -- the native path: one mujoco.rollout call per action, bit-identical to the Python loop ------
+
+
+def looping(**changes) -> sim.WalkerSim:
+    """A sim that steps each action in Python: anything watching it takes the loop."""
+    walker = sim.WalkerSim(**changes)
+    walker.watch(lambda: None, period=validate_period(walker))
+    return walker
+
+
+def validate_period(walker: sim.WalkerSim) -> float:
+    return 7 * walker.model.opt.timestep  # 7 steps: splits the chunks off their boundaries
+
+
+def outcome(walker: sim.WalkerSim, step: tuple[int, float]) -> tuple:
+    data = walker.data
+    return (
+        step,
+        walker.last,
+        data.qpos.tobytes(),
+        data.qvel.tobytes(),
+        data.qacc_warmstart.tobytes(),
+        data.ctrl.tobytes(),
+        data.time,
+        data.ncon,
+        data.contact.geom[: data.ncon].tobytes(),
+        data.sensordata.tobytes(),
+    )
+
+
+def assert_same_runs(native: sim.WalkerSim, loop: sim.WalkerSim, episodes) -> int:
+    """Run ``episodes`` (start state, actions) on both sims; every outcome must match."""
+    assert native._observer is None and loop._observer is not None
+    count = 0
+    for start, actions in episodes:
+        assert native.reset(start) == loop.reset(start)
+        for action in actions:
+            assert outcome(native, native.go(action)) == outcome(loop, loop.go(action))
+            count += 1
+    return count
+
+
+def test_native_steps_are_bit_identical_to_the_loop_on_all_64_pairs():
+    pairs = [(s, [a]) for s in range(table.N_STATES) for a in range(table.N_ACTIONS)]
+    assert assert_same_runs(sim.WalkerSim(), looping(), pairs) == 64
+
+
+def test_native_steps_are_bit_identical_to_the_loop_on_a_160_action_walk():
+    from mjwalker import trials
+
+    policy = trials.table_walk_policy()
+    walker = sim.WalkerSim()
+    state, actions = walker.reset(1), []
+    for _ in range(160):
+        actions.append(int(policy[state]))
+        state = table.TRANS[state][actions[-1]]
+    assert assert_same_runs(walker, looping(), [(1, actions)]) == 160
+
+
+def test_native_steps_are_bit_identical_to_the_loop_on_2000_random_actions_with_noise():
+    # Joint noise: the commanded targets of the leg that stays can differ from the read poses.
+    rng = np.random.default_rng(18)
+    episodes = [(int(rng.integers(16)), rng.integers(4, size=50).tolist()) for _ in range(40)]
+    native = sim.WalkerSim(seed=5, joint_noise=0.2, friction=0.6)
+    loop = looping(seed=5, joint_noise=0.2, friction=0.6)
+    assert assert_same_runs(native, loop, episodes) == 2000
+
+
+def test_a_fault_ends_the_native_path_as_it_ends_the_loop(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working folder on warnings
+    ends = []
+    for walker in (sim.WalkerSim(1), looping(state=1)):
+        break_physics(walker)
+        with pytest.raises(PhysicsError, match="BADQVEL"):
+            walker.go(1)
+        ends.append(
+            (walker.data.qpos.tobytes(), walker.data.time, walker.data.warning.number.tobytes())
+        )
+    assert ends[0] == ends[1]
