@@ -1,7 +1,8 @@
 """mjwalker's speed, measured side by side: every figure is a ratio taken in one run.
 
-- the sim loop (WalkerSim.go) against MuJoCo's raw limit: mj_step on the same model and data for
-  the same physics steps and controls, with no Python work between control updates;
+- the sim loop (WalkerSim.go, one mujoco.rollout call per action) against MuJoCo's raw limit:
+  mj_step on the same model and data for the same physics steps and controls, with no Python
+  work between control updates;
 - batched probing with mujoco.rollout on 2 threads against 1;
 - policy iteration and Q-learning on the table against pymdptoolbox and the lab's pure-Python way;
 - offscreen rendering against MuJoCo's default Renderer settings;
@@ -112,7 +113,7 @@ def sim_loop(transitions: int, repeats: int) -> None:
     report(
         "sim loop: go() vs raw mj_step",
         raw_time / go_time,
-        0.9,
+        0.95,
         f"{transitions / go_time:.0f} vs {transitions / raw_time:.0f} transitions/s, "
         f"{walker.n_substeps} physics steps each",
     )
