@@ -1,0 +1,184 @@
+"""Many bodies stepped together: ``WalkerBatch``.
+
+Each body is a :class:`mjwalker.sim.WalkerSim` of its own (its physics variation, its seed, its
+MjModel and MjData), so body ``i`` is bit-identical to ``WalkerSim(**settings, **variations[i],
+seed=batch.seeds[i])`` given the same actions. ``go`` steps every body's action natively (one
+``mujoco.rollout`` call per body, see :class:`mjwalker.body.NativeStepper`) on a pool of
+``nthread`` threads: MuJoCo releases Python's lock while it steps, so the bodies run in
+parallel, and each is described by :func:`mjwalker.body.describe` as ``WalkerSim.go`` describes
+it. The thread count never changes a result: each body is stepped by one thread at a time, in
+its own data.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, TypeVar
+
+import numpy as np
+
+from mjwalker import validate
+from mjwalker.body import Transition
+from mjwalker.errors import InvalidArgumentError, MjwalkerError
+from mjwalker.settings import SimSettings
+from mjwalker.sim import WalkerSim
+
+T = TypeVar("T")
+MAX_BODIES = 100_000
+MAX_THREADS = 256
+
+
+@dataclass(frozen=True)
+class BatchTransitions:
+    """The last action of every body, as arrays of length ``n`` (``WalkerBatch.last``)."""
+
+    dx: np.ndarray  # m, forward torso displacement
+    fell: np.ndarray  # bool: went from standing to down during the action
+    fallen: np.ndarray  # bool: down after it
+    torso_x: np.ndarray  # m, after the action
+    torso_z: np.ndarray  # m, after the action
+    next_state: np.ndarray  # the state read after the action
+    expected: np.ndarray  # the table's next state
+    reward: np.ndarray
+
+    @classmethod
+    def of(cls, transitions: Sequence[Transition]) -> BatchTransitions:
+        return cls(
+            **{
+                item.name: np.array([getattr(moved, item.name) for moved in transitions])
+                for item in fields(cls)
+            }
+        )
+
+
+def body_seeds(seed: int | None, n: int) -> list[int]:
+    """``n`` independent seeds drawn from ``seed`` (fresh entropy when ``None``)."""
+    return np.random.SeedSequence(validate.seed(seed)).generate_state(n).tolist()
+
+
+class WalkerBatch:
+    """``n`` walker bodies stepped together: ``reset(states)`` and ``go(actions) -> (states,
+    rewards)``, with ``last`` as :class:`BatchTransitions`.
+
+    Args:
+        n: how many bodies.
+        nthread: threads stepping them (default: the machine's cores); results do not depend
+            on it.
+        seed: draws each body's seed (``seeds``), which seeds its joint-reading noise and
+            ``"random"`` start states.
+        variations: one dict of :class:`~mjwalker.settings.SimSettings` fields per body (e.g.
+            from :func:`mjwalker.settings.draw_variation`), over ``settings``.
+        state, model_path, settings: as for ``WalkerSim``, shared by all bodies.
+    """
+
+    def __init__(
+        self,
+        n: int,
+        *,
+        nthread: int | None = None,
+        seed: int | None = None,
+        variations: Sequence[Mapping[str, Any]] | None = None,
+        state: int = 0,
+        model_path: str | Path | None = None,
+        **settings: Any,
+    ):
+        self.n = validate.integer(n, "n", 1, MAX_BODIES)
+        self.nthread = validate.integer(
+            os.cpu_count() or 1 if nthread is None else nthread, "nthread", 1, MAX_THREADS
+        )
+        variations = [{}] * self.n if variations is None else list(variations)
+        if len(variations) != self.n:
+            raise InvalidArgumentError(
+                f"variations has {len(variations)} entries for {self.n} bodies: give one per body"
+            )
+        self.seeds = body_seeds(seed, self.n)
+        first = WalkerSim(state, model_path=model_path, settings=SimSettings.of(None, **settings))
+        self.sims = [
+            self._body(first, i, {**settings, **dict(variation)})
+            for i, variation in enumerate(variations)
+        ]
+        self._pool = ThreadPoolExecutor(self.nthread) if self.nthread > 1 else None
+        self.last: BatchTransitions | None = None
+
+    def _body(self, first: WalkerSim, i: int, changes: dict[str, Any]) -> WalkerSim:
+        """Body ``i``: a copy of ``first`` (the model loads once), seeded and configured as a
+        fresh ``WalkerSim(**changes, seed=seeds[i])`` is."""
+        walker = copy.deepcopy(first)
+        walker.np_random = np.random.default_rng(self.seeds[i])
+        try:
+            walker.configure(SimSettings.of(None, **changes))
+        except MjwalkerError as error:
+            raise type(error)(f"body {i}: {error}") from None
+        return walker
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown()
+
+    def __enter__(self) -> WalkerBatch:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    @property
+    def states(self) -> np.ndarray:
+        """The state each body last read."""
+        return np.array([walker.state for walker in self.sims])
+
+    def reset(self, states: object = None) -> np.ndarray:
+        """Put every body into its state (``None``: its start state; one state or "random" for
+        all, or one per body), at rest at x = 0; returns the states."""
+        starts = self._per_body(states, "states")
+        self.last = None
+        return np.array(self._each(lambda i: self.sims[i].reset(starts[i])))
+
+    def go(self, actions: object) -> tuple[np.ndarray, np.ndarray]:
+        """Take one action on every body (``actions``: one per body); returns the states read
+        and the rewards. An error names the first body that failed; the others have acted."""
+        actions = self._per_body(actions, "actions", single=False)
+        checked = [self._checked(validate.action, a, i) for i, a in enumerate(actions)]
+        self._each(lambda i: self.sims[i].go(checked[i]))
+        self.last = BatchTransitions.of([walker.last for walker in self.sims])
+        return self.last.next_state.copy(), self.last.reward.copy()
+
+    def _per_body(self, values: object, name: str, single: bool = True) -> list:
+        if single and (values is None or isinstance(values, int | str | np.integer)):
+            return [values] * self.n
+        values = list(np.asarray(values, dtype=object).ravel()) if values is not None else []
+        if len(values) != self.n:
+            raise InvalidArgumentError(
+                f"{name} has {len(values)} entries for {self.n} bodies: give one per body"
+            )
+        return values
+
+    @staticmethod
+    def _checked(check: Callable[[object], T], value: object, i: int) -> T:
+        try:
+            return check(value)
+        except MjwalkerError as error:
+            raise type(error)(f"body {i}: {error}") from None
+
+    def _each(self, call: Callable[[int], T]) -> list[T]:
+        """``call(i)`` for every body, on the pool; every call completes, then the first error
+        is raised, naming its body."""
+        if self._pool is None:
+            outcomes = [_outcome(call, i) for i in range(self.n)]
+        else:
+            outcomes = list(self._pool.map(lambda i: _outcome(call, i), range(self.n)))
+        for i, (error, _) in enumerate(outcomes):
+            if error is not None:
+                raise type(error)(f"body {i}: {error}") from None
+        return [result for _, result in outcomes]
+
+
+def _outcome(call: Callable[[int], T], i: int) -> tuple[MjwalkerError | None, T | None]:
+    try:
+        return None, call(i)
+    except MjwalkerError as error:
+        return error, None

@@ -1,0 +1,87 @@
+"""WalkerBatch (mjwalker.batch): many bodies, each bit-identical to its own WalkerSim."""
+
+import numpy as np
+import pytest
+
+from mjwalker import settings, sim
+from mjwalker.batch import WalkerBatch
+from mjwalker.errors import InvalidArgumentError, PhysicsError
+
+VARIATIONS = [
+    {},
+    {"friction": 0.7, "slope": 3.0},
+    {"joint_noise": 0.2},
+    {"torso_mass_scale": 1.2, "kp_scale": 0.8},
+    {"leg_mass_scale": 1.3, "timestep": 0.0005},
+]
+ACTIONS = np.random.default_rng(18).integers(4, size=(30, len(VARIATIONS)))
+
+
+def run(batch: WalkerBatch) -> list:
+    batch.reset(1)
+    record = []
+    for actions in ACTIONS:
+        states, rewards = batch.go(actions)
+        record.append(
+            (
+                states.tobytes(),
+                rewards.tobytes(),
+                batch.last.torso_x.tobytes(),
+                batch.last.fell.tobytes(),
+            )
+        )
+        record.append(b"".join(w.data.qpos.tobytes() + w.data.qvel.tobytes() for w in batch.sims))
+    return record
+
+
+def test_thread_count_never_changes_a_result():
+    one = run(WalkerBatch(len(VARIATIONS), nthread=1, seed=4, variations=VARIATIONS))
+    with WalkerBatch(len(VARIATIONS), nthread=2, seed=4, variations=VARIATIONS) as batch:
+        assert run(batch) == one
+
+
+def test_each_body_is_bit_identical_to_its_own_walkersim():
+    batch = WalkerBatch(len(VARIATIONS), nthread=2, seed=9, variations=VARIATIONS, fall_penalty=2)
+    run(batch)
+    for i, variation in enumerate(VARIATIONS):
+        walker = sim.WalkerSim(1, seed=batch.seeds[i], fall_penalty=2, **variation)
+        steps = [walker.go(int(action)) for action in ACTIONS[:, i]]
+        assert steps[-1] == (batch.states[i], batch.last.reward[i]) and len(steps) == len(ACTIONS)
+        assert walker.data.qpos.tobytes() == batch.sims[i].data.qpos.tobytes()
+        assert walker.last.torso_x == batch.last.torso_x[i]
+    assert batch.last.dx.shape == (len(VARIATIONS),) and batch.last.fell.dtype == bool
+
+
+def test_drawn_variations_and_random_starts_come_from_the_seed():
+    rng = np.random.default_rng(2)
+    variations = [settings.draw_variation(rng) for _ in range(3)]
+    starts = [WalkerBatch(3, nthread=1, seed=5, variations=variations) for _ in "ab"]
+    assert starts[0].seeds == starts[1].seeds
+    assert starts[0].reset("random").tolist() == starts[1].reset("random").tolist()
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda: WalkerBatch(0), "n must be"),
+        (lambda: WalkerBatch(2, variations=[{}]), "variations has 1 entries for 2 bodies"),
+        (lambda: WalkerBatch(2, variations=[{}, {"friction": -1}]), r"^body 1: friction"),
+        (lambda: WalkerBatch(2, nthread=1).go([0, 7]), r"^body 1: action"),
+        (lambda: WalkerBatch(2, nthread=1).go([0]), "actions has 1 entries for 2 bodies"),
+        (lambda: WalkerBatch(2, nthread=1).reset([1, 99]), r"^body 1: state"),
+    ],
+)
+def test_bad_input_is_one_line_naming_the_body(make, message):
+    with pytest.raises(InvalidArgumentError, match=message) as error:
+        make()
+    assert "\n" not in str(error.value)
+
+
+def test_a_fault_names_its_body_and_the_others_act(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working folder on warnings
+    batch = WalkerBatch(3, nthread=2)
+    batch.reset(1)
+    batch.sims[2].data.qvel[:] = np.nan
+    with pytest.raises(PhysicsError, match=r"^body 2: MuJoCo warned"):
+        batch.go([1, 1, 1])
+    assert [w.last.next_state for w in batch.sims[:2]] == [2, 2]
