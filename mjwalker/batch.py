@@ -12,7 +12,6 @@ its own data.
 
 from __future__ import annotations
 
-import copy
 import os
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -20,10 +19,11 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, TypeVar
 
+import mujoco
 import numpy as np
 
 from mjwalker import validate
-from mjwalker.body import Transition
+from mjwalker.body import Transition, load_model
 from mjwalker.errors import InvalidArgumentError, MjwalkerError
 from mjwalker.settings import SimSettings
 from mjwalker.sim import WalkerSim
@@ -98,23 +98,23 @@ class WalkerBatch:
             )
         self.seeds = body_seeds(seed, self.n)
         first = WalkerSim(state, model_path=model_path, settings=SimSettings.of(None, **settings))
+        nominal = load_model(model_path, textures=False)  # 25 kB a body, not 5 MB
         self.sims = [
-            self._body(first, i, {**settings, **dict(variation)})
+            self._body(first, nominal, i, {**settings, **dict(variation)})
             for i, variation in enumerate(variations)
         ]
         self._pool = ThreadPoolExecutor(self.nthread) if self.nthread > 1 else None
         self.last: BatchTransitions | None = None
 
-    def _body(self, first: WalkerSim, i: int, changes: dict[str, Any]) -> WalkerSim:
-        """Body ``i``: a copy of ``first`` (the model loads once), seeded and configured as a
-        fresh ``WalkerSim(**changes, seed=seeds[i])`` is."""
-        walker = copy.deepcopy(first)
-        walker.np_random = np.random.default_rng(self.seeds[i])
+    def _body(
+        self, first: WalkerSim, nominal: mujoco.MjModel, i: int, changes: dict[str, Any]
+    ) -> WalkerSim:
+        """Body ``i``: ``first``'s twin on ``nominal``, as ``WalkerSim(**changes,
+        seed=seeds[i])``."""
         try:
-            walker.configure(SimSettings.of(None, **changes))
+            return first.twin(self.seeds[i], SimSettings.of(None, **changes), nominal)
         except MjwalkerError as error:
             raise type(error)(f"body {i}: {error}") from None
-        return walker
 
     def close(self) -> None:
         if self._pool is not None:

@@ -98,13 +98,15 @@ def model_dir() -> Path:
     )
 
 
-def load_model(path: str | Path | None = None) -> mujoco.MjModel:
-    """The MJCF scene at ``path`` (default: the packaged one), checked to hold the walker."""
+def load_model(path: str | Path | None = None, *, textures: bool = True) -> mujoco.MjModel:
+    """The MJCF scene at ``path`` (default: the packaged one), checked to hold the walker.
+    ``textures=False`` leaves out its textures, which only pictures use: the packaged scene's
+    model shrinks from 5 MB to 25 kB, with bit-identical physics (for many bodies at once)."""
     path = Path(path) if path is not None else model_dir() / "scene.xml"
     if not path.is_file():
         raise ModelNotFoundError(f"{path}: model file not found; pass an existing MJCF file")
     try:
-        model = mujoco.MjModel.from_xml_path(str(path))
+        model = mujoco.MjModel.from_xml_path(str(path)) if textures else _untextured(path)
     except ValueError as error:  # MuJoCo's parse and compile errors, over several lines
         lines = [line.strip() for line in str(error).splitlines() if line.strip()]
         raise InvalidModelError(f"{path}: MuJoCo cannot load it: {' '.join(lines)}") from None
@@ -117,6 +119,15 @@ def load_model(path: str | Path | None = None) -> mujoco.MjModel:
     if missing:
         raise InvalidModelError(f"{path}: not the walker model, it lacks {', '.join(missing)}")
     return model
+
+
+def _untextured(path: Path) -> mujoco.MjModel:
+    spec = mujoco.MjSpec.from_file(str(path))
+    for material in spec.materials:
+        material.textures = [""] * len(material.textures)
+    for texture in list(spec.textures):
+        spec.delete(texture)
+    return spec.compile()
 
 
 def varied_model(nominal: mujoco.MjModel, settings: SimSettings) -> mujoco.MjModel:

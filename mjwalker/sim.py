@@ -113,6 +113,23 @@ class WalkerSim(SettingsView):
             self._rested: dict[int, np.ndarray] = {}
             self._reset(None, None)
 
+    def twin(
+        self, seed: int | None, settings: SimSettings, nominal: mujoco.MjModel | None = None
+    ) -> WalkerSim:
+        """A WalkerSim on this one's loaded model, or on ``nominal`` (the same scene, e.g.
+        without textures), shared read only, with physics and data of its own: bit-identical to
+        ``WalkerSim(self.start_state, settings=settings, seed=seed)``, without loading again."""
+        twin = copy.copy(self)
+        twin._nominal = self._nominal if nominal is None else nominal
+        twin.model = copy.copy(twin._nominal)
+        twin.data = mujoco.MjData(twin.model)
+        twin.body = Body(twin.model, twin.data)
+        twin._in_use, twin._native = threading.Lock(), NativeStepper()
+        twin._observer = None
+        twin.np_random = np.random.default_rng(validate.seed(seed))
+        twin.configure(settings)
+        return twin
+
     @property
     def n_substeps(self) -> int:
         """Physics steps per action."""
