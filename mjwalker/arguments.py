@@ -209,6 +209,16 @@ def _add_sim(parser: argparse.ArgumentParser, json: bool = True) -> None:
         _add_json(parser)
 
 
+def _add_threads(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--threads",
+        type=_number(int, lambda n: validate.integer(n, "threads", 1, 256)),
+        default=None,
+        help="threads stepping the bodies (default: the machine's cores); results do not "
+        "depend on it",
+    )
+
+
 def _add_out_dir(parser: argparse.ArgumentParser, default: str) -> None:
     parser.add_argument(
         "--out-dir",
@@ -343,6 +353,7 @@ def _fidelity(commands: Commands) -> None:
         default=20,
         help="random physics variations to walk (default: 20; 100 for the robustness target)",
     )
+    _add_threads(fidelity)
     _add_out_dir(fidelity, "fidelity-out")
     _add_json(fidelity)
 

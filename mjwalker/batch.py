@@ -147,6 +147,11 @@ class WalkerBatch:
         self.last = BatchTransitions.of([walker.last for walker in self.sims])
         return self.last.next_state.copy(), self.last.reward.copy()
 
+    def each(self, call: Callable[[int, WalkerSim], T]) -> list[T]:
+        """``call(i, body)`` for every body, on the pool (one thread at a time on each body), for
+        work that steps the bodies on their own (e.g. a check and a walk each)."""
+        return self._each(lambda i: call(i, self.sims[i]))
+
     def _per_body(self, values: object, name: str, single: bool = True) -> list:
         if single and (values is None or isinstance(values, int | str | np.integer)):
             return [values] * self.n

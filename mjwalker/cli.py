@@ -514,7 +514,7 @@ def cmd_fidelity(args: argparse.Namespace) -> int:
 
     out_dir = files.make_folder(args.out_dir)
     files.check_output(out_dir / "fidelity.json")
-    report = fidelity.full(variations=args.variations)
+    report = fidelity.full(variations=args.variations, nthread=args.threads)
     payload = report.summary()
     json_path = out_dir / "fidelity.json"
     files.write_json(json_path, payload)

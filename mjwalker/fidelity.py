@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 
 from mjwalker import figures, poses, table, trials
+from mjwalker.batch import WalkerBatch
 from mjwalker.body import FALL_HEIGHT, Body, gravity, load_model
 from mjwalker.settings import WALK_START, draw_variation
 from mjwalker.sim import WalkerSim
@@ -267,7 +268,10 @@ def measure(**settings: object) -> Fidelity:
 def gait_figures(steps: int = WALK_STEPS, seed: int | None = None, **settings: object) -> dict:
     """Check agreement and the walk's speed, agreement and falls for one physics variation;
     ``seed`` seeds the sim's reading noise."""
-    walker = WalkerSim(**settings)
+    return _gait(WalkerSim(**settings), steps, seed)
+
+
+def _gait(walker: WalkerSim, steps: int, seed: int | None) -> dict:
     walker.reset(seed=seed)
     rows = trials.check(walker)
     walked = trials.walk(walker, trials.table_walk_policy(), steps, WALK_START)
@@ -281,12 +285,38 @@ def gait_figures(steps: int = WALK_STEPS, seed: int | None = None, **settings: o
     }
 
 
-def convergence(halvings: int = 2, steps: int = WALK_STEPS) -> list[dict]:
-    """The walk and check at the model's timestep and at each halving of it."""
+@dataclass(frozen=True)
+class GaitRun:
+    """One :func:`gait_figures` call: a physics variation, the walk's length and the seed."""
+
+    settings: dict
+    steps: int = WALK_STEPS
+    seed: int | None = None
+
+
+def gait_runs(runs: list[GaitRun], nthread: int | None = None) -> list[dict]:
+    """:func:`gait_figures` of every run, all bodies in one :class:`mjwalker.batch.WalkerBatch`
+    on ``nthread`` threads (default: the machine's cores): bit-identical to one at a time."""
+    if not runs:
+        return []
+    variations = [run.settings for run in runs]
+    with WalkerBatch(len(runs), nthread=nthread, variations=variations) as bodies:
+        return bodies.each(lambda i, walker: _gait(walker, runs[i].steps, runs[i].seed))
+
+
+def convergence_runs(halvings: int = 2, steps: int = WALK_STEPS) -> list[GaitRun]:
     timestep = load_model().opt.timestep
+    return [GaitRun({"timestep": timestep / 2**k}, steps) for k in range(halvings + 1)]
+
+
+def convergence(
+    halvings: int = 2, steps: int = WALK_STEPS, nthread: int | None = None
+) -> list[dict]:
+    """The walk and check at the model's timestep and at each halving of it."""
+    runs = convergence_runs(halvings, steps)
     return [
-        {"timestep": timestep / 2**k, **gait_figures(steps, timestep=timestep / 2**k)}
-        for k in range(halvings + 1)
+        {**run.settings, **figures}
+        for run, figures in zip(runs, gait_runs(runs, nthread), strict=True)
     ]
 
 
@@ -301,14 +331,28 @@ SWEEPS: dict[str, list[float]] = {
 }
 
 
-def sweep(sweeps: dict[str, list[float]] | None = None, steps: int = 80) -> dict:
+def sweep_runs(sweeps: dict[str, list[float]] | None = None, steps: int = 80) -> list[GaitRun]:
+    sweeps = SWEEPS if sweeps is None else sweeps
+    return [
+        GaitRun({name: value}, steps, seed=0) for name, values in sweeps.items() for value in values
+    ]
+
+
+def sweep(
+    sweeps: dict[str, list[float]] | None = None, steps: int = 80, nthread: int | None = None
+) -> dict:
     """Vary one physics setting at a time over its values (default: SWEEPS); the rest stay at
     the defaults."""
-    sweeps = SWEEPS if sweeps is None else sweeps
-    return {
-        name: [{"value": value, **gait_figures(steps, seed=0, **{name: value})} for value in values]
-        for name, values in sweeps.items()
-    }
+    runs = sweep_runs(sweeps, steps)
+    return _sweep_table(runs, gait_runs(runs, nthread))
+
+
+def _sweep_table(runs: list[GaitRun], figures: list[dict]) -> dict:
+    table_: dict[str, list[dict]] = {}
+    for run, found in zip(runs, figures, strict=True):
+        ((name, value),) = run.settings.items()
+        table_.setdefault(name, []).append({"value": value, **found})
+    return table_
 
 
 def agrees(run: dict) -> bool:
@@ -317,35 +361,45 @@ def agrees(run: dict) -> bool:
     return run["check_agree"] == PAIRS and run["walk_agree"] == run["walk_steps"]
 
 
-def random_variations(count: int, seed: int = 0) -> dict:
+def random_runs(count: int, seed: int = 0) -> list[GaitRun]:
+    rng = np.random.default_rng(seed)
+    return [GaitRun(draw_variation(rng), seed=i) for i in range(count)]
+
+
+def random_variations(count: int, seed: int = 0, nthread: int | None = None) -> dict:
     """``count`` seeded random variations: how many still agree 64/64, walk 160/160 without a fall,
     and the spread of their speeds."""
-    rng = np.random.default_rng(seed)
-    runs = []
-    for i in range(count):
-        variation = draw_variation(rng)
-        runs.append({**variation, **gait_figures(seed=i, **variation)})
-    good = [run for run in runs if agrees(run) and run["falls"] == 0]
-    speeds = [run["speed"] for run in runs]
+    runs = random_runs(count, seed)
+    return _random_table(runs, gait_runs(runs, nthread))
+
+
+def _random_table(runs: list[GaitRun], figures: list[dict]) -> dict:
+    found = [{**run.settings, **f} for run, f in zip(runs, figures, strict=True)]
+    good = [run for run in found if agrees(run) and run["falls"] == 0]
+    speeds = [run["speed"] for run in found]
     return {
-        "count": count,
+        "count": len(found),
         "passing": len(good),
         "speed_min": min(speeds, default=float("nan")),
         "speed_median": float(np.median(speeds)) if speeds else float("nan"),
         "speed_max": max(speeds, default=float("nan")),
-        "runs": runs,
+        "runs": found,
     }
 
 
-def full(variations: int = 20, seed: int = 0) -> Fidelity:
+def full(variations: int = 20, seed: int = 0, nthread: int | None = None) -> Fidelity:
     """Everything: the default body's figures, the timestep convergence, one-setting sweeps and
-    ``variations`` seeded random variations."""
+    ``variations`` seeded random variations, all of them but the first in one batch of bodies
+    on ``nthread`` threads."""
     report = measure()
+    parts = [convergence_runs(), sweep_runs(), random_runs(variations, seed)]
+    figures = iter(gait_runs([run for part in parts for run in part], nthread))
+    converged, swept, drawn = ([next(figures) for _ in part] for part in parts)
     return replace(
         report,
-        convergence=convergence(),
-        sweeps=sweep(),
-        random=random_variations(variations, seed) if variations else {},
+        convergence=[{**r.settings, **f} for r, f in zip(parts[0], converged, strict=True)],
+        sweeps=_sweep_table(parts[1], swept),
+        random=_random_table(parts[2], drawn) if variations else {},
     )
 
 

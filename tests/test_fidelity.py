@@ -153,3 +153,14 @@ def test_fidelity_command_writes_the_map_and_the_figures(capsys, tmp_path, monke
     assert figures["walk"]["flight_steps"] == 0 and len(figures["convergence"]) == 3
     assert [run["value"] for run in figures["sweeps"]["friction"]] == [0.5, 1.0]
     assert (tmp_path / "fidelity.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_gait_runs_in_one_batch_are_bit_identical_to_one_at_a_time_at_any_thread_count():
+    runs = [
+        fidelity.GaitRun({"friction": 0.6, "joint_noise": 0.05}, 24, seed=3),
+        fidelity.GaitRun({"timestep": 5e-4}, 16),
+        *fidelity.random_runs(2, seed=1),
+    ]
+    one_at_a_time = [fidelity.gait_figures(r.steps, r.seed, **r.settings) for r in runs]
+    assert fidelity.gait_runs(runs, nthread=1) == one_at_a_time
+    assert fidelity.gait_runs(runs, nthread=2) == one_at_a_time
