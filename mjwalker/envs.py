@@ -8,12 +8,18 @@
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
+from copy import deepcopy
 from pathlib import Path
 from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+from gymnasium.vector.utils import concatenate, iterate
+from gymnasium.wrappers import TimeLimit
 
 from mjwalker import cartoon, render, settings, sim, table, validate
 from mjwalker.body import fall_term
@@ -290,3 +296,74 @@ class WalkerSimEnv(gym.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+# -- many bodies at once ---------------------------------------------------------------------
+
+
+class WalkerSimVectorEnv(SyncVectorEnv):
+    """``num_envs`` bodies of ``mjwalker/WalkerSim-v0`` as one Gymnasium vector environment:
+    ``gym.make_vec("mjwalker/WalkerSim-v0", num_envs=N, vectorization_mode="vector_entry_point")``.
+
+    Each sub-environment is a :class:`WalkerSimEnv` under the registration's time limit, with the
+    same keywords (``randomise=True`` draws a variation per body at each of its resets), and the
+    results are those of ``SyncVectorEnv`` over ``WalkerSim-v0`` for the same seeds, with the same
+    autoreset (``AutoresetMode.NEXT_STEP``, in ``metadata``) and ``render()`` (a tuple of frames).
+    What differs is the speed: the bodies step natively on ``nthread`` threads (default: the
+    machine's cores), each on one thread at a time.
+    """
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        max_episode_steps: int | None = 200,
+        nthread: int | None = None,
+        **env_kwargs: Any,
+    ):
+        num_envs = validate.integer(num_envs, "num_envs", 1, 100_000)
+        nthread = validate.integer(
+            os.cpu_count() or 1 if nthread is None else nthread, "nthread", 1, 256
+        )
+
+        def make() -> gym.Env:
+            env = WalkerSimEnv(**env_kwargs)
+            return env if max_episode_steps is None else TimeLimit(env, max_episode_steps)
+
+        super().__init__([make] * num_envs, autoreset_mode=AutoresetMode.NEXT_STEP)
+        self._pool = ThreadPoolExecutor(nthread)
+
+    def step(self, actions: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, dict]:
+        """Step every body (or reset those whose episode ended last step), on the pool."""
+        actions = list(iterate(self.action_space, actions))
+        outcomes = list(self._pool.map(self._step_one, range(self.num_envs), actions))
+        infos: dict[str, Any] = {}
+        for i, (observation, reward, terminated, truncated, info) in enumerate(outcomes):
+            self._env_obs[i] = observation
+            self._rewards[i], self._terminations[i], self._truncations[i] = (
+                reward,
+                terminated,
+                truncated,
+            )
+            infos = self._add_info(infos, info, i)
+        self._observations = concatenate(
+            self.single_observation_space, self._env_obs, self._observations
+        )
+        self._autoreset_envs = np.logical_or(self._terminations, self._truncations)
+        return (
+            deepcopy(self._observations) if self.copy else self._observations,
+            np.copy(self._rewards),
+            np.copy(self._terminations),
+            np.copy(self._truncations),
+            infos,
+        )
+
+    def _step_one(self, i: int, action: Any) -> tuple[Any, float, bool, bool, dict]:
+        if self._autoreset_envs[i]:  # NEXT_STEP: the step after an episode's end resets it
+            observation, info = self.envs[i].reset()
+            return observation, 0.0, False, False, info
+        return self.envs[i].step(action)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self._pool.shutdown()
+        super().close_extras(**kwargs)

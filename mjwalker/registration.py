@@ -8,9 +8,14 @@ SIM_ID = "mjwalker/WalkerSim-v0"
 
 def register_envs() -> None:
     """Register both environments with Gymnasium; ids already registered are left as they are."""
-    for env_id, entry_point, max_episode_steps in (
-        (TABLE_ID, "mjwalker.envs:WalkerTableEnv", 100),
-        (SIM_ID, "mjwalker.envs:WalkerSimEnv", 200),
+    for env_id, entry_point, vector_entry_point, max_episode_steps in (
+        (TABLE_ID, "mjwalker.envs:WalkerTableEnv", None, 100),
+        (SIM_ID, "mjwalker.envs:WalkerSimEnv", "mjwalker.envs:WalkerSimVectorEnv", 200),
     ):
         if env_id not in gym.registry:
-            gym.register(env_id, entry_point=entry_point, max_episode_steps=max_episode_steps)
+            gym.register(
+                env_id,
+                entry_point=entry_point,
+                vector_entry_point=vector_entry_point,
+                max_episode_steps=max_episode_steps,
+            )

@@ -1,5 +1,7 @@
 """The Gymnasium environments (mjwalker.envs)."""
 
+import pickle
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -153,3 +155,36 @@ def test_sim_rgb_render():
     env.close()
     assert image.shape == (120, 160, 3) and image.dtype == np.uint8
     assert image.min() < image.max()
+
+
+def _vector_run(mode: str, **kwargs) -> list:
+    envs = gym.make_vec(mjwalker.envs.SIM_ID, num_envs=3, vectorization_mode=mode, **kwargs)
+    observation, info = envs.reset(seed=11, options={"state": 1})
+    record = [(observation.tolist(), pickle.dumps(info))]
+    for actions in np.random.default_rng(3).integers(4, size=(14, 3)):
+        observation, reward, terminated, truncated, info = envs.step(actions)
+        record.append(
+            (
+                observation.tolist(),
+                reward.tobytes(),
+                terminated.tolist(),
+                truncated.tolist(),
+                pickle.dumps(info),
+            )
+        )
+    envs.close()
+    return record
+
+
+@pytest.mark.parametrize(
+    "kwargs", [{"max_episode_steps": 4}, {"randomise": True, "joint_noise": 0.1}]
+)
+def test_the_native_vector_env_matches_sync_vector_env(kwargs):
+    envs = gym.make_vec(mjwalker.envs.SIM_ID, num_envs=2, vectorization_mode="vector_entry_point")
+    assert isinstance(envs, gym.vector.VectorEnv)
+    assert envs.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
+    envs.close()
+    native = _vector_run("vector_entry_point", **kwargs)
+    assert native == _vector_run("sync", **kwargs)
+    if "max_episode_steps" in kwargs:  # episodes ended, and were reset
+        assert sum(any(step[3]) for step in native[1:]) >= 2
