@@ -398,11 +398,8 @@ def move_controls(
     :meth:`Body.move_leg` sets from targets ``ctrl``: the other leg keeps its targets in ``ctrl``
     (its commanded poses), the moving leg's are overwritten chunk by chunk."""
     rows = np.tile(ctrl, (steps.total, 1))
-    moving = body.leg_ctrl[2 * leg : 2 * leg + 2]
-    row = 0
-    for targets, n_steps in steps.targets(start_pose, end_pose):
-        rows[row : row + n_steps, moving] = targets
-        row += n_steps
+    targets, n_steps = zip(*steps.targets(start_pose, end_pose), strict=True)
+    rows[:, body.leg_ctrl[2 * leg : 2 * leg + 2]] = np.repeat(targets, n_steps, axis=0)
     return rows
 
 

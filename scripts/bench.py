@@ -4,6 +4,9 @@
   mj_step on the same model and data for the same physics steps and controls, with no Python
   work between control updates;
 - batched probing with mujoco.rollout on 2 threads against 1;
+- many bodies: a WalkerBatch of 64 on 2 threads against 1, the memory of 1000 bodies against
+  WalkerSims', fidelity's random variations in one batch on 2 threads against 1, and the native
+  vector env against Gymnasium's SyncVectorEnv and AsyncVectorEnv over WalkerSim-v0;
 - policy iteration and Q-learning on the table against pymdptoolbox and the lab's pure-Python way;
 - offscreen rendering against MuJoCo's default Renderer settings;
 - how cost grows: 1, 2 and 4 sims stepped together, and the solvers on random MDPs of 256 and
@@ -149,6 +152,89 @@ def batched_probing(repeats: int) -> None:
         1.8,
         f"64 probes in {one * 1e3:.0f} ms vs {two * 1e3:.0f} ms; {os.cpu_count()} cores",
     )
+
+
+# -- many bodies ---------------------------------------------------------------------------------
+
+
+def resident_mb() -> float:
+    """This process's resident memory now, MB (Linux)."""
+    with open("/proc/self/statm") as statm:
+        return int(statm.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def many_bodies(actions: int, repeats: int, bodies: int = 64) -> None:
+    from mjwalker.batch import WalkerBatch
+
+    plan = np.random.default_rng(1).integers(4, size=(actions, bodies))
+    with (
+        WalkerBatch(bodies, nthread=1, seed=0) as one,
+        WalkerBatch(bodies, nthread=2, seed=0) as two,
+    ):
+
+        def run(batch):
+            return lambda: [batch.reset(1), *(batch.go(row) for row in plan)]
+
+        one_time, two_time = median_times(run(one), run(two), repeats, time.perf_counter)
+    report(
+        f"batch of {bodies} bodies: 2 threads vs 1",
+        one_time / two_time,
+        1.8,
+        f"{actions * bodies / two_time:.0f} vs {actions * bodies / one_time:.0f} actions/s",
+    )
+    before = resident_mb()
+    sims = [sim.WalkerSim() for _ in range(20)]
+    per_sim = (resident_mb() - before) / len(sims)
+    before = resident_mb()
+    batch = WalkerBatch(1000, nthread=2, seed=0)
+    batch.go([1] * 1000)
+    per_body = (resident_mb() - before) / 1000
+    report(
+        "memory: a WalkerSim vs a batch body",
+        per_sim / per_body,
+        5.0,
+        f"1000 bodies in {per_body * 1000:.0f} MB ({per_body:.2f} MB each, {per_sim:.1f} MB a sim)",
+    )
+    del sims, batch
+
+
+def fidelity_batch(variations: int) -> None:
+    from mjwalker import fidelity
+
+    runs = fidelity.random_runs(variations)
+    one = median_time(lambda: fidelity.gait_runs(runs, nthread=1), 1, time.perf_counter)
+    two = median_time(lambda: fidelity.gait_runs(runs, nthread=2), 1, time.perf_counter)
+    report(
+        f"fidelity: {variations} variations, 2 threads vs 1",
+        one / two,
+        1.8,
+        f"{one:.1f} s vs {two:.1f} s",
+    )
+
+
+def vector_env(steps: int, repeats: int, n: int = 8) -> None:
+    import gymnasium as gym
+
+    actions = np.random.default_rng(2).integers(4, size=(steps, n))
+    times = {}
+    for mode in ("vector_entry_point", "sync", "async"):
+        envs = gym.make_vec("mjwalker/WalkerSim-v0", num_envs=n, vectorization_mode=mode)
+
+        def run(envs=envs) -> None:
+            envs.reset(seed=0)
+            for row in actions:
+                envs.step(row)
+
+        times[mode] = median_time(run, repeats, time.perf_counter)
+        envs.close()
+    native = times["vector_entry_point"]
+    for mode in ("sync", "async"):
+        report(
+            f"vector env: native vs {mode.capitalize()}VectorEnv",
+            times[mode] / native,
+            1.8 if mode == "sync" else 1.0,
+            f"{n} bodies: {steps * n / native:.0f} vs {steps * n / times[mode]:.0f} steps/s",
+        )
 
 
 # -- solvers ---------------------------------------------------------------------------------------
@@ -307,6 +393,9 @@ def main() -> None:
     )
     sim_loop(transitions, repeats)
     batched_probing(repeats)
+    many_bodies(max(2, transitions // 60), repeats)
+    fidelity_batch(4 if args.quick else 20)
+    vector_env(max(2, transitions // 20), repeats)
     solver_comparison(repeats)
     solver_scaling(repeats)
     rendering(frames, repeats)
