@@ -62,9 +62,9 @@ LEG_JOINTS = [f"{leg}_{part}" for leg in LEGS for part in ("hip", "knee")]
 LEG_BODIES = [f"{leg}_{part}" for leg in LEGS for part in ("thigh", "shin")]
 FEET = [f"{leg}_foot" for leg in LEGS]
 # The model's named measurements (models/walker.xml's <sensor>): touch on each foot's site, the
-# torso site's position, velocity and acceleration, and each leg joint's angle, speed and force.
+# torso site's position and velocity, and each leg joint's angle, speed and force.
 FOOT_TOUCH = [f"{foot}_touch" for foot in FEET]
-TORSO_SENSORS = ["torso_pos", "torso_linvel", "torso_accel"]
+TORSO_SENSORS = ["torso_pos", "torso_linvel"]
 SENSORS = [
     *FOOT_TOUCH,
     *TORSO_SENSORS,
@@ -269,10 +269,6 @@ class Body:
         return np.array(
             [self.data.sensordata[self._sensors[f"{joint}_frc"]][0] for joint in LEG_JOINTS]
         )
-
-    def torso_acceleration(self) -> np.ndarray:
-        """The torso's accelerometer (x, y, z in its frame), m/s^2; 1 g up at rest."""
-        return self.sensor("torso_accel")
 
     def floor_pairs(self) -> np.ndarray:
         """``(n, 2)`` geom ids of the contacts that touch the floor."""

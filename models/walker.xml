@@ -103,13 +103,13 @@
        pass, before integration: after a step they describe the state the step started from, one
        step behind qpos/qvel (mjwalker.body.Body reads the torso and the joint angles from qpos for
        that reason). They do not change the dynamics: the physics is bit-identical with or
-       without them. -->
+       without them. No accelerometer: it makes every step compute the bodies' accelerations and
+       forces (mj_rnePostConstraint), 5% of the step's time. -->
   <sensor>
     <touch name="right_foot_touch" site="right_foot"/>
     <touch name="left_foot_touch" site="left_foot"/>
     <framepos name="torso_pos" objtype="site" objname="torso"/>
     <framelinvel name="torso_linvel" objtype="site" objname="torso"/>
-    <accelerometer name="torso_accel" site="torso"/>
     <jointpos name="right_hip_pos" joint="right_hip"/>
     <jointpos name="right_knee_pos" joint="right_knee"/>
     <jointpos name="left_hip_pos" joint="left_hip"/>

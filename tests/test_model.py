@@ -143,7 +143,7 @@ def test_body_reads_its_sensors(model):
     weight = float(model.body_mass.sum()) * body.gravity(model)
     np.testing.assert_allclose(walker_body.foot_forces().sum(), weight, rtol=0.02)
     assert walker_body.actuator_forces().tobytes() == data.actuator_force.tobytes()
-    np.testing.assert_allclose(walker_body.torso_acceleration(), [0, 0, 9.81], atol=0.05)
+    np.testing.assert_allclose(walker_body.sensor("torso_linvel"), 0.0, atol=1e-3)  # at rest
     # One step behind qpos: the sensors describe the state the last step started from.
     mujoco.mj_forward(model, data)
     angles = [walker_body.sensor(f"{joint}_pos")[0] for joint in body.LEG_JOINTS]
