@@ -37,6 +37,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+from mujoco import rollout
 
 from mjwalker import poses, table
 from mjwalker.errors import InvalidArgumentError, InvalidModelError, ModelNotFoundError
@@ -60,12 +61,22 @@ LEGS = table.LEG_NAMES
 LEG_JOINTS = [f"{leg}_{part}" for leg in LEGS for part in ("hip", "knee")]
 LEG_BODIES = [f"{leg}_{part}" for leg in LEGS for part in ("thigh", "shin")]
 FEET = [f"{leg}_foot" for leg in LEGS]
+# The model's named measurements (models/walker.xml's <sensor>): touch on each foot's site, the
+# torso site's position and velocity, and each leg joint's angle, speed and force.
+FOOT_TOUCH = [f"{foot}_touch" for foot in FEET]
+TORSO_SENSORS = ["torso_pos", "torso_linvel"]
+SENSORS = [
+    *FOOT_TOUCH,
+    *TORSO_SENSORS,
+    *(f"{joint}_{kind}" for kind in ("pos", "vel", "frc") for joint in LEG_JOINTS),
+]
 # What Body reads from a model; load_model checks that a scene has them all.
 WALKER_ELEMENTS = {
     "joint": ["rootx", "rootz", *LEG_JOINTS],
     "actuator": LEG_JOINTS,
     "body": ["torso"],
     "geom": ["floor", "torso", *FEET],
+    "sensor": SENSORS,
 }
 
 
@@ -87,13 +98,15 @@ def model_dir() -> Path:
     )
 
 
-def load_model(path: str | Path | None = None) -> mujoco.MjModel:
-    """The MJCF scene at ``path`` (default: the packaged one), checked to hold the walker."""
+def load_model(path: str | Path | None = None, *, textures: bool = True) -> mujoco.MjModel:
+    """The MJCF scene at ``path`` (default: the packaged one), checked to hold the walker.
+    ``textures=False`` leaves out its textures, which only pictures use: the packaged scene's
+    model shrinks from 5 MB to 25 kB, with bit-identical physics (for many bodies at once)."""
     path = Path(path) if path is not None else model_dir() / "scene.xml"
     if not path.is_file():
         raise ModelNotFoundError(f"{path}: model file not found; pass an existing MJCF file")
     try:
-        model = mujoco.MjModel.from_xml_path(str(path))
+        model = mujoco.MjModel.from_xml_path(str(path)) if textures else _untextured(path)
     except ValueError as error:  # MuJoCo's parse and compile errors, over several lines
         lines = [line.strip() for line in str(error).splitlines() if line.strip()]
         raise InvalidModelError(f"{path}: MuJoCo cannot load it: {' '.join(lines)}") from None
@@ -106,6 +119,15 @@ def load_model(path: str | Path | None = None) -> mujoco.MjModel:
     if missing:
         raise InvalidModelError(f"{path}: not the walker model, it lacks {', '.join(missing)}")
     return model
+
+
+def _untextured(path: Path) -> mujoco.MjModel:
+    spec = mujoco.MjSpec.from_file(str(path))
+    for material in spec.materials:
+        material.textures = [""] * len(material.textures)
+    for texture in list(spec.textures):
+        spec.delete(texture)
+    return spec.compile()
 
 
 def varied_model(nominal: mujoco.MjModel, settings: SimSettings) -> mujoco.MjModel:
@@ -203,6 +225,12 @@ class Body:
         self.floor = model.geom("floor").id
         self.torso_geom = model.geom("torso").id
         self.feet = np.array([model.geom(name).id for name in FEET])
+        self._sensors = {
+            name: slice(
+                model.sensor(name).adr[0], model.sensor(name).adr[0] + model.sensor(name).dim[0]
+            )
+            for name in SENSORS
+        }
 
     # The torso is read from qpos, not xpos: after mj_step, xpos still holds the previous step.
     def torso_x(self, qpos: np.ndarray | None = None) -> float:
@@ -225,6 +253,22 @@ class Body:
     def foot_heights(self) -> np.ndarray:
         """Height of the bottom of each foot over the floor (right, left), m."""
         return self.data.geom_xpos[self.feet, 2] - poses.FOOT_RADIUS
+
+    # Sensors are computed in mj_step's forward pass, before it integrates: after a step they
+    # describe the state the step started from, as the contacts and actuator forces do.
+    def sensor(self, name: str) -> np.ndarray:
+        """The reading of the model's sensor ``name`` (one of :data:`SENSORS`)."""
+        return self.data.sensordata[self._sensors[name]].copy()
+
+    def foot_forces(self) -> np.ndarray:
+        """Normal force on each foot (right, left) from its touch sensor, N; 0 in the air."""
+        return np.array([self.data.sensordata[self._sensors[name]][0] for name in FOOT_TOUCH])
+
+    def actuator_forces(self) -> np.ndarray:
+        """``[right_hip, right_knee, left_hip, left_knee]`` servo torques, N m."""
+        return np.array(
+            [self.data.sensordata[self._sensors[f"{joint}_frc"]][0] for joint in LEG_JOINTS]
+        )
 
     def floor_pairs(self) -> np.ndarray:
         """``(n, 2)`` geom ids of the contacts that touch the floor."""
@@ -296,6 +340,11 @@ def physics_fault(body: Body) -> str:
 # -- one action ------------------------------------------------------------------------------------
 
 Advance = Callable[[int], None]  # steps the physics n times
+# Steps the physics once per row of (n, nu) controls in one call; False (nothing stepped) where
+# it cannot, for the caller to step them in Python.
+Stepper = Callable[[np.ndarray], bool]
+FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
+CTRL = mujoco.mjtState.mjSTATE_CTRL.value
 
 
 @dataclass(frozen=True)
@@ -338,6 +387,18 @@ def action_steps(action_time: float, timestep: float) -> ActionSteps:
     return steps
 
 
+def move_controls(
+    body: Body, leg: int, start_pose: int, end_pose: int, steps: ActionSteps, ctrl: np.ndarray
+) -> np.ndarray:
+    """``(steps.total, nu)`` actuator targets, one row per physics step, that
+    :meth:`Body.move_leg` sets from targets ``ctrl``: the other leg keeps its targets in ``ctrl``
+    (its commanded poses), the moving leg's are overwritten chunk by chunk."""
+    rows = np.tile(ctrl, (steps.total, 1))
+    targets, n_steps = zip(*steps.targets(start_pose, end_pose), strict=True)
+    rows[:, body.leg_ctrl[2 * leg : 2 * leg + 2]] = np.repeat(targets, n_steps, axis=0)
+    return rows
+
+
 def action_controls(body: Body, state: int, action: int, steps: ActionSteps) -> np.ndarray:
     """``(steps.total, nu)`` actuator targets of one action from rest in ``state``, as
     :func:`take_action` sets them, for stepping it natively (``mujoco.rollout``)."""
@@ -346,12 +407,53 @@ def action_controls(body: Body, state: int, action: int, steps: ActionSteps) -> 
     targets[body.leg_ctrl] = np.concatenate(
         [poses.pose_targets(pose) for pose in table.decode(state)]
     )
-    moving = body.leg_ctrl[2 * leg : 2 * leg + 2]
-    rows = []
-    for leg_targets, n_steps in steps.targets(start_pose, end_pose):
-        targets[moving] = leg_targets
-        rows.extend([targets.copy()] * n_steps)
-    return np.array(rows)
+    return move_controls(body, leg, start_pose, end_pose, steps, targets)
+
+
+class NativeStepper:
+    """Steps one MjData through a control array in one ``mujoco.rollout`` call, leaving it as
+    ``mj_step`` row by row would: state, warm start, contacts, sensors, ``warning`` and time.
+
+    ``mujoco.rollout`` stops at a MuJoCo warning, where a Python loop steps on (and MuJoCo's reset
+    on a bad state zeroes the controls until the loop sets them again); then the data is put back
+    as it was and the call says so, for the caller to step the action in Python.
+    """
+
+    def __init__(self) -> None:
+        self._runner: rollout.Rollout | None = None  # made on first use: it does not pickle
+
+    def __getstate__(self) -> dict:
+        return {}
+
+    def __setstate__(self, state: dict) -> None:
+        self._runner = None
+
+    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData, controls: np.ndarray) -> bool:
+        """Step ``data`` once per row of ``controls``; False (and ``data`` untouched) where MuJoCo
+        warned."""
+        if self._runner is None:
+            self._runner = rollout.Rollout(nthread=0)
+        start = np.empty((1, mujoco.mj_stateSize(model, FULL)))
+        mujoco.mj_getState(model, data, start[0], FULL)
+        warm, ctrl = data.qacc_warmstart.copy(), data.ctrl.copy()
+        self._runner.rollout(
+            [model],
+            [data],
+            nstep=len(controls),
+            control_spec=CTRL,
+            initial_state=start,
+            initial_warmstart=warm[None],
+            control=np.ascontiguousarray(controls[None]),
+            state=None,
+            sensordata=None,
+            skip_checks=True,
+        )
+        if not data.warning.number.any():
+            return True
+        mujoco.mj_setState(model, data, start[0], FULL)
+        data.qacc_warmstart[:], data.ctrl[:] = warm, ctrl
+        data.warning.number[:] = 0  # as every action starts: a warning blocks the next one
+        return False
 
 
 @dataclass(frozen=True)
@@ -410,13 +512,20 @@ def take_action(
     read_state: Callable[[np.ndarray], int],
     fall_penalty: float,
     check: Callable[[], None] | None = None,
+    native: Stepper | None = None,
 ) -> Transition:
     """Do ``action`` from ``state`` on ``body`` and describe it: ease the moving leg in and hold
-    it (``advance(n)`` steps the physics), call ``check()`` (which raises on a physics fault),
-    read the state with ``read_state(joint_angles)`` and describe the transition."""
+    it, call ``check()`` (which raises on a physics fault), read the state with
+    ``read_state(joint_angles)`` and describe the transition. Given ``native``, the action's
+    :func:`move_controls` are stepped by ``native(controls)`` in one call, bit-identically;
+    otherwise (or where it cannot) ``advance(n)`` steps the physics between target updates."""
     leg, start_pose, end_pose = table.LEG_MOVES[state][action]
     before = body.reading()
-    body.move_leg(leg, start_pose, end_pose, steps, advance)
+    stepped = native is not None and native(
+        move_controls(body, leg, start_pose, end_pose, steps, body.data.ctrl)
+    )
+    if not stepped:
+        body.move_leg(leg, start_pose, end_pose, steps, advance)
     if check is not None:
         check()
     after = body.reading()

@@ -22,6 +22,7 @@ import numpy as np
 from mjwalker import poses, table, validate
 from mjwalker.body import (
     Body,
+    NativeStepper,
     Transition,
     action_steps,
     load_model,
@@ -97,6 +98,7 @@ class WalkerSim(SettingsView):
         self.data = mujoco.MjData(self.model)
         self.body = Body(self.model, self.data)
         self._observer: Callable[[], None] | None = None
+        self._native = NativeStepper()
         self.np_random = np.random.default_rng(validate.seed(seed))
         self.configure(settings, **changes)
 
@@ -110,6 +112,23 @@ class WalkerSim(SettingsView):
             self.settings, self.steps = settings, steps
             self._rested: dict[int, np.ndarray] = {}
             self._reset(None, None)
+
+    def twin(
+        self, seed: int | None, settings: SimSettings, nominal: mujoco.MjModel | None = None
+    ) -> WalkerSim:
+        """A WalkerSim on this one's loaded model, or on ``nominal`` (the same scene, e.g.
+        without textures), shared read only, with physics and data of its own: bit-identical to
+        ``WalkerSim(self.start_state, settings=settings, seed=seed)``, without loading again."""
+        twin = copy.copy(self)
+        twin._nominal = self._nominal if nominal is None else nominal
+        twin.model = copy.copy(twin._nominal)
+        twin.data = mujoco.MjData(twin.model)
+        twin.body = Body(twin.model, twin.data)
+        twin._in_use, twin._native = threading.Lock(), NativeStepper()
+        twin._observer = None
+        twin.np_random = np.random.default_rng(validate.seed(seed))
+        twin.configure(settings)
+        return twin
 
     @property
     def n_substeps(self) -> int:
@@ -202,6 +221,7 @@ class WalkerSim(SettingsView):
             read_state=self.read_state,
             fall_penalty=self.fall_penalty,
             check=self._check_physics,
+            native=self._step_natively if self._observer is None else None,
         )
         self.last, self._state = moved, moved.next_state
         return moved.next_state, moved.reward
@@ -223,6 +243,10 @@ class WalkerSim(SettingsView):
             ),
         )
         self._steps_to_observation = 0
+
+    def _step_natively(self, controls: np.ndarray) -> bool:
+        """The whole action in one ``mujoco.rollout`` call (nothing watches between steps)."""
+        return self._native(self.model, self.data, controls)
 
     def _advance(self, n_steps: int) -> None:
         if self._observer is None:
