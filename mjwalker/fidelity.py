@@ -315,8 +315,7 @@ def convergence(
     """The walk and check at the model's timestep and at each halving of it."""
     runs = convergence_runs(halvings, steps)
     return [
-        {**run.settings, **figures}
-        for run, figures in zip(runs, gait_runs(runs, nthread), strict=True)
+        {**run.settings, **found} for run, found in zip(runs, gait_runs(runs, nthread), strict=True)
     ]
 
 
@@ -347,12 +346,12 @@ def sweep(
     return _sweep_table(runs, gait_runs(runs, nthread))
 
 
-def _sweep_table(runs: list[GaitRun], figures: list[dict]) -> dict:
-    table_: dict[str, list[dict]] = {}
-    for run, found in zip(runs, figures, strict=True):
+def _sweep_table(runs: list[GaitRun], results: list[dict]) -> dict:
+    by_setting: dict[str, list[dict]] = {}
+    for run, found in zip(runs, results, strict=True):
         ((name, value),) = run.settings.items()
-        table_.setdefault(name, []).append({"value": value, **found})
-    return table_
+        by_setting.setdefault(name, []).append({"value": value, **found})
+    return by_setting
 
 
 def agrees(run: dict) -> bool:
@@ -373,8 +372,8 @@ def random_variations(count: int, seed: int = 0, nthread: int | None = None) -> 
     return _random_table(runs, gait_runs(runs, nthread))
 
 
-def _random_table(runs: list[GaitRun], figures: list[dict]) -> dict:
-    found = [{**run.settings, **f} for run, f in zip(runs, figures, strict=True)]
+def _random_table(runs: list[GaitRun], results: list[dict]) -> dict:
+    found = [{**run.settings, **f} for run, f in zip(runs, results, strict=True)]
     good = [run for run in found if agrees(run) and run["falls"] == 0]
     speeds = [run["speed"] for run in found]
     return {
@@ -393,8 +392,8 @@ def full(variations: int = 20, seed: int = 0, nthread: int | None = None) -> Fid
     on ``nthread`` threads."""
     report = measure()
     parts = [convergence_runs(), sweep_runs(), random_runs(variations, seed)]
-    figures = iter(gait_runs([run for part in parts for run in part], nthread))
-    converged, swept, drawn = ([next(figures) for _ in part] for part in parts)
+    results = iter(gait_runs([run for part in parts for run in part], nthread))
+    converged, swept, drawn = ([next(results) for _ in part] for part in parts)
     return replace(
         report,
         convergence=[{**r.settings, **f} for r, f in zip(parts[0], converged, strict=True)],
