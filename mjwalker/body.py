@@ -65,10 +65,14 @@ FEET = [f"{leg}_foot" for leg in LEGS]
 # torso site's position and velocity, and each leg joint's angle, speed and force.
 FOOT_TOUCH = [f"{foot}_touch" for foot in FEET]
 TORSO_SENSORS = ["torso_pos", "torso_linvel"]
+# What the per-action physics figures add: the torso's touch and each foot's velocity.
+FOOT_VELOCITIES = [f"{foot}_{kind}" for foot in FEET for kind in ("linvel", "angvel")]
 SENSORS = [
     *FOOT_TOUCH,
     *TORSO_SENSORS,
     *(f"{joint}_{kind}" for kind in ("pos", "vel", "frc") for joint in LEG_JOINTS),
+    "torso_touch",
+    *FOOT_VELOCITIES,
 ]
 # What Body reads from a model; load_model checks that a scene has them all.
 WALKER_ELEMENTS = {
@@ -184,8 +188,39 @@ def fall_term(fell: bool, fall_penalty: float) -> float:
 
 
 def reward(dx: float, fell: bool, fall_penalty: float) -> float:
-    """The reward of an action: forward torso displacement ``dx`` (m) plus its fall term."""
+    """The mission's reward of an action: forward torso displacement ``dx`` (m) plus its fall
+    term; :func:`reward_terms` with the default weights."""
     return dx + fall_term(fell, fall_penalty)
+
+
+@dataclass(frozen=True)
+class RewardTerms:
+    """An action's reward, term by term (Gymnasium's ``info["reward_*"]``); ``total`` is their
+    sum."""
+
+    forward: float  # forward_reward_weight x dx
+    fall: float  # -fall_penalty on a fall
+    energy: float  # -energy_cost_weight x the action's positive actuator work (J)
+    flight: float  # -flight_cost_weight x the fraction of the action spent in the air
+
+    @property
+    def total(self) -> float:
+        # In this order, the default weights (1, 0, 0) give reward() bit for bit.
+        return self.forward + self.fall + self.energy + self.flight
+
+
+def reward_terms(
+    dx: float, fell: bool, physics: ActionPhysics, settings: SimSettings
+) -> RewardTerms:
+    """The reward of an action from its displacement, its fall and its physics figures, weighted
+    by ``settings`` (``forward_reward_weight``, ``fall_penalty``, ``energy_cost_weight``,
+    ``flight_cost_weight``)."""
+    return RewardTerms(
+        forward=settings.forward_reward_weight * dx,
+        fall=fall_term(fell, settings.fall_penalty),
+        energy=-settings.energy_cost_weight * physics.energy,
+        flight=-settings.flight_cost_weight * physics.flight,
+    )
 
 
 # -- measurements ----------------------------------------------------------------------------------
@@ -204,6 +239,18 @@ class Reading:
     @property
     def down(self) -> bool:
         return is_down(self.torso_z, self.torso_contact)
+
+
+@dataclass(frozen=True)
+class LogColumns:
+    """Where an action's sensor log (one ``sensordata`` row per physics step) holds what."""
+
+    force: np.ndarray  # the leg actuators' forces, N m
+    speed: np.ndarray  # the leg joints' speeds, rad/s, in the same order
+    touch: np.ndarray  # normal force on each foot and the torso, N
+    torso_velocity: np.ndarray  # m/s, world frame
+    foot_velocity: list[np.ndarray]  # each foot centre's, m/s, world frame
+    foot_spin: list[np.ndarray]  # each foot's angular velocity, rad/s, world frame
 
 
 class Body:
@@ -231,6 +278,15 @@ class Body:
             )
             for name in SENSORS
         }
+        # The sensor log's columns that ActionPhysics reads
+        self.log_columns = LogColumns(
+            force=self.columns(*(f"{joint}_frc" for joint in LEG_JOINTS)),
+            speed=self.columns(*(f"{joint}_vel" for joint in LEG_JOINTS)),
+            touch=self.columns(*FOOT_TOUCH, "torso_touch"),
+            torso_velocity=self.columns("torso_linvel"),
+            foot_velocity=[self.columns(f"{foot}_linvel") for foot in FEET],
+            foot_spin=[self.columns(f"{foot}_angvel") for foot in FEET],
+        )
 
     # The torso is read from qpos, not xpos: after mj_step, xpos still holds the previous step.
     def torso_x(self, qpos: np.ndarray | None = None) -> float:
@@ -259,6 +315,12 @@ class Body:
     def sensor(self, name: str) -> np.ndarray:
         """The reading of the model's sensor ``name`` (one of :data:`SENSORS`)."""
         return self.data.sensordata[self._sensors[name]].copy()
+
+    def columns(self, *names: str) -> np.ndarray:
+        """The ``sensordata`` columns of sensors ``names``, in order."""
+        return np.concatenate(
+            [np.arange(self._sensors[n].start, self._sensors[n].stop) for n in names]
+        )
 
     def foot_forces(self) -> np.ndarray:
         """Normal force on each foot (right, left) from its touch sensor, N; 0 in the air."""
@@ -310,11 +372,17 @@ class Body:
         mujoco.mj_forward(self.model, self.data)
 
     def move_leg(
-        self, leg: int, start_pose: int, end_pose: int, steps: ActionSteps, advance: Advance
+        self,
+        leg: int,
+        start_pose: int,
+        end_pose: int,
+        steps: ActionSteps,
+        advance: Advance,
+        slide: poses.SlideDesign | None = None,
     ) -> None:
         """Ease ``leg``'s targets from one pose to the next, then hold them; ``advance(n)``
         steps physics ``n`` times."""
-        for targets, n_steps in steps.targets(start_pose, end_pose):
+        for targets, n_steps in steps.targets(start_pose, end_pose, slide):
             self.set_joint_targets(leg, targets)
             advance(n_steps)
 
@@ -340,9 +408,10 @@ def physics_fault(body: Body) -> str:
 # -- one action ------------------------------------------------------------------------------------
 
 Advance = Callable[[int], None]  # steps the physics n times
-# Steps the physics once per row of (n, nu) controls in one call; False (nothing stepped) where
-# it cannot, for the caller to step them in Python.
-Stepper = Callable[[np.ndarray], bool]
+# Steps the physics once per row of (n, nu) controls in one call, writing each step's sensordata
+# into the rows of the (n, nsensordata) log; False (nothing stepped) where it cannot, for the
+# caller to step them in Python.
+Stepper = Callable[[np.ndarray, np.ndarray], bool]
 FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 CTRL = mujoco.mjtState.mjSTATE_CTRL.value
 
@@ -360,10 +429,13 @@ class ActionSteps:
     def total(self) -> int:
         return self.chunk * self.chunks + self.hold
 
-    def targets(self, start_pose: int, end_pose: int) -> Iterator[tuple[np.ndarray, int]]:
-        """The moving leg's ``(hip, knee)`` targets from one pose to the next, each with the
-        physics steps it is held for: the easing chunks, then the hold of the last."""
-        schedule = poses.ease_schedule(start_pose, end_pose, self.chunks)
+    def targets(
+        self, start_pose: int, end_pose: int, slide: poses.SlideDesign | None = None
+    ) -> Iterator[tuple[np.ndarray, int]]:
+        """The moving leg's ``(hip, knee)`` targets from one pose to the next (as ``slide``
+        moves a sliding leg), each with the physics steps it is held for: the easing chunks,
+        then the hold of the last."""
+        schedule = poses.ease_schedule(start_pose, end_pose, self.chunks, slide)
         for targets in schedule:
             yield targets, self.chunk
         yield schedule[-1], self.hold
@@ -388,18 +460,32 @@ def action_steps(action_time: float, timestep: float) -> ActionSteps:
 
 
 def move_controls(
-    body: Body, leg: int, start_pose: int, end_pose: int, steps: ActionSteps, ctrl: np.ndarray
+    body: Body,
+    leg: int,
+    start_pose: int,
+    end_pose: int,
+    steps: ActionSteps,
+    ctrl: np.ndarray,
+    slide: poses.SlideDesign | None = None,
 ) -> np.ndarray:
     """``(steps.total, nu)`` actuator targets, one row per physics step, that
     :meth:`Body.move_leg` sets from targets ``ctrl``: the other leg keeps its targets in ``ctrl``
     (its commanded poses), the moving leg's are overwritten chunk by chunk."""
     rows = np.tile(ctrl, (steps.total, 1))
-    targets, n_steps = zip(*steps.targets(start_pose, end_pose), strict=True)
+    targets, n_steps = zip(*steps.targets(start_pose, end_pose, slide), strict=True)
     rows[:, body.leg_ctrl[2 * leg : 2 * leg + 2]] = np.repeat(targets, n_steps, axis=0)
     return rows
 
 
-def action_controls(body: Body, state: int, action: int, steps: ActionSteps) -> np.ndarray:
+def slide_of(state: int, action: int, design: str) -> poses.SlideDesign | None:
+    """The slide design that moves the leg of ``(state, action)``: ``design``'s for a slide,
+    None (the plain ease) for every other move."""
+    return poses.SLIDE_DESIGNS[design] if table.MOVES[state][action] is table.Move.SLIDE else None
+
+
+def action_controls(
+    body: Body, state: int, action: int, steps: ActionSteps, slide: str = poses.DEFAULT_SLIDE
+) -> np.ndarray:
     """``(steps.total, nu)`` actuator targets of one action from rest in ``state``, as
     :func:`take_action` sets them, for stepping it natively (``mujoco.rollout``)."""
     leg, start_pose, end_pose = table.LEG_MOVES[state][action]
@@ -407,7 +493,8 @@ def action_controls(body: Body, state: int, action: int, steps: ActionSteps) -> 
     targets[body.leg_ctrl] = np.concatenate(
         [poses.pose_targets(pose) for pose in table.decode(state)]
     )
-    return move_controls(body, leg, start_pose, end_pose, steps, targets)
+    design = slide_of(state, action, slide)
+    return move_controls(body, leg, start_pose, end_pose, steps, targets, design)
 
 
 class NativeStepper:
@@ -428,9 +515,11 @@ class NativeStepper:
     def __setstate__(self, state: dict) -> None:
         self._runner = None
 
-    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData, controls: np.ndarray) -> bool:
-        """Step ``data`` once per row of ``controls``; False (and ``data`` untouched) where MuJoCo
-        warned."""
+    def __call__(
+        self, model: mujoco.MjModel, data: mujoco.MjData, controls: np.ndarray, log: np.ndarray
+    ) -> bool:
+        """Step ``data`` once per row of ``controls``, each step's ``sensordata`` into the rows of
+        ``log``; False (and ``data`` untouched) where MuJoCo warned."""
         if self._runner is None:
             self._runner = rollout.Rollout(nthread=0)
         start = np.empty((1, mujoco.mj_stateSize(model, FULL)))
@@ -445,7 +534,7 @@ class NativeStepper:
             initial_warmstart=warm[None],
             control=np.ascontiguousarray(controls[None]),
             state=None,
-            sensordata=None,
+            sensordata=log[None],
             skip_checks=True,
         )
         if not data.warning.number.any():
@@ -454,6 +543,85 @@ class NativeStepper:
         data.qacc_warmstart[:], data.ctrl[:] = warm, ctrl
         data.warning.number[:] = 0  # as every action starts: a warning blocks the next one
         return False
+
+
+def recorded(advance: Advance, body: Body, log: np.ndarray) -> Advance:
+    """``advance`` one physics step at a time, each step's ``sensordata`` into the next row of
+    ``log``, as :class:`NativeStepper` records them."""
+    rows = iter(range(len(log)))
+
+    def step(n_steps: int) -> None:
+        for _ in range(n_steps):
+            advance(1)
+            log[next(rows)] = body.data.sensordata
+
+    return step
+
+
+@dataclass(frozen=True)
+class ActionPhysics:
+    """What one action did physically, from its sensor log: one row per physics step, each
+    describing the state that step started from.
+
+    Power and acceleration are averaged over windows before they are judged: at the physics
+    step, the stiff servos and soft contacts chatter, and a figure taken step by step changes
+    with the timestep (positive work by 8% at each halving, peaks by 20%); averaged over the
+    servos' CONTROL_PERIOD and over ACCEL_WINDOW they hold within 0.5% (README: the per-action
+    physics figures).
+    """
+
+    energy: float  # J, the leg actuators' positive work: sum of max(mean force x speed, 0) dt
+    flight: float  # fraction of the physics steps with nothing of the body touching the floor
+    peak_accel: float  # m/s^2, the torso's largest velocity change over ACCEL_WINDOW, per second
+    slip: tuple[float, float]  # m, path each foot's contact point slid while touching (right, left)
+
+
+# s, the window over which the torso's acceleration is measured: twice the contacts' 5 ms time
+# constant (models/walker.xml), as a 100 Hz accelerometer would read it.
+ACCEL_WINDOW = 0.01
+
+
+def window_means(rows: np.ndarray, n: int) -> np.ndarray:
+    """The means of consecutive windows of ``n`` rows (the last window may be shorter)."""
+    whole = len(rows) // n * n
+    means = [rows[:whole].reshape(-1, n, *rows.shape[1:]).mean(axis=1)]
+    if whole < len(rows):
+        means.append(rows[whole:].mean(axis=0, keepdims=True))
+    return np.concatenate(means)
+
+
+def positive_work(power: np.ndarray, dt: float) -> float:
+    """J: the positive part of each actuator's ``(steps, n)`` power (W), averaged over each
+    CONTROL_PERIOD, integrated over the steps of ``dt`` seconds."""
+    n = max(1, round(CONTROL_PERIOD / dt))
+    lengths = np.diff(np.r_[0 : len(power) : n, len(power)])  # steps in each window
+    return float((np.maximum(window_means(power, n), 0.0) * lengths[:, None]).sum() * dt)
+
+
+def peak_acceleration(velocity: np.ndarray, dt: float) -> float:
+    """m/s^2: the largest change of a ``(steps, 3)`` velocity between ACCEL_WINDOW means, per
+    second."""
+    n = max(1, round(ACCEL_WINDOW / dt))
+    means = window_means(velocity, n)
+    return float(np.linalg.norm(np.diff(means, axis=0), axis=1).max(initial=0.0) / (n * dt))
+
+
+def action_physics(body: Body, log: np.ndarray) -> ActionPhysics:
+    """The :class:`ActionPhysics` of an action's ``(steps, nsensordata)`` sensor log."""
+    dt, at = body.model.opt.timestep, body.log_columns
+    touching = log[:, at.touch] > 0
+    slip = []
+    for foot, (velocity, spin) in enumerate(zip(at.foot_velocity, at.foot_spin, strict=True)):
+        # the velocity of the foot's lowest point: centre velocity + spin x (0, 0, -radius)
+        v, w = log[:, velocity], log[:, spin]
+        point = v[:, :2] + poses.FOOT_RADIUS * np.stack([-w[:, 1], w[:, 0]], axis=1)
+        slip.append(float(np.linalg.norm(point, axis=1)[touching[:, foot]].sum() * dt))
+    return ActionPhysics(
+        energy=positive_work(log[:, at.force] * log[:, at.speed], dt),
+        flight=float(np.mean(~touching.any(axis=1))),
+        peak_accel=peak_acceleration(log[:, at.torso_velocity], dt),
+        slip=(slip[0], slip[1]),
+    )
 
 
 @dataclass(frozen=True)
@@ -472,6 +640,14 @@ class Transition:
     foot_contacts: tuple[bool, bool]  # right, left
     torso_contact: bool
     reward: float
+    energy: float  # J (ActionPhysics)
+    flight: float  # fraction of the physics steps in the air
+    peak_accel: float  # m/s^2
+    slip: tuple[float, float]  # m, right, left
+    reward_forward: float  # the reward's terms (RewardTerms)
+    reward_fall: float
+    reward_energy: float
+    reward_flight: float
 
 
 def describe(
@@ -480,12 +656,15 @@ def describe(
     before: Reading,
     after: Reading,
     next_state: int,
-    fall_penalty: float,
+    physics: ActionPhysics,
+    settings: SimSettings,
 ) -> Transition:
-    """The transition an action from ``state`` made, from the readings before and after it and
-    the state read after it (through the sensor model, with its noise)."""
+    """The transition an action from ``state`` made, from the readings before and after it, the
+    state read after it (through the sensor model, with its noise) and its physics figures,
+    rewarded as ``settings`` weighs it."""
     dx = after.torso_x - before.torso_x
     fell = fall_edge(before.down, after.down)
+    terms = reward_terms(dx, fell, physics, settings)
     return Transition(
         state=state,
         action=action,
@@ -498,7 +677,15 @@ def describe(
         fallen=after.down,
         foot_contacts=after.foot_contacts,
         torso_contact=after.torso_contact,
-        reward=reward(dx, fell, fall_penalty),
+        reward=terms.total,
+        energy=physics.energy,
+        flight=physics.flight,
+        peak_accel=physics.peak_accel,
+        slip=physics.slip,
+        reward_forward=terms.forward,
+        reward_fall=terms.fall,
+        reward_energy=terms.energy,
+        reward_flight=terms.flight,
     )
 
 
@@ -510,23 +697,28 @@ def take_action(
     advance: Advance,
     *,
     read_state: Callable[[np.ndarray], int],
-    fall_penalty: float,
+    settings: SimSettings,
     check: Callable[[], None] | None = None,
     native: Stepper | None = None,
 ) -> Transition:
-    """Do ``action`` from ``state`` on ``body`` and describe it: ease the moving leg in and hold
-    it, call ``check()`` (which raises on a physics fault), read the state with
-    ``read_state(joint_angles)`` and describe the transition. Given ``native``, the action's
-    :func:`move_controls` are stepped by ``native(controls)`` in one call, bit-identically;
-    otherwise (or where it cannot) ``advance(n)`` steps the physics between target updates."""
+    """Do ``action`` from ``state`` on ``body`` and describe it: ease the moving leg in (a slide
+    as ``settings.slide`` designs it) and hold it, call ``check()`` (which raises on a physics
+    fault), read the state with ``read_state(joint_angles)`` and describe the transition, its
+    physics figures from the sensors of every physics step. Given ``native``, the action's
+    :func:`move_controls` are stepped by ``native(controls, log)`` in one call,
+    bit-identically; otherwise (or where it cannot) ``advance(n)`` steps the physics between
+    target updates."""
     leg, start_pose, end_pose = table.LEG_MOVES[state][action]
+    slide = slide_of(state, action, settings.slide)
     before = body.reading()
+    log = np.empty((steps.total, body.model.nsensordata))
     stepped = native is not None and native(
-        move_controls(body, leg, start_pose, end_pose, steps, body.data.ctrl)
+        move_controls(body, leg, start_pose, end_pose, steps, body.data.ctrl, slide), log
     )
     if not stepped:
-        body.move_leg(leg, start_pose, end_pose, steps, advance)
+        body.move_leg(leg, start_pose, end_pose, steps, recorded(advance, body, log), slide)
     if check is not None:
         check()
     after = body.reading()
-    return describe(state, action, before, after, read_state(after.joint_angles), fall_penalty)
+    next_state = read_state(after.joint_angles)
+    return describe(state, action, before, after, next_state, action_physics(body, log), settings)

@@ -275,9 +275,10 @@ def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
             "",
             _gait_report(learnt.gait),
             "",
-            f"walked continuously for {EVALUATION_STEPS} actions from state {WALK_START}: "
-            f"{walked.speed:.3f} m/s, {walked.falls} falls; the table's walk gait: "
-            f"{reference.speed:.3f} m/s (ratio {learnt.speed_ratio:.2f})",
+            f"learnt: {learning.gait_line(learnt.gait, walked)}",
+            f"walked continuously for {EVALUATION_STEPS} actions from state {WALK_START}; the "
+            f"table's walk gait: {reference.speed:.3f} m/s, cost of transport "
+            f"{reference.cost_of_transport:.2f} (speed ratio {learnt.speed_ratio:.2f})",
         ]
         if learnt.model is not None:
             changed = payload["differences"]["transitions"]
@@ -362,7 +363,9 @@ def _walk_report(walked: Any) -> str:
     return (
         f"{walked.agree}/{walked.steps} agree, {walked.falls} falls, "
         f"{walked.distance:.2f} m at {walked.speed:.3f} m/s "
-        f"({walked.distance_per_push:.3f} m per forward push)"
+        f"({walked.distance_per_push:.3f} m per forward push); cost of transport "
+        f"{walked.cost_of_transport:.2f}, {walked.flight_fraction:.1%} in the air, peak torso "
+        f"acceleration {walked.peak:.1f} m/s^2"
     )
 
 
@@ -375,7 +378,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
     payload = {
         key: value
         for key, value in walked.summary().items()
-        if key not in ("states", "actions", "dx")
+        if key not in ("states", "actions", "dx", "energy", "flight", "peak_accel")
     }
     payload.update(policy=policy.tolist(), source=source, action_time=walker.action_time)
     payload["settings"] = asdict(walker.settings)
@@ -388,7 +391,10 @@ def cmd_walk(args: argparse.Namespace) -> int:
             f"{walked.agree}/{walked.steps} transitions agree with the table, "
             f"{walked.falls} falls\n"
             f"{walked.distance:.2f} m in {walked.sim_time:.2f} s of sim time: "
-            f"{walked.speed:.3f} m/s, {walked.distance_per_push:.3f} m per forward push"
+            f"{walked.speed:.3f} m/s, {walked.distance_per_push:.3f} m per forward push\n"
+            f"cost of transport {walked.cost_of_transport:.2f} ({sum(walked.energy):.1f} J), "
+            f"{walked.flight_fraction:.1%} of the time in the air, peak torso acceleration "
+            f"{walked.peak:.1f} m/s^2"
         ),
     )
     return 0
@@ -576,15 +582,15 @@ def _demo_learning_in_physics() -> tuple[Any, Any]:
 
     model = learning.learn_in_sim("model")
     print(
-        f"\n5. Learning in physics by model identification: {model.steps} sim "
-        f"transitions, {model.wall_s:.2f} s; its gait walks {model.walked.speed:.3f} m/s "
-        f"({model.speed_ratio:.0%} of the table gait's speed)"
+        f"\n5. Learning in physics by model identification ({model.steps} sim transitions, "
+        f"{model.wall_s:.2f} s) learns {learning.gait_line(model.gait, model.walked)}; "
+        f"{model.speed_ratio:.0%} of the table gait's speed"
     )
     in_sim = learning.learn_in_sim("q", seed=DEMO_SEED, reference=model.reference)
     print(
-        f"   Q-learning in the sim, {in_sim.steps} transitions, seed {DEMO_SEED} "
-        f"({in_sim.wall_s:.1f} s): its gait walks {in_sim.walked.speed:.3f} m/s "
-        f"({in_sim.speed_ratio:.0%}), {in_sim.walked.falls} falls"
+        f"   Q-learning in the sim ({in_sim.steps} transitions, seed {DEMO_SEED}, "
+        f"{in_sim.wall_s:.1f} s) learns {learning.gait_line(in_sim.gait, in_sim.walked)}; "
+        f"{in_sim.speed_ratio:.0%} of the table gait's speed"
     )
     return model, in_sim
 

@@ -26,6 +26,7 @@ from mjwalker import poses, sim, table, validate
 from mjwalker.body import (
     ActionSteps,
     Body,
+    NativeStepper,
     Transition,
     action_steps,
     load_model,
@@ -91,18 +92,22 @@ class Walk(base.Task, SettingsView):
       3 left back/forward (as in :mod:`mjwalker.table`).
     - Observation: ``state`` (int32, the table state of the joint angles), ``torso_x`` (m),
       ``torso_z`` (m, the torso origin's height) and ``joint_angles`` (4 floats, rad).
-    - Reward: :func:`mjwalker.body.reward`, the torso's forward displacement during the action
-      (m), minus ``fall_penalty`` when the action takes the body from standing to down.
+    - Reward: :func:`mjwalker.body.reward_terms` as the settings weigh them, by default the
+      torso's forward displacement during the action (m), minus ``fall_penalty`` when the
+      action takes the body from standing to down; ``energy_cost_weight`` and
+      ``flight_cost_weight`` charge for the action's actuator work and time in the air.
     - Termination (discount 0): the body falls, when ``terminate_on_fall``.
     - Start: the body at rest at x = 0 in ``start_state`` (0..15, or "random": a standing state
       drawn with the task's ``random``).
     - Settings: ``settings`` (a :class:`mjwalker.settings.SimSettings`) and any keyword argument
       named after one of its fields, as ``WalkerSim`` takes them. The task itself uses
-      ``action_time``, ``fall_penalty`` and ``joint_noise``; the physics variations (timestep,
-      friction, masses, kp, slope) change the model, which :func:`load` does.
+      ``action_time``, the reward's weights, ``slide`` and ``joint_noise``; the physics
+      variations (timestep, friction, masses, kp, slope) change the model, which :func:`load`
+      does.
 
     Each step is :func:`mjwalker.body.take_action`, as in ``WalkerSim``; ``last`` is its
-    :class:`mjwalker.body.Transition`.
+    :class:`mjwalker.body.Transition`, with the action's physics figures (``energy``, ``flight``,
+    ``peak_accel``, ``slip``) and the reward's terms (``reward_forward``, ...).
     """
 
     def __init__(
@@ -119,6 +124,7 @@ class Walk(base.Task, SettingsView):
         self.settings = SimSettings.of(settings, **changes)
         self.terminate_on_fall = bool(terminate_on_fall)
         self._state = 0  # the state last read, with the sensor noise of ``joint_noise``
+        self._native = NativeStepper()
         self.last: Transition | None = None
 
     def initialize_episode(self, physics: Physics) -> None:
@@ -137,8 +143,11 @@ class Walk(base.Task, SettingsView):
             self.steps(physics),
             physics.step,
             read_state=self._read_state,
-            fall_penalty=self.fall_penalty,
+            settings=self.settings,
             check=lambda: _check(physics),
+            native=lambda controls, log: self._native(
+                physics.model.ptr, physics.data.ptr, controls, log
+            ),
         )
         self._state = self.last.next_state
 

@@ -22,7 +22,6 @@ from gymnasium.vector.utils import concatenate, iterate
 from gymnasium.wrappers import TimeLimit
 
 from mjwalker import cartoon, render, settings, sim, table, validate
-from mjwalker.body import fall_term
 from mjwalker.errors import InvalidArgumentError, PhysicsError
 from mjwalker.registration import SIM_ID, TABLE_ID, register_envs  # noqa: F401
 
@@ -72,19 +71,27 @@ class WalkerTableEnv(gym.Env):
     ``reset()``.
 
     ## Rewards
-    The reward matrix's entry for the state and action. The default ``"walk"`` preset gives
-    +1 for a forward push, -1 for a fall, a backward push or a foot slide, and 0 otherwise;
-    ``"minimal"`` leaves slides unpunished.
+    As Gymnasium's MuJoCo envs weigh theirs (:func:`mjwalker.body.reward_terms`):
+    ``forward_reward_weight`` x the torso's forward displacement in metres during the action,
+    minus ``fall_penalty`` when the action takes the body from standing to down (torso low or
+    touching the floor), minus ``energy_cost_weight`` x the action's positive actuator work (J),
+    minus ``flight_cost_weight`` x the fraction of the action with nothing touching the floor.
+    The defaults (1, 1, 0, 0) give the mission's reward: displacement minus the fall penalty.
 
     ## Episode End
     - Termination: never (the table has no terminal state).
     - Truncation (the TimeLimit wrapper of the registration): 100 steps.
 
     ## Information
-    ``step()`` returns ``{"move": m, "prob": 1.0}``, with ``m`` the action's
-    ``mjwalker.table.Move`` value ("forward push", "fall", ...); ``reset()`` returns
-    ``{"prob": 1.0}``. ``P[s][a] == [(1.0, next_state, reward, False)]`` as in toy-text
-    environments.
+    ``step()`` returns ``torso_x`` (the hips' forward position, m), ``dx`` (m), ``torso_z`` (hip
+    height, m), ``fell`` (the body went down during this action), ``fallen`` (it is down now),
+    ``expected`` (the table's next state), the action's physics figures from its sensors at
+    every physics step, ``energy`` (J of positive actuator work), ``flight`` (the fraction of
+    its physics steps in the air), ``peak_accel`` (the torso's largest acceleration, m/s^2) and
+    ``slip`` (the path each foot's contact point slid over the floor, right and left, m), and the
+    reward's terms ``reward_forward``, ``reward_fall``, ``reward_energy`` and ``reward_flight``,
+    which add up to the reward. ``reset()`` returns ``torso_x``, ``torso_z`` and, with
+    ``randomise``, ``variation`` (the drawn settings).
 
     ## Arguments
     ```python
@@ -199,14 +206,17 @@ class WalkerSimEnv(gym.Env):
     ## Arguments
     ```python
     gym.make("mjwalker/WalkerSim-v0", render_mode=None, action_time=0.8, fall_penalty=1.0,
-             terminate_on_fall=True, start_state=0, randomise=False, width=640, height=480,
-             camera="side", friction=None, slope=0.0, ...)
+             forward_reward_weight=1.0, energy_cost_weight=0.0, flight_cost_weight=0.0,
+             slide="skim", terminate_on_fall=True, start_state=0, randomise=False, width=640,
+             height=480, camera="side", friction=None, slope=0.0, ...)
     ```
     - ``render_mode``: None or "rgb_array" (an ``(height, width, 3)`` uint8 frame; needs an
       OpenGL context, e.g. ``MUJOCO_GL=egl``). The renderer is made on the first ``render()``
       and works from any thread that calls it; the env pickles and deep-copies (a copy makes its
       own renderer), so vector envs work with every start method.
-    - ``action_time``, ``fall_penalty`` and the physics variations ``timestep``, ``friction``,
+    - ``action_time``, the reward's weights, ``slide`` (how a slide moves the sweeping leg:
+      "skim", "press" or the plain "sweep"; README: the slides) and the physics variations
+      ``timestep``, ``friction``,
       ``torso_mass_scale``, ``leg_mass_scale``, ``kp_scale``, ``slope`` (degrees, + uphill) and
       ``joint_noise`` (rad): the fields of ``mjwalker.settings.SimSettings``, passed to
       ``WalkerSim``.
@@ -281,8 +291,14 @@ class WalkerSimEnv(gym.Env):
             "fell": moved.fell,
             "fallen": moved.fallen,
             "expected": moved.expected,
-            "reward_forward": moved.dx,
-            "reward_fall": fall_term(moved.fell, self.sim.fall_penalty),
+            "energy": moved.energy,
+            "flight": moved.flight,
+            "peak_accel": moved.peak_accel,
+            "slip": np.array(moved.slip),
+            "reward_forward": moved.reward_forward,
+            "reward_fall": moved.reward_fall,
+            "reward_energy": moved.reward_energy,
+            "reward_flight": moved.reward_flight,
         }
         return state, reward, self.terminate_on_fall and moved.fell, False, info
 

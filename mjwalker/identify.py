@@ -17,7 +17,7 @@ import numpy as np
 from mujoco import rollout
 
 from mjwalker import solvers, table, validate
-from mjwalker.body import Body, Reading, action_controls, describe, reward
+from mjwalker.body import Body, Reading, action_controls, action_physics, describe
 from mjwalker.settings import GAMMA, WALK_START
 from mjwalker.sim import WalkerSim
 from mjwalker.trials import CheckRow
@@ -66,7 +66,9 @@ class BatchProber:
 
     def _control(self, pair: tuple[int, int]) -> np.ndarray:
         if pair not in self._controls:
-            self._controls[pair] = action_controls(self.walker.body, *pair, self.walker.steps)
+            self._controls[pair] = action_controls(
+                self.walker.body, *pair, self.walker.steps, self.walker.settings.slide
+            )
         return self._controls[pair]
 
     def probe(self, pairs: list[tuple[int, int]] | None = None) -> list[CheckRow]:
@@ -77,25 +79,30 @@ class BatchProber:
             else [(validate.state(s), validate.action(a)) for s, a in pairs]
         )
         starts = [self._start(s) for s, _ in pairs]
-        final = self._runner.rollout(
+        states, logs = self._runner.rollout(
             self.walker.model,
             self._datas,
             np.array([start[0] for start in starts]),
             np.array([self._control(pair) for pair in pairs]),
             initial_warmstart=np.array([start[1] for start in starts]),
-        )[0][:, -1]
+        )
         return [
-            self._row(pair, start[2], end)
-            for pair, start, end in zip(pairs, starts, final, strict=True)
+            self._row(pair, start[2], end, log)
+            for pair, start, end, log in zip(pairs, starts, states[:, -1], logs, strict=True)
         ]
 
-    def _row(self, pair: tuple[int, int], before: Reading, end: np.ndarray) -> CheckRow:
+    def _row(
+        self, pair: tuple[int, int], before: Reading, end: np.ndarray, log: np.ndarray
+    ) -> CheckRow:
         body = self._end
         mujoco.mj_setState(body.model, body.data, end, FULL)
         mujoco.mj_forward(body.model, body.data)  # the contacts of the end state
         after = body.reading()
         next_state = self.walker.read_state(after.joint_angles)
-        return CheckRow.of(describe(*pair, before, after, next_state, self.walker.fall_penalty))
+        physics = action_physics(body, log)
+        return CheckRow.of(
+            describe(*pair, before, after, next_state, physics, self.walker.settings)
+        )
 
 
 def probe(
@@ -109,7 +116,7 @@ def probe(
 @dataclass
 class Identification:
     trans: np.ndarray  # (16, 4) next states seen in the sim
-    rew: np.ndarray  # (16, 4) rewards: displacement (m) minus the fall penalty
+    rew: np.ndarray  # (16, 4) rewards, as the sim's settings weigh them (body.reward_terms)
     policy: np.ndarray
     value: np.ndarray
     steps: int  # sim actions used: probes plus walking
@@ -156,7 +163,7 @@ def identify(
     chunk = validate.positive_int(chunk, "chunk")
     rows = probe(walker, nthread=nthread)
     trans = np.array([r.next_state for r in rows]).reshape(table.N_STATES, table.N_ACTIONS)
-    rew = np.array([reward(r.dx, r.fell, walker.fall_penalty) for r in rows]).reshape(trans.shape)
+    rew = np.array([r.reward for r in rows]).reshape(trans.shape)
     probed = rew.copy()
     policy, value = solvers.policy_iteration(trans, rew, gamma)
     seen: dict[tuple[int, int], list[float]] = {}

@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from mjwalker import identify, solvers, table, trials, validate
+from mjwalker import gaits, identify, solvers, table, trials, validate
 from mjwalker.errors import InvalidArgumentError
 from mjwalker.settings import (
     GAMMA,
@@ -147,8 +147,10 @@ class SimLearning:
             "gamma": self.gamma,
             "seed": self.seed,
             "cycle": self.gait.cycle,
-            "speed": self.walked.speed,
-            "falls": self.walked.falls,
+            "gait": gaits.story(self.gait),
+            "is_table_gait": gaits.is_table_gait(self.gait),
+            **gait_figures(self.walked),
+            "table_walk": gait_figures(self.reference),
             "table_walk_speed": self.reference.speed,
             "speed_ratio": self.speed_ratio,
         }
@@ -159,6 +161,30 @@ class SimLearning:
             payload.update(eta=q.eta, epsilon=q.epsilon, epsilon_final=q.epsilon_final, q0=q.q0)
         payload["settings"] = asdict(self.settings)
         return payload
+
+
+def gait_figures(walked: trials.WalkReport) -> dict:
+    """What judges a gait walked in the sim: its speed, falls, cost of transport, time in the
+    air and peak torso acceleration."""
+    return {
+        "speed": walked.speed,
+        "falls": walked.falls,
+        "cost_of_transport": walked.cost_of_transport,
+        "flight": walked.flight_fraction,
+        "peak_accel": walked.peak,
+    }
+
+
+def gait_line(gait: solvers.Gait, walked: trials.WalkReport) -> str:
+    """The gait in the table's moves with its figures in physics, e.g. "the 8-step walk: lift,
+    ...: 0.113 m/s, cost of transport 0.83, 0.0% in the air, peak 7.1 m/s^2 (the table's
+    gait)"."""
+    which = "the table's gait" if gaits.is_table_gait(gait) else "not the table's gait"
+    return (
+        f"{gaits.story(gait)}: {walked.speed:.3f} m/s, cost of transport "
+        f"{walked.cost_of_transport:.2f}, {walked.flight_fraction:.1%} in the air, peak "
+        f"{walked.peak:.1f} m/s^2, {walked.falls} falls ({which})"
+    )
 
 
 def learn_in_sim(

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mjwalker import solvers, table, validate
-from mjwalker.settings import GAMMA, LAB_Q_SETTINGS, WALK_START, QSettings
+from mjwalker import gaits, solvers, table, validate
+from mjwalker.settings import GAMMA, LAB_Q_SETTINGS, QSettings
 
 SPEED_WINDOW = 100  # actions the recent speed averages over
 SKIP_ACTIONS = 500  # actions one skip learns without drawing them
@@ -231,47 +231,9 @@ class LiveLearner:
         return float(mean_dx.mean()) / self.action_time
 
 
-# -- gaits by name ---------------------------------------------------------------------------
+# -- gaits by name: mjwalker.gaits ----------------------------------------------------------
 
-
-def _mirror(state: int) -> int:
-    """The state with the legs swapped."""
-    return table.encode(tuple(reversed(table.decode(state))))
-
-
-def _pairs(cycle: list[int], actions: list[int]) -> frozenset[tuple[int, int]]:
-    return frozenset(zip(cycle, actions, strict=True))
-
-
-def _known_gaits() -> dict[frozenset[tuple[int, int]], str]:
-    def solved(reward: str, start: int) -> solvers.Gait:
-        policy = solvers.policy_iteration(table.TRANS, table.REWARDS[reward], GAMMA).policy
-        return solvers.gait_cycle(policy, table.TRANS, start)
-
-    walk, scoot = solved("walk", WALK_START), solved("minimal", 0)
-    named = {}
-    for pairs, name in (
-        (_pairs(walk.cycle, walk.actions), f"the {len(walk.cycle)}-step walk"),
-        (_pairs(scoot.cycle, scoot.actions), f"the {len(scoot.cycle)}-step scoot"),
-        (_pairs([0, 3], [1, 1]), "the 2-step scoot"),  # the sim's: a split-stance slide and back
-    ):
-        named[pairs] = name
-        named[frozenset((_mirror(s), (a + 2) % table.N_ACTIONS) for s, a in pairs)] = name
-    return named
-
-
-KNOWN_GAITS = _known_gaits()
-
-
-def gait_name(gait: solvers.Gait) -> str:
-    """ "the 8-step walk", "the 2-step scoot", ... or "a 3-step gait" (either leg first)."""
-    return KNOWN_GAITS.get(_pairs(gait.cycle, gait.actions), f"a {len(gait.cycle)}-step gait")
-
-
-def describe_gait(gait: solvers.Gait) -> str:
-    """The gait's name and its cycle of states, e.g. "the 2-step scoot (0 -> 3 -> 0)"."""
-    cycle = " -> ".join(map(str, gait.cycle + gait.cycle[:1]))
-    return f"{gait_name(gait)} ({cycle})"
+gait_name, describe_gait = gaits.gait_name, gaits.describe_gait
 
 
 def closing_line(learner: LiveLearner, walked_speed: float, start: int) -> str:

@@ -16,6 +16,7 @@ body with these targets and :mod:`mjwalker.cartoon` draws the same geometry.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
@@ -59,14 +60,60 @@ def pose_targets(pose: int) -> tuple[float, float]:
     return joint_targets(*pose_geometry(pose))
 
 
+def ease(fraction: np.ndarray) -> np.ndarray:
+    """The cosine ramp from 0 to 1 over ``fraction`` 0..1 of an ease."""
+    return 0.5 - 0.5 * np.cos(np.pi * fraction)
+
+
+@dataclass(frozen=True)
+class SlideDesign:
+    """How a slide (a down leg sweeping while the other leg is down too) moves the sweeping leg.
+
+    Both feet on the floor and the legs a closed chain: as the sweep changes the distance
+    between the feet, one foot must slide over the floor. Which one is the design's choice:
+    ``lift`` is the up-ness added through the sweep, ramped in and out over ``ramp`` of the ease
+    (< 0 lengthens the leg, which presses its foot into the floor and takes the load; > 0 lifts
+    it clear), and the leg sweeps only between ``sweep_start`` and ``sweep_end`` of the ease.
+    """
+
+    lift: float
+    sweep_start: float = 0.0
+    sweep_end: float = 1.0
+    ramp: float = 0.15
+
+
+SLIDE_DESIGNS: dict[str, SlideDesign] = {
+    # The plain ease: the sweeping foot carries almost no load until it passes under the hip,
+    # then catches the floor at the sweep's fastest and throws the body (README: the slides).
+    "sweep": SlideDesign(0.0),
+    # The sweeping leg pushes like a stance leg and the other foot is dragged along.
+    "press": SlideDesign(-0.1),
+    # The sweeping foot is lifted a few mm, swept once clear, and lowered after the sweep.
+    "skim": SlideDesign(0.1, 0.15, 0.85),
+}
+DEFAULT_SLIDE = "skim"
+
+
 @cache
-def ease_schedule(start_pose: int, end_pose: int, chunks: int) -> np.ndarray:
-    """``(chunks, 2)`` hip/knee targets easing a leg from one pose to another (cosine ramp)."""
+def ease_schedule(
+    start_pose: int, end_pose: int, chunks: int, slide: SlideDesign | None = None
+) -> np.ndarray:
+    """``(chunks, 2)`` hip/knee targets easing a leg from one pose to another (cosine ramp);
+    ``slide``: as that design moves a sliding leg."""
     (th0, up0), (th1, up1) = pose_geometry(start_pose), pose_geometry(end_pose)
-    weights = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, chunks + 1) / chunks)
-    schedule = np.array(
-        [joint_targets(th0 + (th1 - th0) * w, up0 + (up1 - up0) * w) for w in weights]
-    )
+    if slide is None or slide == SLIDE_DESIGNS["sweep"]:
+        weights = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, chunks + 1) / chunks)
+        rows = [joint_targets(th0 + (th1 - th0) * w, up0 + (up1 - up0) * w) for w in weights]
+    else:
+        fraction = np.arange(1, chunks + 1) / chunks
+        sweeping = (fraction - slide.sweep_start) / (slide.sweep_end - slide.sweep_start)
+        sweep = ease(np.clip(sweeping, 0, 1))
+        ramp = ease(np.clip(np.minimum(fraction, 1.0 - fraction) / slide.ramp, 0, 1))
+        rows = [
+            joint_targets(th0 + (th1 - th0) * w, up0 + (up1 - up0) * w + slide.lift * r)
+            for w, r in zip(sweep, ramp, strict=True)
+        ]
+    schedule = np.array(rows)
     schedule.setflags(write=False)
     return schedule
 

@@ -21,7 +21,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from mjwalker import validate
+from mjwalker import poses, validate
 from mjwalker.errors import InvalidArgumentError
 
 GAMMA = 0.9  # the lab's discount factor, for policy iteration and Q-learning alike
@@ -89,6 +89,28 @@ class SimSettings(Settings):
         DEFAULT_FALL_PENALTY,
         _real("fall_penalty", 0.0, 1e6),
         "reward subtracted when an action takes the body from standing to down",
+    )
+    # The reward's other terms (mjwalker.body.reward_terms), as Gymnasium's MuJoCo envs weigh
+    # theirs; the defaults give the mission's reward, forward displacement minus the fall penalty.
+    forward_reward_weight: float = setting(
+        1.0, _real("forward_reward_weight", -1e6, 1e6), "reward per m of forward displacement"
+    )
+    energy_cost_weight: float = setting(
+        0.0,
+        _real("energy_cost_weight", 0.0, 1e6),
+        "reward subtracted per J of positive actuator work",
+    )
+    flight_cost_weight: float = setting(
+        0.0,
+        _real("flight_cost_weight", 0.0, 1e6),
+        "reward subtracted per action spent wholly in the air (x the fraction in the air)",
+    )
+    slide: str = setting(
+        poses.DEFAULT_SLIDE,
+        lambda value: validate.choice(value, "slide", poses.SLIDE_DESIGNS),
+        "how a slide (a down leg sweeping while the other is down) moves the leg: "
+        + ", ".join(poses.SLIDE_DESIGNS),
+        kind=str,
     )
     # Physics variations, each relative to the model as loaded; None means the model's own value.
     timestep: float | None = setting(

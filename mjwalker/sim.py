@@ -25,6 +25,7 @@ from mjwalker.body import (
     NativeStepper,
     Transition,
     action_steps,
+    gravity,
     load_model,
     physics_fault,
     set_physics,
@@ -141,6 +142,11 @@ class WalkerSim(SettingsView):
         return self.steps.total * self.model.opt.timestep
 
     @property
+    def weight(self) -> float:
+        """The body's mass times gravity, N (for the cost of transport)."""
+        return float(self.model.body_mass.sum()) * gravity(self.model)
+
+    @property
     def info(self) -> dict:
         """The last transition as a dict (``{}`` after a reset)."""
         return {} if self.last is None else asdict(self.last)
@@ -219,7 +225,7 @@ class WalkerSim(SettingsView):
             self.steps,
             self._advance,
             read_state=self.read_state,
-            fall_penalty=self.fall_penalty,
+            settings=self.settings,
             check=self._check_physics,
             native=self._step_natively if self._observer is None else None,
         )
@@ -244,9 +250,9 @@ class WalkerSim(SettingsView):
         )
         self._steps_to_observation = 0
 
-    def _step_natively(self, controls: np.ndarray) -> bool:
+    def _step_natively(self, controls: np.ndarray, log: np.ndarray) -> bool:
         """The whole action in one ``mujoco.rollout`` call (nothing watches between steps)."""
-        return self._native(self.model, self.data, controls)
+        return self._native(self.model, self.data, controls, log)
 
     def _advance(self, n_steps: int) -> None:
         if self._observer is None:

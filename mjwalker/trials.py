@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -23,6 +24,11 @@ class CheckRow:
     next_state: int  # the sim's
     dx: float  # m
     fell: bool
+    reward: float
+    energy: float  # J
+    flight: float  # fraction of the action's physics steps in the air
+    peak_accel: float  # m/s^2
+    slip: tuple[float, float]  # m, right, left
 
     @classmethod
     def of(cls, moved: Transition) -> CheckRow:
@@ -35,11 +41,16 @@ class CheckRow:
             moved.next_state,
             moved.dx,
             moved.fell,
+            moved.reward,
+            moved.energy,
+            moved.flight,
+            moved.peak_accel,
+            moved.slip,
         )
 
     def summary(self) -> dict:
         """The row for JSON: the move by its name."""
-        return {**asdict(self), "move": self.move.value}
+        return {**asdict(self), "move": self.move.value, "slip": list(self.slip)}
 
 
 def check(walker: WalkerSim) -> list[CheckRow]:
@@ -75,6 +86,10 @@ class WalkReport:
     states: list[int]
     actions: list[int]
     dx: list[float]
+    energy: list[float]  # J, each action's positive actuator work
+    flight: list[float]  # each action's fraction of physics steps in the air
+    peak_accel: list[float]  # m/s^2, each action's
+    weight: float  # N, the body's mass times gravity
 
     @property
     def speed(self) -> float:
@@ -85,9 +100,32 @@ class WalkReport:
     def distance_per_push(self) -> float:
         return self.distance / self.forward_pushes if self.forward_pushes else float("nan")
 
+    @property
+    def cost_of_transport(self) -> float:
+        """Positive actuator work per weight and distance, E / (m g d): dimensionless; inf when
+        the body did not move forward."""
+        work = sum(self.energy)
+        return work / (self.weight * self.distance) if self.distance > 0 else math.inf
+
+    @property
+    def flight_fraction(self) -> float:
+        """The fraction of the walk's physics steps in the air (every action has as many)."""
+        return float(np.mean(self.flight)) if self.flight else 0.0
+
+    @property
+    def peak(self) -> float:
+        """m/s^2, the torso's largest acceleration over the walk."""
+        return max(self.peak_accel, default=0.0)
+
     def summary(self) -> dict:
         payload = asdict(self)
-        payload.update(speed=self.speed, distance_per_push=self.distance_per_push)
+        payload.update(
+            speed=self.speed,
+            distance_per_push=self.distance_per_push,
+            cost_of_transport=self.cost_of_transport,
+            flight_fraction=self.flight_fraction,
+            peak=self.peak,
+        )
         return payload
 
 
@@ -108,7 +146,7 @@ def walk(walker: WalkerSim, policy: object, steps: int, start: int | None = None
 def _walk(walker: WalkerSim, policy: np.ndarray, steps: int, start: int | None) -> WalkReport:
     state = walker.reset(start)
     x0, t0 = walker.body.torso_x(), walker.data.time
-    states, actions, dxs = [state], [], []
+    states, actions, moved = [state], [], []
     agree = falls = pushes = 0
     for _ in range(steps):
         action = int(policy[state])
@@ -118,7 +156,7 @@ def _walk(walker: WalkerSim, policy: np.ndarray, steps: int, start: int | None) 
         falls += walker.last.fell
         states.append(state)
         actions.append(action)
-        dxs.append(walker.last.dx)
+        moved.append(walker.last)
     return WalkReport(
         steps=len(actions),
         agree=agree,
@@ -128,7 +166,11 @@ def _walk(walker: WalkerSim, policy: np.ndarray, steps: int, start: int | None) 
         sim_time=walker.data.time - t0,
         states=states,
         actions=actions,
-        dx=dxs,
+        dx=[m.dx for m in moved],
+        energy=[m.energy for m in moved],
+        flight=[m.flight for m in moved],
+        peak_accel=[m.peak_accel for m in moved],
+        weight=walker.weight,
     )
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 
 import numpy as np
 
@@ -80,6 +80,15 @@ def real(
         interval = f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
         raise InvalidArgumentError(f"{name} must be in {interval}, got {number!r}{hint}")
     return number
+
+
+def choice(value: object, name: str, options: Collection[str]) -> str:
+    """``value`` if it is one of ``options``."""
+    if not isinstance(value, str) or value not in options:
+        raise InvalidArgumentError(
+            f"{name} must be one of {', '.join(options)}, not {_describe(value)}"
+        )
+    return value
 
 
 def action(value: object, n_actions: int = 4) -> int:

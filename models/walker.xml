@@ -66,6 +66,8 @@
       <site name="torso" group="5"/>
       <geom name="torso" type="box" size="0.15 0.12 0.05" pos="0 0 0.05" mass="4"
             contype="1" conaffinity="1" rgba="0.3 0.4 0.6 1"/>
+      <!-- The torso's touch zone: its box and a 2 mm shell round it. -->
+      <site name="torso_touch" type="box" size="0.152 0.122 0.052" pos="0 0 0.05" group="5"/>
       <geom name="nose" type="sphere" size="0.03" pos="0.16 0 0.05" mass="0" rgba="0.9 0.9 0.9 1"/>
       <!-- The tracking camera lives in the torso: MJCF cameras track the body they are in. -->
       <camera name="side" pos="0 -1.6 0.05" xyaxes="1 0 0 0 0.1 1" mode="trackcom"/>
@@ -122,6 +124,13 @@
     <actuatorfrc name="right_knee_frc" actuator="right_knee"/>
     <actuatorfrc name="left_hip_frc" actuator="left_hip"/>
     <actuatorfrc name="left_knee_frc" actuator="left_knee"/>
+    <!-- For the per-action physics figures (mjwalker.body.ActionPhysics): whether the torso
+         touches the floor, and each foot's velocity, from which its contact point's slip. -->
+    <touch name="torso_touch" site="torso_touch"/>
+    <framelinvel name="right_foot_linvel" objtype="site" objname="right_foot"/>
+    <frameangvel name="right_foot_angvel" objtype="site" objname="right_foot"/>
+    <framelinvel name="left_foot_linvel" objtype="site" objname="left_foot"/>
+    <frameangvel name="left_foot_angvel" objtype="site" objname="left_foot"/>
   </sensor>
 
   <keyframe>

@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
-from mjwalker import learning, settings, solvers, table, trials
+from mjwalker import gaits, learning, solvers, table, trials
 from mjwalker.errors import InvalidArgumentError
-from mjwalker.settings import LAB_Q_SETTINGS, QSettings, q_settings
+from mjwalker.settings import LAB_Q_SETTINGS, QSettings, SimSettings, q_settings
+from mjwalker.sim import WalkerSim
 
 
 def test_q_settings_fill_defaults_per_env():
@@ -27,22 +28,39 @@ def reference():
     return trials.measure_gait(trials.table_walk_policy())
 
 
-def test_model_identification_finds_the_split_stance_scoot(reference):
+def test_model_identification_finds_a_sound_gait_and_says_which(reference):
     walked = learning.learn_in_sim("model", reference=reference)
     from_rest = learning.learn_in_sim("model", walk_budget=0, reference=reference)
     assert walked.steps <= 128 and walked.model is not None and walked.result is None
     assert from_rest.steps == 64
-    # In physics a both-down slide from a split stance drags the unloaded back foot: the 2-step
-    # scoot 0 -> 3 -> 0 outpaces the table's 8-step walk, and the probes from rest already see it.
+    # A skimmed slide moves nothing, so with the mission's reward the scoot (slide, lift, push,
+    # lower: one push in four actions) ties the walk (two in eight), as on the table.
     for learnt in (walked, from_rest):
-        gait = solvers.gait_cycle(learnt.policy, table.TRANS, settings.WALK_START)
-        assert {table.classify(s, a) for s, a in zip(gait.cycle, gait.actions, strict=True)} == {
-            table.Move.SLIDE
-        }
-        assert learnt.speed_ratio > 1.2 and learnt.walked.falls == 0
+        assert gaits.story(learnt.gait) == "the 4-step scoot: slide, lift, push, lower"
+        assert not gaits.is_table_gait(learnt.gait)
+        assert learnt.speed_ratio == pytest.approx(1.0, abs=0.03) and learnt.walked.falls == 0
+        assert learnt.walked.flight_fraction <= 0.01 and learnt.walked.peak <= 14.7
+    summary = walked.summary()
+    assert summary["gait"] == "the 4-step scoot: slide, lift, push, lower"
+    assert summary["is_table_gait"] is False
+    assert summary["cost_of_transport"] > summary["table_walk"]["cost_of_transport"]
     q = walked.model.rew + 0.9 * walked.model.value[walked.model.trans]
     np.testing.assert_array_equal(walked.Q, q)
     np.testing.assert_array_equal(walked.policy, solvers.greedy(q))
+
+
+def test_an_energy_cost_makes_model_identification_learn_the_table_walk(reference):
+    """The scoot's skim costs more work than the walk's swing: charged for energy, the learner
+    takes the walk."""
+    costed = SimSettings(energy_cost_weight=0.01)
+    learnt = learning.learn_in_sim("model", settings=costed, reference=reference)
+    assert gaits.is_table_gait(learnt.gait) and learnt.walked.falls == 0
+    assert learnt.walked.speed == pytest.approx(reference.speed)
+    # the probes' rewards are the mission's minus the weight times each action's energy
+    rows = trials.check(WalkerSim())
+    energy = np.array([row.energy for row in rows]).reshape(table.N_STATES, table.N_ACTIONS)
+    plain = learning.learn_in_sim("model", walk_budget=0, reference=reference)
+    np.testing.assert_allclose(learnt.model.probed_rew, plain.model.probed_rew - 0.01 * energy)
 
 
 def test_q_learning_in_the_sim_finds_a_walking_gait_on_a_small_budget(reference):

@@ -78,7 +78,7 @@ def test_gaits_are_named_whichever_leg_goes_first():
     assert live.gait_name(walk) == "the 8-step walk"
     right = solvers.Gait([], [0, 3], [1, 1], float("nan"))
     left = solvers.Gait([], [0, 12], [3, 3], float("nan"))
-    assert live.gait_name(right) == live.gait_name(left) == "the 2-step scoot"
+    assert live.gait_name(right) == live.gait_name(left) == "the 2-step shuffle"
     assert live.gait_name(solvers.Gait([], [9, 8], [3, 3], 0.0)) == "a 2-step gait"
 
 

@@ -52,22 +52,29 @@ def test_every_fall_pair_is_reported_as_a_fall_and_nothing_else_is(rows):
 
 
 def test_what_the_sim_does_where_the_table_story_differs(rows):
-    """Both-down slides and the both-up crouch are not still, as the table pretends."""
-    slides = dx_of(rows, Move.SLIDE)
-    # From a split stance, sweeping the front foot back carries the body a full stroke: the
-    # sweeping leg takes the weight and the unloaded back foot is dragged along. Sweeping the
-    # back foot forward drags the body back most of a stroke.
-    assert slides[(3, 1)] > 0.3 and slides[(12, 3)] > 0.3
-    assert slides[(3, 3)] < -0.2 and slides[(12, 1)] < -0.2
-    # From feet together, a foot sweeping forward slides itself; back, it shuffles the body.
-    assert all(-0.15 < slides[(0, a)] < 0 for a in (1, 3))
-    assert all(0 < slides[(15, a)] < 0.2 for a in (1, 3))
+    """Skimmed slides stay put, as the table's slides do; the both-up crouch is not still."""
+    # The sweeping foot skims a few mm over the floor: the body stays over the other foot.
+    assert max(map(abs, dx_of(rows, Move.SLIDE).values())) < 0.01
     # Lowering a leg out of the crouch stands the body up on it and tips it along the leg, and
     # swinging a leg in the crouch drags the body.
     lowers = dx_of(rows, Move.LOWER)
     assert all(abs(lowers[(s, a)]) > 0.02 for s in CROUCH_STATES for a in (0, 2))
     swings = dx_of(rows, Move.SWING)
     assert all(abs(swings[(s, a)]) > 0.2 for s in CROUCH_STATES for a in (1, 3))
+
+
+def test_a_plain_sweep_slides_as_the_old_body_did():
+    """The plain "sweep" slide, kept for comparison: the sweeping leg catches the floor and
+    throws the body, from a split stance a full stroke."""
+    swept = sim.WalkerSim(slide="sweep")
+    slides = {}
+    for s, a in table.pairs_of(Move.SLIDE):
+        swept.reset(s)
+        swept.go(a)
+        slides[(s, a)] = swept.last
+    assert slides[(3, 1)].dx > 0.3 and slides[(12, 3)].dx > 0.3
+    assert slides[(3, 3)].dx < -0.2 and slides[(12, 1)].dx < -0.2
+    assert max(moved.flight for moved in slides.values()) > 0.1  # it hops
 
 
 def test_walk_gait_walks_continuously(walker):

@@ -1,0 +1,75 @@
+"""Gaits by name, in the table's moves: "the 8-step walk: lift, swing, lower, push, ...".
+
+A gait is a cycle of (state, action) pairs (:class:`mjwalker.solvers.Gait`). The gaits the lab's
+table knows are named after the reward preset whose optimum they are: the 8-step walk
+(``"walk"``) and the 4-step scoot (``"minimal"``, which does not charge for slides); either leg
+may lead. The 2-step shuffle, a slide forward and a slide back, is the gait learners found in
+physics while a slide threw the body (the plain "sweep" slide, README: the slides).
+"""
+
+from __future__ import annotations
+
+from mjwalker import solvers, table
+from mjwalker.settings import GAMMA, WALK_START
+
+# How a move reads in a gait's story: the table's names, a forward push just "push".
+MOVE_WORDS = {move: move.value for move in table.Move} | {table.Move.FORWARD_PUSH: "push"}
+
+
+def _mirror(state: int) -> int:
+    """The state with the legs swapped."""
+    return table.encode(tuple(reversed(table.decode(state))))
+
+
+def _pairs(cycle: list[int], actions: list[int]) -> frozenset[tuple[int, int]]:
+    return frozenset(zip(cycle, actions, strict=True))
+
+
+def _solved(reward: str, start: int) -> solvers.Gait:
+    policy = solvers.policy_iteration(table.TRANS, table.REWARDS[reward], GAMMA).policy
+    return solvers.gait_cycle(policy, table.TRANS, start)
+
+
+def _known_gaits() -> dict[frozenset[tuple[int, int]], str]:
+    walk, scoot = _solved("walk", WALK_START), _solved("minimal", 0)
+    named = {}
+    for pairs, name in (
+        (_pairs(walk.cycle, walk.actions), f"the {len(walk.cycle)}-step walk"),
+        (_pairs(scoot.cycle, scoot.actions), f"the {len(scoot.cycle)}-step scoot"),
+        (_pairs([0, 3], [1, 1]), "the 2-step shuffle"),
+    ):
+        named[pairs] = name
+        named[frozenset((_mirror(s), (a + 2) % table.N_ACTIONS) for s, a in pairs)] = name
+    return named
+
+
+KNOWN_GAITS = _known_gaits()
+TABLE_GAIT = _pairs(_solved("walk", WALK_START).cycle, _solved("walk", WALK_START).actions)
+
+
+def gait_name(gait: solvers.Gait) -> str:
+    """ "the 8-step walk", "the 4-step scoot", ... or "a 3-step gait" (either leg first)."""
+    return KNOWN_GAITS.get(_pairs(gait.cycle, gait.actions), f"a {len(gait.cycle)}-step gait")
+
+
+def describe_gait(gait: solvers.Gait) -> str:
+    """The gait's name and its cycle of states, e.g. "the 2-step shuffle (0 -> 3 -> 0)"."""
+    cycle = " -> ".join(map(str, gait.cycle + gait.cycle[:1]))
+    return f"{gait_name(gait)} ({cycle})"
+
+
+def moves(gait: solvers.Gait) -> list[table.Move]:
+    """The table's move of each step of the cycle."""
+    return [table.classify(s, a) for s, a in zip(gait.cycle, gait.actions, strict=True)]
+
+
+def story(gait: solvers.Gait) -> str:
+    """The gait in the table's moves: "the 4-step scoot: slide, lift, push, lower"."""
+    return f"{gait_name(gait)}: {', '.join(MOVE_WORDS[move] for move in moves(gait))}"
+
+
+def is_table_gait(gait: solvers.Gait) -> bool:
+    """Whether ``gait`` is the table's walk (policy iteration on "walk"), either leg first."""
+    pairs = _pairs(gait.cycle, gait.actions)
+    mirrored = frozenset((_mirror(s), (a + 2) % table.N_ACTIONS) for s, a in TABLE_GAIT)
+    return pairs in (TABLE_GAIT, mirrored)
