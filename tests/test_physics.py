@@ -5,6 +5,7 @@ against independent sums over the same steps (MjData's own fields, stepped in Py
 the timestep halved, and against the soundness targets in every standing move.
 """
 
+import itertools
 import math
 
 import mujoco
@@ -49,7 +50,7 @@ def stepped_in_python(walker: sim.WalkerSim, state: int, action: int) -> dict:
         work += np.maximum(window.mean(axis=0), 0.0).sum() * len(window) * dt
     m = round(body.ACCEL_WINDOW / dt)
     means = [np.mean(velocity[i : i + m], axis=0) for i in range(0, len(velocity), m)]
-    accel = max(np.linalg.norm(np.subtract(b, a)) for a, b in zip(means, means[1:], strict=False))
+    accel = max(np.linalg.norm(np.subtract(b, a)) for a, b in itertools.pairwise(means))
     return {"energy": work, "flight": float(np.mean(airborne)), "peak_accel": accel / (m * dt)}
 
 
