@@ -378,7 +378,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
     payload = {
         key: value
         for key, value in walked.summary().items()
-        if key not in ("states", "actions", "dx", "energy", "flight", "peak_accel")
+        if key not in ("states", "actions", "dx", "energy", "flight", "peak_accel", "slip")
     }
     payload.update(policy=policy.tolist(), source=source, action_time=walker.action_time)
     payload["settings"] = asdict(walker.settings)

@@ -3,10 +3,12 @@
 A down leg at angle ``+-th`` can carry the hip at most its *kinematic stroke* over a foot that stays
 put (:func:`stroke`); a push that goes further is flight or sliding. So every physics step of a
 trial is watched (:class:`StepLog`): whether a foot touches the floor, how deep a foot sinks into
-it, how fast each touching foot slides, how hard the torso accelerates. :func:`measure` reports
-those figures for the ``check`` and the continuous walk of the default body; :func:`convergence`
-walks again with the timestep halved and halved again; :func:`sweep` and :func:`random_variations`
-vary the physics (friction, masses, servo stiffness, slope, sensor noise) and see what still walks.
+it, how fast each touching foot slides; and every action's own figures (its flight, peak torso
+acceleration, slip and energy: :class:`mjwalker.body.ActionPhysics`) judge each move and each
+known gait (:func:`move_figures`, :func:`gait_soundness`). :func:`measure` reports those figures
+for the ``check`` and the continuous walk of the default body; :func:`convergence` walks again
+with the timestep halved and halved again; :func:`sweep` and :func:`random_variations` vary the
+physics (friction, masses, servo stiffness, slope, sensor noise) and see what still walks.
 """
 
 from __future__ import annotations
@@ -18,10 +20,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from mjwalker import figures, poses, table, trials
+from mjwalker import figures, gaits, poses, table, trials
 from mjwalker.batch import WalkerBatch
 from mjwalker.body import FALL_HEIGHT, Body, gravity, load_model
-from mjwalker.settings import WALK_START, draw_variation
+from mjwalker.settings import EVALUATION_STEPS, WALK_START, draw_variation
 from mjwalker.sim import WalkerSim
 
 WALK_STEPS = 160  # 20 cycles of the table's 8-action walk
@@ -51,8 +53,8 @@ def stroke(model: mujoco.MjModel) -> float:
 
 class StepLog:
     """An observer for :meth:`WalkerSim.watch` that records every physics step: feet on the floor,
-    the deepest foot penetration, each foot's sliding speed at its contact point, torso height and
-    forward acceleration."""
+    the deepest foot penetration, each foot's sliding speed at its contact point and the torso's
+    height."""
 
     def __init__(self, walker: WalkerSim):
         self.walker = walker
@@ -62,7 +64,6 @@ class StepLog:
         self.slip_speed: list[tuple[float, float]] = []  # m/s, signed, 0 for a foot in the air
         self.penetration: list[float] = []  # m, deepest foot below the floor surface (>= 0)
         self.torso_z: list[float] = []
-        self.torso_acceleration: list[float] = []  # m/s^2, forward
 
     def __call__(self) -> None:
         model, data, body = self.walker.model, self.walker.data, self.walker.body
@@ -85,7 +86,6 @@ class StepLog:
         self.slip_speed.append((slip[0], slip[1]))
         self.penetration.append(depth)
         self.torso_z.append(body.torso_z())
-        self.torso_acceleration.append(float(data.qacc[body.rootx]))
 
     def __len__(self) -> int:
         return len(self.on_floor)
@@ -118,6 +118,7 @@ class TrialFigures:
     penetration_max: float  # m, deepest foot below the floor surface
     torso_z_min: float | None  # m (walks only)
     pushes: PushFigures
+    moves: list[MoveFigures] = field(default_factory=list)  # the check's, move by move
 
 
 def _watched(walker: WalkerSim, run) -> tuple[object, StepLog]:
@@ -130,25 +131,30 @@ def _watched(walker: WalkerSim, run) -> tuple[object, StepLog]:
         walker.watch(None)
 
 
-def _push_figures(
-    walker: WalkerSim, log: StepLog, pushes: list[tuple[int, int, float]]
-) -> PushFigures:
-    """``pushes``: (action index, leg, dx) of each forward push; every action takes
-    ``walker.n_substeps`` physics steps, and resets take none."""
+@dataclass(frozen=True)
+class Push:
+    """A forward push of a trial: its action's index, the leg that pushed and what it did."""
+
+    index: int
+    leg: int
+    dx: float  # m
+    peak_accel: float  # m/s^2, the action's (ActionPhysics)
+    slip: float  # m, the pushing foot's contact-point path (ActionPhysics)
+
+
+def _push_figures(walker: WalkerSim, log: StepLog, pushes: list[Push]) -> PushFigures:
+    """Every action takes ``walker.n_substeps`` physics steps, and resets take none."""
     dt, length, n = walker.model.opt.timestep, stroke(walker.model), walker.n_substeps
     slip = np.array(log.slip_speed)
-    acceleration = np.abs(np.array(log.torso_acceleration))
-    paths, nets, peaks = [], [], []
-    for index, leg, _ in pushes:
-        steps = slice(index * n, (index + 1) * n)
-        paths.append(float(np.abs(slip[steps, leg]).sum() * dt))
-        nets.append(abs(float(slip[steps, leg].sum() * dt)))
-        peaks.append(float(acceleration[steps].max()))
+    nets = [
+        abs(float(slip[push.index * n : (push.index + 1) * n, push.leg].sum() * dt))
+        for push in pushes
+    ]
+    paths, peaks = [push.slip for push in pushes], [push.peak_accel for push in pushes]
     if not pushes:
         return PushFigures(0, *[None] * 7)
-    ratios = [dx / length for _, _, dx in pushes]
-    friction = float(walker.model.geom("floor").friction[0])
-    normal = friction * gravity(walker.model) * math.cos(math.radians(walker.settings.slope))
+    ratios = [push.dx / length for push in pushes]
+    normal = friction_g(walker)
     return PushFigures(
         count=len(pushes),
         stroke_ratio_mean=float(np.mean(ratios)),
@@ -161,12 +167,104 @@ def _push_figures(
     )
 
 
+# The soundness targets of a move or a gait: at most this fraction of its physics steps in the
+# air, and torso peaks of at most this many times friction x g.
+FLIGHT_LIMIT = 0.01
+PEAK_LIMIT = 1.5
+
+
+@dataclass(frozen=True)
+class MoveFigures:
+    """One of the table's moves over its pairs from rest: its physics at its worst."""
+
+    move: str  # the table's move, or "crouch" for every move out of a both-up state
+    pairs: int
+    flight_max: float  # fraction of an action's physics steps in the air
+    peak_accel_max: float  # m/s^2
+    slip_max: float  # m, a foot's contact-point path in one action
+    energy_mean: float  # J per action
+    dx_min: float  # m
+    dx_max: float  # m
+    sound: bool | None  # the targets hold (None for falls and the crouch, which are excepted)
+
+
+def friction_g(walker: WalkerSim) -> float:
+    """m/s^2: friction x g on the walker's floor (the acceleration friction can give a foot)."""
+    slope = math.cos(math.radians(walker.settings.slope))
+    return float(walker.model.geom("floor").friction[0]) * gravity(walker.model) * slope
+
+
+def sound(flight: float, peak_accel: float, walker: WalkerSim) -> bool:
+    """Whether a move or gait meets the soundness targets on ``walker``'s floor."""
+    return flight <= FLIGHT_LIMIT and peak_accel <= PEAK_LIMIT * friction_g(walker)
+
+
+def move_figures(walker: WalkerSim, rows: list[trials.CheckRow]) -> list[MoveFigures]:
+    """Each move's figures over the check's pairs from standing states, and the crouch's."""
+    groups: dict[str, list[trials.CheckRow]] = {}
+    for row in rows:
+        name = "crouch" if row.state in table.CROUCH_STATES else row.move.value
+        groups.setdefault(name, []).append(row)
+    figures_of = []
+    for name, group in groups.items():
+        flight = max(row.flight for row in group)
+        peak = max(row.peak_accel for row in group)
+        excepted = name in ("crouch", table.Move.FALL.value)
+        figures_of.append(
+            MoveFigures(
+                move=name,
+                pairs=len(group),
+                flight_max=flight,
+                peak_accel_max=peak,
+                slip_max=max(max(row.slip) for row in group),
+                energy_mean=float(np.mean([row.energy for row in group])),
+                dx_min=min(row.dx for row in group),
+                dx_max=max(row.dx for row in group),
+                sound=None if excepted else sound(flight, peak, walker),
+            )
+        )
+    return figures_of
+
+
+@dataclass(frozen=True)
+class GaitSoundness:
+    """A named gait walked in the sim, judged as a physicist would."""
+
+    gait: str  # in the table's moves (mjwalker.gaits.story)
+    speed: float  # m/s
+    cost_of_transport: float
+    flight: float  # fraction of the walk's physics steps in the air
+    peak_accel: float  # m/s^2
+    falls: int
+    sound: bool
+
+
+def gait_soundness(walker: WalkerSim, steps: int = EVALUATION_STEPS) -> list[GaitSoundness]:
+    """The gaits the table and its learners know (mjwalker.gaits), each walked ``steps``
+    actions from a state on its cycle."""
+    judged = []
+    for gait in gaits.KNOWN_POLICIES:
+        walked = trials.walk(walker, gait.policy, steps, gait.start)
+        judged.append(
+            GaitSoundness(
+                gait=gait.story,
+                speed=walked.speed,
+                cost_of_transport=walked.cost_of_transport,
+                flight=walked.flight_fraction,
+                peak_accel=walked.peak,
+                falls=walked.falls,
+                sound=sound(walked.flight_fraction, walked.peak, walker) and not walked.falls,
+            )
+        )
+    return judged
+
+
 def check_trial(walker: WalkerSim) -> TrialFigures:
     """The 64-pair check from rest (:func:`mjwalker.trials.check`), every physics step watched.
     Flight is not counted here: a fall lifts both feet by design."""
     rows, log = _watched(walker, lambda: trials.check(walker))
     pushes = [
-        (i, _leg(row.state, row.action), row.dx)
+        _push(i, row.state, row.action, row.dx, row.peak_accel, row.slip)
         for i, row in enumerate(rows)
         if row.move is table.Move.FORWARD_PUSH
     ]
@@ -182,12 +280,15 @@ def check_trial(walker: WalkerSim) -> TrialFigures:
         penetration_max=max(log.penetration),
         torso_z_min=None,
         pushes=_push_figures(walker, log, pushes),
+        moves=move_figures(walker, rows),
     )
 
 
-def _leg(state: int, action: int) -> int:
-    """The leg an action moves."""
-    return table.LEG_MOVES[state][action][0]
+def _push(
+    index: int, state: int, action: int, dx: float, peak: float, slip: tuple[float, float]
+) -> Push:
+    leg = table.LEG_MOVES[state][action][0]
+    return Push(index, leg, dx, peak, slip[leg])
 
 
 def walk_trial(
@@ -196,12 +297,13 @@ def walk_trial(
     """The table's walk gait (or ``policy``) walked continuously, every physics step watched."""
     policy = trials.table_walk_policy() if policy is None else policy
     walked, log = _watched(walker, lambda: trials.walk(walker, policy, steps, start))
+    actions = zip(
+        walked.states, walked.actions, walked.dx, walked.peak_accel, walked.slip, strict=False
+    )
     pushes = [
-        (i, _leg(state, action), dx)
-        for i, (state, action, dx) in enumerate(
-            zip(walked.states, walked.actions, walked.dx, strict=False)
-        )
-        if table.MOVES[state][action] is table.Move.FORWARD_PUSH
+        _push(i, *action)
+        for i, action in enumerate(actions)
+        if table.MOVES[action[0]][action[1]] is table.Move.FORWARD_PUSH
     ]
     return TrialFigures(
         steps=walked.steps,
@@ -237,6 +339,7 @@ class Fidelity:
     fall_height: float  # m
     walk_margin: float  # m, lowest torso height of the walk above the fall line
     crouch_margin: float  # m, crouch rest height below the fall line
+    gaits: list[GaitSoundness] = field(default_factory=list)
     convergence: list[dict] = field(default_factory=list)
     sweeps: dict[str, list[dict]] = field(default_factory=dict)
     random: dict = field(default_factory=dict)
@@ -262,6 +365,7 @@ def measure(**settings: object) -> Fidelity:
         fall_height=FALL_HEIGHT,
         walk_margin=walked.torso_z_min - FALL_HEIGHT,
         crouch_margin=FALL_HEIGHT - crouch,
+        gaits=gait_soundness(walker),
     )
 
 
@@ -425,6 +529,24 @@ def summary_lines(report: Fidelity) -> list[str]:
         f"margins: the walk's lowest torso is {report.walk_margin * mm:.0f} mm above the fall "
         f"line ({report.fall_height} m), the crouch rests {report.crouch_margin * mm:.0f} mm below",
     ]
+    lines.append(
+        f"every move from rest, at its worst (sound: at most {FLIGHT_LIMIT:.0%} in the air, "
+        f"peaks of at most {PEAK_LIMIT:g} x friction x g; falls and the crouch excepted):"
+    )
+    for move in check.moves:
+        verdict = {True: "sound", False: "NOT SOUND", None: "excepted"}[move.sound]
+        lines.append(
+            f"  {move.move:<13} {move.pairs:>2} pairs: {move.flight_max:6.1%} in the air, peak "
+            f"{move.peak_accel_max:5.1f} m/s^2, slip {move.slip_max * mm:5.1f} mm, "
+            f"{move.energy_mean:4.1f} J, dx {move.dx_min:+.3f} .. {move.dx_max:+.3f} m: {verdict}"
+        )
+    for gait in report.gaits:
+        lines.append(
+            f"gait {gait.gait}: {gait.speed:.4f} m/s, cost of transport "
+            f"{gait.cost_of_transport:.2f}, {gait.flight:.1%} in the air, peak "
+            f"{gait.peak_accel:.1f} m/s^2, {gait.falls} falls: "
+            f"{'sound' if gait.sound else 'NOT SOUND'}"
+        )
     for run in report.convergence:
         lines.append(
             f"timestep {run['timestep'] * mm:.3g} ms: {run['speed']:.4f} m/s, "

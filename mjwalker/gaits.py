@@ -9,6 +9,10 @@ physics while a slide threw the body (the plain "sweep" slide, README: the slide
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+import numpy as np
+
 from mjwalker import solvers, table
 from mjwalker.settings import GAMMA, WALK_START
 
@@ -25,9 +29,12 @@ def _pairs(cycle: list[int], actions: list[int]) -> frozenset[tuple[int, int]]:
     return frozenset(zip(cycle, actions, strict=True))
 
 
+def _policy(reward: str) -> np.ndarray:
+    return solvers.policy_iteration(table.TRANS, table.REWARDS[reward], GAMMA).policy
+
+
 def _solved(reward: str, start: int) -> solvers.Gait:
-    policy = solvers.policy_iteration(table.TRANS, table.REWARDS[reward], GAMMA).policy
-    return solvers.gait_cycle(policy, table.TRANS, start)
+    return solvers.gait_cycle(_policy(reward), table.TRANS, start)
 
 
 def _known_gaits() -> dict[frozenset[tuple[int, int]], str]:
@@ -73,3 +80,25 @@ def is_table_gait(gait: solvers.Gait) -> bool:
     pairs = _pairs(gait.cycle, gait.actions)
     mirrored = frozenset((_mirror(s), (a + 2) % table.N_ACTIONS) for s, a in TABLE_GAIT)
     return pairs in (TABLE_GAIT, mirrored)
+
+
+@dataclass(frozen=True)
+class NamedGait:
+    """A gait the table or its learners know, as a policy and a state on its cycle."""
+
+    story: str
+    policy: np.ndarray
+    start: int
+
+
+def _shuffle_policy() -> np.ndarray:
+    policy = _policy("walk").copy()
+    policy[0] = policy[3] = 1  # slide the right leg forward, then back
+    return policy
+
+
+KNOWN_POLICIES = [
+    NamedGait(story(_solved("walk", WALK_START)), _policy("walk"), WALK_START),
+    NamedGait(story(_solved("minimal", 0)), _policy("minimal"), 0),
+    NamedGait(story(solvers.gait_cycle(_shuffle_policy(), table.TRANS, 0)), _shuffle_policy(), 0),
+]

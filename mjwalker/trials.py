@@ -89,6 +89,7 @@ class WalkReport:
     energy: list[float]  # J, each action's positive actuator work
     flight: list[float]  # each action's fraction of physics steps in the air
     peak_accel: list[float]  # m/s^2, each action's
+    slip: list[tuple[float, float]]  # m, each action's contact-point slip, right and left
     weight: float  # N, the body's mass times gravity
 
     @property
@@ -170,6 +171,7 @@ def _walk(walker: WalkerSim, policy: np.ndarray, steps: int, start: int | None) 
         energy=[m.energy for m in moved],
         flight=[m.flight for m in moved],
         peak_accel=[m.peak_accel for m in moved],
+        slip=[m.slip for m in moved],
         weight=walker.weight,
     )
 

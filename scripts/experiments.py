@@ -10,15 +10,18 @@ Every gait is measured by walking it continuously in the sim, never by adding up
 from __future__ import annotations
 
 import argparse
+import collections
 import csv
 import itertools
+import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
-from mjwalker import files, solvers, table, trials
-from mjwalker.settings import SIM_Q_SETTINGS, SimSettings
+from mjwalker import files, gaits, learning, solvers, table, trials
+from mjwalker.settings import EVALUATION_STEPS, SIM_Q_SETTINGS, QSettings, SimSettings
 from mjwalker.sim import WalkerSim
 
 
@@ -262,6 +265,159 @@ def faster_gait_search(out: Path, reference: float) -> list[str]:
     ]
 
 
+ENERGY_WEIGHTS = [0.0, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05]  # reward per J of actuator work
+FLIGHT_WEIGHTS = [0.0, 0.1, 0.3, 1.0]  # reward per action spent wholly in the air
+
+
+def sound(walked: trials.WalkReport) -> bool:
+    """The soundness targets on a walked gait: at most 1% in the air, torso peaks of at most
+    1.5 x friction x g, no fall."""
+    return walked.flight_fraction <= 0.01 and walked.peak <= 1.5 * 9.81 and walked.falls == 0
+
+
+def learnt_row(name: str, weight: float, learner: str, seed, learnt) -> list:
+    walked = learnt.walked
+    return [
+        name,
+        weight,
+        learner,
+        seed,
+        gaits.story(learnt.gait),
+        gaits.is_table_gait(learnt.gait),
+        round(walked.speed, 5),
+        round(walked.cost_of_transport, 4),
+        round(walked.flight_fraction, 4),
+        round(walked.peak, 3),
+        walked.falls,
+        sound(walked),
+    ]
+
+
+def weight_sweep(name: str, weights, q_seeds: int, sim_steps: int, reference, **fixed) -> list:
+    """Model identification and ``q_seeds`` Q-learning seeds at each weight of the reward term
+    ``name`` (a SimSettings field), each learnt gait walked in the sim; the Q-learning runs on
+    threads (MuJoCo steps with Python's lock released)."""
+    q = QSettings.of(SIM_Q_SETTINGS, steps=sim_steps)
+    runs = [(w, seed) for w in weights for seed in range(q_seeds)]
+
+    def learn(weight: float, seed: int | None, method: str):
+        settings = SimSettings(**fixed, **{name: weight})
+        return learning.learn_in_sim(
+            method, q_settings=q, seed=seed, settings=settings, reference=reference
+        )
+
+    with ThreadPoolExecutor(os.cpu_count() or 1) as pool:
+        learnt = list(pool.map(lambda run: learn(*run, "q"), runs))
+    rows = [learnt_row(name, w, "model", None, learn(w, None, "model")) for w in weights]
+    rows += [
+        learnt_row(name, w, "q", seed, run) for (w, seed), run in zip(runs, learnt, strict=True)
+    ]
+    return rows
+
+
+SWEEP_HEADER = [
+    "term", "weight", "learner", "seed", "gait", "is_table_gait", "speed", "cost_of_transport",
+    "flight", "peak_accel", "falls", "sound",
+]  # fmt: skip
+
+
+def sweep_table(rows: list[list], reference: trials.WalkReport) -> list[str]:
+    """A Markdown table: per weight, model identification's gait and the Q-learning seeds'."""
+    lines = [
+        "| weight | model identification | Q-learning seeds: gaits | sound, no fall, >= 0.9x the"
+        " walk's speed, <= 1.05x its cost of transport | median speed (m/s) | median cost of"
+        " transport |",
+        "|---|---|---|---|---|---|",
+    ]
+    for weight in sorted({row[1] for row in rows}):
+        model = next(row for row in rows if row[1] == weight and row[2] == "model")
+        seeds = [row for row in rows if row[1] == weight and row[2] == "q"]
+        names = collections.Counter(row[4].split(":")[0] for row in seeds)
+        good = sum(
+            row[11]
+            and row[6] >= 0.9 * reference.speed
+            and row[7] <= 1.05 * reference.cost_of_transport
+            for row in seeds
+        )
+        lines.append(
+            f"| {weight:g} | {model[4].split(':')[0]} ({model[6]:.3f} m/s, {model[7]:.2f}) | "
+            + ", ".join(f"{n} x{c}" for n, c in names.most_common())
+            + f" | {good}/{len(seeds)} | {np.median([r[6] for r in seeds]):.3f} | "
+            f"{np.median([r[7] for r in seeds]):.2f} |"
+        )
+    return lines
+
+
+def plot_sweep(rows: list[list], reference: trials.WalkReport, term: str, path: Path) -> None:
+    """Speed and cost of transport of the learnt gaits against the weight."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(10, 3.6))
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(1, 2)
+    weights = sorted({row[1] for row in rows})
+    position = {w: i for i, w in enumerate(weights)}  # the weights on an even axis
+    for ax, column, label, best in (
+        (axes[0], 6, "speed of the learnt gait (m/s)", reference.speed),
+        (axes[1], 7, "cost of transport E / (m g d)", reference.cost_of_transport),
+    ):
+        for learner, marker, colour in (("q", "o", "#1f77b4"), ("model", "s", "#d62728")):
+            chosen = [row for row in rows if row[2] == learner and np.isfinite(row[column])]
+            jitter = 0.12 if learner == "q" else 0.0
+            ax.scatter(
+                [position[r[1]] + jitter for r in chosen],
+                [r[column] for r in chosen],
+                marker=marker,
+                color=colour,
+                alpha=0.6,
+                label="Q-learning seeds" if learner == "q" else "model identification",
+            )
+        ax.axhline(best, color="0.3", linestyle="--", linewidth=1, label="the table's walk")
+        ax.set_xticks(range(len(weights)), [f"{w:g}" for w in weights])
+        ax.set(xlabel=f"{term} (reward per J)" if term.startswith("energy") else term, ylabel=label)
+    axes[0].legend(fontsize=8)
+    fig.suptitle("mjwalker: what learners find in physics as the reward charges for energy")
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def reward_weights(
+    out: Path, q_seeds: int, sim_steps: int, energy_weights, flight_weights
+) -> list[str]:
+    """How simple can the reward be, asked in physics: the energy weight swept for model
+    identification and Q-learning; the flight weight swept with the plain sweep slide, whose
+    hops it can see."""
+    reference = trials.measure_gait(trials.table_walk_policy())
+    energy = weight_sweep("energy_cost_weight", energy_weights, q_seeds, sim_steps, reference)
+    flight = weight_sweep(
+        "flight_cost_weight", flight_weights, 0, sim_steps, reference, slide="sweep"
+    )
+    write_csv(out / "reward_weights.csv", SWEEP_HEADER, energy + flight)
+    plot_sweep(energy, reference, "energy_cost_weight", out / "energy_weight.png")
+    return [
+        "## How simple can the reward be, asked in physics",
+        "",
+        f"The table's walk in the sim: {reference.speed:.3f} m/s, cost of transport "
+        f"{reference.cost_of_transport:.2f}. Each learnt gait is walked {EVALUATION_STEPS}"
+        " actions; sound means at most 1% of the time in the air and torso peaks of at most "
+        "1.5 x friction x g.",
+        "",
+        "`energy_cost_weight` (skimmed slides, the default):",
+        "",
+        *sweep_table(energy, reference),
+        "",
+        "`flight_cost_weight` with the plain sweep slide (it hops), model identification:",
+        "",
+        "| weight | gait | speed (m/s) | in the air | peak (m/s^2) |",
+        "|---|---|---|---|---|",
+        *(f"| {r[1]:g} | {r[4]} | {r[6]:.3f} | {r[8]:.1%} | {r[9]:.1f} |" for r in flight),
+        "",
+        "![speed and cost of transport against the energy weight](energy_weight.png)",
+        "",
+    ]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="experiments-out", help="output folder")
@@ -272,10 +428,12 @@ def main() -> None:
     started = time.perf_counter()
     if args.quick:
         sizes = dict(seeds=2, table_steps=500, sim_steps=60, sim_seeds=1, max_entries=1, orders=1)
+        sizes.update(weight_seeds=1, energy_weights=[0.0, 0.01], flight_weights=[0.0, 1.0])
     else:
         sizes = dict(
             seeds=20, table_steps=10_000, sim_steps=3000, sim_seeds=5, max_entries=2, orders=30
         )
+        sizes.update(weight_seeds=10, energy_weights=ENERGY_WEIGHTS, flight_weights=FLIGHT_WEIGHTS)
     reference = trials.measure_gait(trials.table_walk_policy()).speed
     summary = ["# mjwalker experiments", ""]
     summary += learning_curves(
@@ -287,6 +445,13 @@ def main() -> None:
     summary += simplest_rewards(out, sizes["max_entries"], reference)
     summary += pruned_rewards(out, sizes["orders"], reference)
     summary += faster_gait_search(out, reference)
+    summary += reward_weights(
+        out,
+        sizes["weight_seeds"],
+        sizes["sim_steps"],
+        sizes["energy_weights"],
+        sizes["flight_weights"],
+    )
     summary.append(f"Took {time.perf_counter() - started:.0f} s.")
     with files.open_output(out / "summary.md") as handle:
         handle.write("\n".join(summary) + "\n")

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from mjwalker import body, cli, fidelity, poses, settings, sim, trials
+from mjwalker import body, cli, fidelity, poses, settings, sim, table, trials
 from mjwalker.errors import InvalidArgumentError
 
 MM = 1e-3
@@ -43,6 +43,28 @@ def test_the_walk_never_leaves_the_ground_and_feet_neither_slide_nor_sink(measur
     assert walk.physics_steps == 160 * 800 and walk.flight_steps == 0
     assert walk.pushes.slip_max <= 5 * MM and walk.pushes.slip_net_max <= 1 * MM
     assert max(walk.penetration_max, measured.check.penetration_max) <= 3 * MM
+
+
+def test_every_standing_move_and_every_known_gait_is_sound(measured):
+    moves = {move.move: move for move in measured.check.moves}
+    assert set(moves) == {move.value for move in table.Move} | {"crouch"}
+    assert sum(move.pairs for move in moves.values()) == 64
+    for name, move in moves.items():
+        assert move.sound is (None if name in ("fall", "crouch") else True), name
+    assert moves["slide"].flight_max == 0.0 and abs(moves["slide"].dx_max) < 0.01
+    judged = {gait.gait.split(":")[0]: gait for gait in measured.gaits}
+    assert set(judged) == {"the 8-step walk", "the 4-step scoot", "the 2-step shuffle"}
+    assert all(gait.sound for gait in judged.values())
+    walk = judged["the 8-step walk"]
+    assert walk.speed == pytest.approx(measured.walk.speed, rel=0.01)
+    assert walk.cost_of_transport < judged["the 4-step scoot"].cost_of_transport
+
+
+def test_the_sweep_slide_is_reported_unsound():
+    walker = sim.WalkerSim(slide="sweep")
+    moves = {move.move: move for move in fidelity.move_figures(walker, trials.check(walker))}
+    assert moves["slide"].sound is False and moves["slide"].flight_max > 0.1
+    assert all(m.sound is not False for name, m in moves.items() if name != "slide")
 
 
 def test_fall_margins(measured):
