@@ -23,4 +23,4 @@ __all__ = [
 
 use_egl_by_default()  # none of the imports above loads mujoco: this is still in time
 register_envs()
-__version__ = "0.2.0"
+__version__ = "0.3.0"

@@ -595,20 +595,31 @@ def _demo_learning_in_physics() -> tuple[Any, Any]:
     return model, in_sim
 
 
-def _demo_films(out_dir: Path, policy: Any) -> tuple[Path, Path]:
-    """Steps 6 and 7: the learnt gait filmed, and a time-lapse of Q-learning."""
-    from mjwalker import render
+def _demo_films(out_dir: Path, table_policy: Any, model: Any) -> tuple[Path, Path, Path]:
+    """Steps 6 and 7: the table's gait and the gait learnt in physics filmed, each named, and a
+    time-lapse of Q-learning."""
+    from mjwalker import gaits, render
 
     film, lapse_film = DEMO_FILM, DEMO_LAPSE_FILM
-    video_path = out_dir / "walk.mp4"
-    recorded = render.record_walk(
-        policy, video_path, seconds=film.seconds, width=film.width, height=film.height
-    )
-    print(
-        f"\n6. Filmed {film.seconds:g} s ({recorded['steps']} actions) of the gait learnt by "
-        f"model identification, offscreen: {recorded['frames']} frames, "
-        f"{recorded['distance']:.2f} m walked"
-    )
+    video_path, learnt_path = out_dir / "walk.mp4", out_dir / "learnt.mp4"
+    table_gait = solvers.gait_cycle(table_policy, table.TRANS, WALK_START)
+    print(f"\n6. Filmed offscreen, {film.seconds:g} s each:")
+    for policy, gait, path, whose in (
+        (table_policy, table_gait, video_path, "the table's gait (policy iteration)"),
+        (
+            model.policy,
+            model.gait,
+            learnt_path,
+            "the gait learnt in physics (model identification)",
+        ),
+    ):
+        recorded = render.record_walk(
+            policy, path, seconds=film.seconds, width=film.width, height=film.height
+        )
+        print(
+            f"   {path.name}: {whose}, {gaits.story(gait)}: {recorded['steps']} actions, "
+            f"{recorded['frames']} frames, {recorded['distance']:.2f} m walked"
+        )
     lapse_path = out_dir / "learning.mp4"
     lapse = render.record_learning(
         lapse_path,
@@ -624,7 +635,7 @@ def _demo_films(out_dir: Path, policy: Any) -> tuple[Path, Path]:
         f"{DEMO_SEED}: the first at 1x, then every 2nd, 4th, ... ({lapse['shown']} shown), "
         f"then the learnt gait, {lapse['gait']}, walking: {lapse['frames']} frames"
     )
-    return video_path, lapse_path
+    return video_path, learnt_path, lapse_path
 
 
 def _demo_pictures(out_dir: Path, policy: Any, on_table: Any) -> tuple[Path, Path, Path]:
@@ -657,14 +668,15 @@ def cmd_demo(args: argparse.Namespace) -> int:
     model, in_sim = _demo_learning_in_physics()
     sim_policy_path = out_dir / "sim_policy.json"
     files.write_policy(sim_policy_path, in_sim.policy, in_sim.Q, env="sim", steps=in_sim.steps)
-    video_path, lapse_path = _demo_films(out_dir, model.policy)
+    video_path, learnt_path, lapse_path = _demo_films(out_dir, policy, model)
     strip_path, grid_path, learning_path = _demo_pictures(out_dir, policy, on_table)
     print(f"\nwrote {policy_path} (learned policy and Q table)")
     print(f"wrote {strip_path} (cartoon strip of the gait)")
     print(f"wrote {grid_path} (the 16 states with the policy's actions and values, gait marked)")
     print(f"wrote {learning_path} (Q-learning's learning curve and Q table)")
     print(f"wrote {sim_policy_path} (policy and Q table learnt in the sim)")
-    print(f"wrote {video_path} (video of the learnt gait walking in MuJoCo)")
+    print(f"wrote {video_path} (video of the table's gait walking in MuJoCo)")
+    print(f"wrote {learnt_path} (video of the gait learnt in physics walking in MuJoCo)")
     print(f"wrote {lapse_path} (time-lapse of Q-learning in MuJoCo, as view --learn shows it)")
     return 0
 
