@@ -45,6 +45,14 @@ class BatchTransitions:
     next_state: np.ndarray  # the state read after the action
     expected: np.ndarray  # the table's next state
     reward: np.ndarray
+    energy: np.ndarray  # J, positive actuator work (mjwalker.body.ActionPhysics)
+    flight: np.ndarray  # fraction of the action's physics steps in the air
+    peak_accel: np.ndarray  # m/s^2
+    slip: np.ndarray  # (n, 2) m, right and left foot
+    reward_forward: np.ndarray  # the reward's terms (mjwalker.body.RewardTerms)
+    reward_fall: np.ndarray
+    reward_energy: np.ndarray
+    reward_flight: np.ndarray
 
     @classmethod
     def of(cls, transitions: Sequence[Transition]) -> BatchTransitions:

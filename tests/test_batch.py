@@ -49,7 +49,19 @@ def test_each_body_is_bit_identical_to_its_own_walkersim():
         assert steps[-1] == (batch.states[i], batch.last.reward[i]) and len(steps) == len(ACTIONS)
         assert walker.data.qpos.tobytes() == batch.sims[i].data.qpos.tobytes()
         assert walker.last.torso_x == batch.last.torso_x[i]
+        assert walker.last.energy == batch.last.energy[i]
+        assert walker.last.slip == tuple(batch.last.slip[i])
     assert batch.last.dx.shape == (len(VARIATIONS),) and batch.last.fell.dtype == bool
+    assert batch.last.slip.shape == (len(VARIATIONS), 2)
+
+
+def test_the_reward_weights_reach_every_body():
+    with WalkerBatch(2, nthread=1, seed=1, energy_cost_weight=0.1) as batch:
+        batch.reset(7)
+        _, rewards = batch.go([1, 1])  # a forward push each
+    last = batch.last
+    np.testing.assert_array_equal(last.reward_energy, -0.1 * last.energy)
+    np.testing.assert_array_equal(rewards, last.dx + last.reward_fall + last.reward_energy)
 
 
 def test_drawn_variations_and_random_starts_come_from_the_seed():
