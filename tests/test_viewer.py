@@ -389,7 +389,7 @@ def test_view_learn_seeded_with_speed_and_skips_ends_with_a_named_gait(display):
     actions, epsilon = int(closing.group(1)), float(closing.group(2))
     assert actions >= 3000 and epsilon == 0.0  # epsilon has fallen to 0 over 3000 actions
     # the gait the sim's reward pays most for (README: Learning in physics), or the table's walk
-    assert closing.group(5) in ("the 2-step scoot", "the 8-step walk"), closing.group(0)
+    assert closing.group(5) in ("the 4-step scoot", "the 8-step walk"), closing.group(0)
     assert float(closing.group(7)) > 0.1
 
 
