@@ -344,13 +344,14 @@ def cmd_check(args: argparse.Namespace) -> int:
     def report() -> str:
         lines = [
             f"sim vs table, every (state, action) from rest, action_time {walker.action_time} s",
-            "state  action  move           expected  sim      dx  fell",
+            "state  action  move           expected  sim      dx  fell     J  in air  peak m/s^2",
         ]
         for row in rows:
             mark = "" if row.next_state == row.expected else "  <- differs"
             lines.append(
                 f"{row.state:>5}  {row.action:>6}  {row.move.value:<13}  {row.expected:>8}  "
-                f"{row.next_state:>3}  {row.dx:+.3f}  {'yes' if row.fell else 'no':>4}{mark}"
+                f"{row.next_state:>3}  {row.dx:+.3f}  {'yes' if row.fell else 'no':>4}  "
+                f"{row.energy:4.1f}  {row.flight:6.1%}  {row.peak_accel:10.1f}{mark}"
             )
         lines.append(f"{agree}/{len(rows)} transitions agree with the table")
         return "\n".join(lines)
