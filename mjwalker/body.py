@@ -245,12 +245,12 @@ class Reading:
 class LogColumns:
     """Where an action's sensor log (one ``sensordata`` row per physics step) holds what."""
 
-    force: np.ndarray  # the leg actuators' forces, N m
-    speed: np.ndarray  # the leg joints' speeds, rad/s, in the same order
-    touch: np.ndarray  # normal force on each foot and the torso, N
-    torso_velocity: np.ndarray  # m/s, world frame
-    foot_velocity: list[np.ndarray]  # each foot centre's, m/s, world frame
-    foot_spin: list[np.ndarray]  # each foot's angular velocity, rad/s, world frame
+    force: slice | np.ndarray  # the leg actuators' forces, N m
+    speed: slice | np.ndarray  # the leg joints' speeds, rad/s, in the same order
+    touch: slice | np.ndarray  # normal force on each foot and the torso, N
+    torso_velocity: slice | np.ndarray  # m/s, world frame
+    foot_velocity: list[slice | np.ndarray]  # each foot centre's, m/s, world frame
+    foot_spin: list[slice | np.ndarray]  # each foot's angular velocity, rad/s, world frame
 
 
 class Body:
@@ -316,11 +316,14 @@ class Body:
         """The reading of the model's sensor ``name`` (one of :data:`SENSORS`)."""
         return self.data.sensordata[self._sensors[name]].copy()
 
-    def columns(self, *names: str) -> np.ndarray:
-        """The ``sensordata`` columns of sensors ``names``, in order."""
-        return np.concatenate(
+    def columns(self, *names: str) -> slice | np.ndarray:
+        """The ``sensordata`` columns of sensors ``names``, in order: a slice where they are
+        adjacent (a view of a log, not a copy)."""
+        index = np.concatenate(
             [np.arange(self._sensors[n].start, self._sensors[n].stop) for n in names]
         )
+        adjacent = bool(np.all(np.diff(index) == 1))
+        return slice(int(index[0]), int(index[-1]) + 1) if adjacent else index
 
     def foot_forces(self) -> np.ndarray:
         """Normal force on each foot (right, left) from its touch sensor, N; 0 in the air."""
@@ -581,44 +584,41 @@ class ActionPhysics:
 ACCEL_WINDOW = 0.01
 
 
-def window_means(rows: np.ndarray, n: int) -> np.ndarray:
-    """The means of consecutive windows of ``n`` rows (the last window may be shorter)."""
-    whole = len(rows) // n * n
-    means = [rows[:whole].reshape(-1, n, *rows.shape[1:]).mean(axis=1)]
-    if whole < len(rows):
-        means.append(rows[whole:].mean(axis=0, keepdims=True))
-    return np.concatenate(means)
+def window_sums(rows: np.ndarray, n: int) -> np.ndarray:
+    """The sums of consecutive windows of ``n`` rows (the last window may be shorter)."""
+    return np.add.reduceat(rows, np.arange(0, len(rows), n), axis=0)
 
 
 def positive_work(power: np.ndarray, dt: float) -> float:
     """J: the positive part of each actuator's ``(steps, n)`` power (W), averaged over each
     CONTROL_PERIOD, integrated over the steps of ``dt`` seconds."""
+    # A window's mean power times its duration is the sum of its steps' power times dt.
     n = max(1, round(CONTROL_PERIOD / dt))
-    lengths = np.diff(np.r_[0 : len(power) : n, len(power)])  # steps in each window
-    return float((np.maximum(window_means(power, n), 0.0) * lengths[:, None]).sum() * dt)
+    return float(np.maximum(window_sums(power, n), 0.0).sum() * dt)
 
 
 def peak_acceleration(velocity: np.ndarray, dt: float) -> float:
     """m/s^2: the largest change of a ``(steps, 3)`` velocity between ACCEL_WINDOW means, per
     second."""
     n = max(1, round(ACCEL_WINDOW / dt))
-    means = window_means(velocity, n)
-    return float(np.linalg.norm(np.diff(means, axis=0), axis=1).max(initial=0.0) / (n * dt))
+    whole = len(velocity) // n * n  # a last, shorter window would mean over less
+    change = np.diff(window_sums(velocity[:whole], n), axis=0) / n
+    return float(np.sqrt((change * change).sum(axis=1).max(initial=0.0)) / (n * dt))
 
 
 def action_physics(body: Body, log: np.ndarray) -> ActionPhysics:
     """The :class:`ActionPhysics` of an action's ``(steps, nsensordata)`` sensor log."""
-    dt, at = body.model.opt.timestep, body.log_columns
+    dt, at, radius = body.model.opt.timestep, body.log_columns, poses.FOOT_RADIUS
     touching = log[:, at.touch] > 0
     slip = []
     for foot, (velocity, spin) in enumerate(zip(at.foot_velocity, at.foot_spin, strict=True)):
-        # the velocity of the foot's lowest point: centre velocity + spin x (0, 0, -radius)
         v, w = log[:, velocity], log[:, spin]
-        point = v[:, :2] + poses.FOOT_RADIUS * np.stack([-w[:, 1], w[:, 0]], axis=1)
-        slip.append(float(np.linalg.norm(point, axis=1)[touching[:, foot]].sum() * dt))
+        # the velocity of the foot's lowest point: centre velocity + spin x (0, 0, -radius)
+        speed = np.sqrt((v[:, 0] - radius * w[:, 1]) ** 2 + (v[:, 1] + radius * w[:, 0]) ** 2)
+        slip.append(float(speed[touching[:, foot]].sum() * dt))
     return ActionPhysics(
         energy=positive_work(log[:, at.force] * log[:, at.speed], dt),
-        flight=float(np.mean(~touching.any(axis=1))),
+        flight=float(np.count_nonzero(~touching.any(axis=1)) / len(log)),
         peak_accel=peak_acceleration(log[:, at.torso_velocity], dt),
         slip=(slip[0], slip[1]),
     )
