@@ -373,6 +373,8 @@ def plot_sweep(rows: list[list], reference: trials.WalkReport, term: str, path: 
                 alpha=0.6,
                 label="Q-learning seeds" if learner == "q" else "model identification",
             )
+        for weight in sorted({r[1] for r in rows if not np.isfinite(r[column])}):
+            ax.annotate("no distance:\ninfinite", (position[weight], best), fontsize=7, ha="center")
         ax.axhline(best, color="0.3", linestyle="--", linewidth=1, label="the table's walk")
         ax.set_xticks(range(len(weights)), [f"{w:g}" for w in weights])
         ax.set(xlabel=f"{term} (reward per J)" if term.startswith("energy") else term, ylabel=label)
