@@ -71,6 +71,17 @@ def test_q_learning_in_the_sim_finds_a_walking_gait_on_a_small_budget(reference)
     assert learnt.reference is reference
 
 
+def test_q_learning_charged_for_energy_learns_the_table_walk(reference):
+    settings = q_settings("sim", steps=1500)
+    costed = SimSettings(energy_cost_weight=0.01)
+    learnt = learning.learn_in_sim(
+        "q", q_settings=settings, seed=3, settings=costed, reference=reference
+    )
+    assert gaits.is_table_gait(learnt.gait) and learnt.walked.falls == 0
+    assert learnt.walked.cost_of_transport == pytest.approx(reference.cost_of_transport)
+    assert learnt.summary()["settings"]["energy_cost_weight"] == 0.01
+
+
 def test_interrupted_learning_in_the_sim_is_not_measured(monkeypatch):
     from mjwalker.sim import WalkerSim
 
