@@ -23,6 +23,7 @@ from mjwalker.settings import (
 )
 
 EXIT_USAGE = 2
+MAX_LEARNING_BODIES = 1000  # learn --bodies
 
 
 class _Parser(argparse.ArgumentParser):
@@ -263,6 +264,14 @@ def _learn(commands: Commands) -> None:
     learn.add_argument(
         "--out", type=_output(), metavar="FILE", help="save the policy and Q table as JSON"
     )
+    learn.add_argument(
+        "--bodies",
+        type=_number(int, lambda n: validate.integer(n, "bodies", 1, MAX_LEARNING_BODIES)),
+        default=1,
+        help="sim bodies exploring into the one Q table, --steps transitions in all, each "
+        "round's in body order (--env sim, Q-learning) (default: 1)",
+    )
+    _add_threads(learn)
     _add_settings(learn, SimSettings)
     _add_plot(learn, "the learning curve and the Q table")
     _add_json(learn)

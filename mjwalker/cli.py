@@ -247,6 +247,8 @@ def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
             settings=arguments.sim_settings(args),
             on_progress=bar.update,
             stop_on_interrupt=True,
+            bodies=args.bodies,
+            nthread=args.threads,
         )
     if learnt.method == "q":
         _stop_if_interrupted(args, learnt.result)
@@ -269,8 +271,9 @@ def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
 
     def report() -> str:
         how = "model identification" if args.method == "model" else "Q-learning"
+        bodies = f" of {learnt.bodies} bodies" if learnt.bodies > 1 else ""
         lines = [
-            f"{how} in the sim: {learnt.steps} sim transitions in {learnt.wall_s:.2f} s",
+            f"{how} in the sim: {learnt.steps} sim transitions{bodies} in {learnt.wall_s:.2f} s",
             _policy_table(learnt.policy),
             "",
             _gait_report(learnt.gait),
@@ -303,6 +306,10 @@ def cmd_learn(args: argparse.Namespace) -> int:
         raise validate.InvalidArgumentError(
             "--reward is the table's: in the sim the reward is metres walked minus "
             "--fall-penalty (drop --reward, or learn with --env table)"
+        )
+    if args.bodies > 1 and (args.env, args.method) != ("sim", "q"):
+        raise validate.InvalidArgumentError(
+            "--bodies is for Q-learning in the sim: add --env sim (and --method q)"
         )
     args.reward = table.DEFAULT_REWARD if args.reward is None else args.reward
     q = arguments.q_settings(args, args.env)

@@ -9,6 +9,7 @@ The CLI (``mjwalker learn``, ``mjwalker demo``) and ``scripts/`` call these.
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
@@ -16,6 +17,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from mjwalker import identify, solvers, table, trials, validate
+from mjwalker.batch import MAX_BODIES, WalkerBatch
 from mjwalker.errors import InvalidArgumentError
 from mjwalker.settings import (
     GAMMA,
@@ -125,6 +127,7 @@ class SimLearning:
     interrupted: bool
     walked: trials.WalkReport | None  # the learnt gait (trials.measure_gait)
     reference: trials.WalkReport | None  # the table's walk gait, walked the same way
+    bodies: int = 1  # bodies exploring into the one Q table (solvers.q_learning_batch)
 
     @property
     def speed_ratio(self) -> float:
@@ -157,6 +160,8 @@ class SimLearning:
         else:
             q = self.q_settings
             payload.update(eta=q.eta, epsilon=q.epsilon, epsilon_final=q.epsilon_final, q0=q.q0)
+            if self.bodies > 1:  # one body's JSON is as it was before there were several
+                payload["bodies"] = self.bodies
         payload["settings"] = asdict(self.settings)
         return payload
 
@@ -173,32 +178,41 @@ def learn_in_sim(
     reference: trials.WalkReport | None = None,
     on_progress: Callable[[int], None] | None = None,
     stop_on_interrupt: bool = False,
+    bodies: int = 1,
+    nthread: int | None = None,
 ) -> SimLearning:
     """Learn a policy in a fresh sim from ``start``, then measure it walking.
 
     ``method`` "q" runs :func:`mjwalker.solvers.q_learning` through ``go()`` with ``q_settings``
-    and ``seed``; "model" runs :func:`mjwalker.identify.identify` (``walk_budget`` transitions of
-    walking after the 64 probes). ``reference`` is the table walk gait's measurement, when already
-    made (it does not depend on the method).
+    and ``seed``; with ``bodies`` > 1 it runs :func:`mjwalker.solvers.q_learning_batch` on a
+    :class:`mjwalker.batch.WalkerBatch` of that many bodies (seeded from ``seed``, stepped on
+    ``nthread`` threads, which never change the result) exploring into one table for
+    ``q_settings.steps`` transitions in all. "model" runs :func:`mjwalker.identify.identify`
+    (``walk_budget`` transitions of walking after the 64 probes). ``reference`` is the table walk
+    gait's measurement, when already made (it does not depend on the method).
     """
     if method not in METHODS:
         raise InvalidArgumentError(f"unknown method {method!r}: use q (Q-learning) or model")
+    bodies = validate.integer(bodies, "bodies", 1, MAX_BODIES)
+    if bodies > 1 and method != "q":
+        raise InvalidArgumentError("several bodies learn by Q-learning: use method q, or 1 body")
     gamma = validate.gamma(gamma)
-    walker = WalkerSim(start, settings=settings, seed=seed)
-    started = time.perf_counter()
-    model, result, interrupted = None, None, False
-    if method == "model":
-        model = identify.identify(walker, gamma=gamma, walk_budget=walk_budget)
-        policy, steps = model.policy, model.steps
-        q = model.rew + gamma * model.value[model.trans]
-    else:
-        result = _q_learn(walker, q_settings, gamma, seed, on_progress, stop_on_interrupt)
-        policy, q, steps = result.policy, result.Q, result.steps
-        interrupted = result.interrupted
-    wall_s = time.perf_counter() - started
-    walked = None if interrupted else trials.measure_gait(policy, walker.settings)
+    with _bodies(bodies, nthread, start, settings, seed) as env:
+        started = time.perf_counter()
+        model, result = None, None
+        if method == "model":
+            model = identify.identify(env, gamma=gamma, walk_budget=walk_budget)
+            policy, steps = model.policy, model.steps
+            q = model.rew + gamma * model.value[model.trans]
+        else:
+            result = _q_learn(env, q_settings, gamma, seed, on_progress, stop_on_interrupt)
+            policy, q, steps = result.policy, result.Q, result.steps
+        wall_s = time.perf_counter() - started
+        settings = env.sims[0].settings if bodies > 1 else env.settings
+    interrupted = result is not None and result.interrupted
+    walked = None if interrupted else trials.measure_gait(policy, settings)
     if reference is None and not interrupted:
-        reference = trials.measure_gait(trials.table_walk_policy(), walker.settings)
+        reference = trials.measure_gait(trials.table_walk_policy(), settings)
     return SimLearning(
         method=method,
         policy=policy,
@@ -207,27 +221,40 @@ def learn_in_sim(
         wall_s=wall_s,
         gamma=gamma,
         seed=seed,
-        settings=walker.settings,
+        settings=settings,
         q_settings=q_settings if method == "q" else None,
         result=result,
         model=model,
         interrupted=interrupted,
         walked=walked,
         reference=reference,
+        bodies=bodies,
     )
 
 
+def _bodies(
+    n: int, nthread: int | None, start: int, settings: SimSettings | None, seed: int | None
+) -> contextlib.AbstractContextManager[WalkerSim | WalkerBatch]:
+    """The sim learning happens in: one WalkerSim, or a WalkerBatch of ``n`` bodies."""
+    if n == 1:
+        return contextlib.nullcontext(WalkerSim(start, settings=settings, seed=seed))
+    changes = {} if settings is None else asdict(settings)
+    return WalkerBatch(n, nthread=nthread, seed=seed, state=start, **changes)
+
+
 def _q_learn(
-    walker: WalkerSim,
+    env: WalkerSim | WalkerBatch,
     q_settings: QSettings,
     gamma: float,
     seed: int | None,
     on_progress: Callable[[int], None] | None,
     stop_on_interrupt: bool,
 ) -> solvers.QLearningResult:
-    """Q-learning through the sim's ``go()``, progress told every 100 actions."""
-    return solvers.q_learning(
-        walker,
+    """Q-learning through the sim's ``go()``, or the batch's, progress told every 100
+    transitions."""
+    learn = solvers.q_learning_batch if isinstance(env, WalkerBatch) else solvers.q_learning
+    return learn(
+        env,
         q_settings.steps,
         gamma=gamma,
         seed=seed,

@@ -30,6 +30,16 @@ class SupportsGo(Protocol):
     def go(self, a: int) -> tuple[int, float]: ...
 
 
+class SupportsBatchGo(Protocol):
+    """Many bodies with the lab's interface, acting at once: a
+    :class:`mjwalker.batch.WalkerBatch`."""
+
+    n: int
+    states: Sequence[int]
+
+    def go(self, actions: Sequence[int]) -> tuple[Sequence[int], Sequence[float]]: ...
+
+
 class Solution(NamedTuple):
     policy: np.ndarray  # (n_states,) int: the action to take in each state
     value: np.ndarray  # (n_states,) float: discounted return of following the policy
@@ -196,7 +206,9 @@ class QLearningResult:
     reward_sums: np.ndarray  # reward summed over each run of curve_step steps (the last: fewer)
     curve_step: int  # steps per entry of reward_sums: 1 for runs of up to TRACE_STEPS steps
     # The per-step history, kept for runs of up to TRACE_STEPS steps (None for longer runs):
-    states: np.ndarray | None = None  # (steps + 1,) visited states, from the env's start state
+    # (steps + n,) visited states, from the env's start state (n = 1), or from the n bodies'
+    # start states (q_learning_batch): step t goes from states[t] to states[t + n]
+    states: np.ndarray | None = None
     actions: np.ndarray | None = None  # (steps,) actions taken
     rewards: np.ndarray | None = None  # (steps,) rewards received
     explored: np.ndarray | None = None  # (steps,) bool: the action was a random (epsilon) one
@@ -276,6 +288,14 @@ def _check_env(env: object) -> str:
         f"q_learning needs env.state and env.go(a) -> (state, reward); {name} has "
         f"{'no go()' if not callable(getattr(env, 'go', None)) else 'no state'}"
     )
+
+
+def _start(name: str, what: str, state: object, n_states: int) -> int:
+    """A state an env starts from, or an error naming the env."""
+    try:
+        return validate.state(state, n_states)
+    except validate.InvalidArgumentError as error:
+        raise validate.InvalidArgumentError(f"{name}.{what}: {error}") from None
 
 
 def _checked_outcome(
@@ -391,7 +411,119 @@ def q_learning(
         history.record()
     if on_progress is not None and history.done % progress_every:
         on_progress(history.done % progress_every)
-    return history.result(np.array(q), run.start, interrupted)
+    return history.result(np.array(q), [run.start], interrupted)
+
+
+def q_learning_batch(
+    bodies: SupportsBatchGo,
+    steps: int = LAB_Q_SETTINGS.steps,
+    *,
+    eta: float = LAB_Q_SETTINGS.eta,
+    gamma: float = GAMMA,
+    epsilon: float = LAB_Q_SETTINGS.epsilon,
+    epsilon_final: float | None = LAB_Q_SETTINGS.epsilon_final,
+    seed: int | None = None,
+    q0: float = LAB_Q_SETTINGS.q0,
+    n_states: int | None = None,
+    n_actions: int | None = None,
+    on_progress: Callable[[int], None] | None = None,
+    progress_every: int = 1000,
+    stop_on_interrupt: bool = False,
+) -> QLearningResult:
+    """:func:`q_learning` with ``bodies.n`` bodies exploring into one Q table, for ``steps``
+    transitions (rounded up to whole rounds of ``n``).
+
+    Each round, every body picks its action from the table as it stands (epsilon-greedy, as in
+    :func:`q_learning`), all act at once (``bodies.go(actions) -> (states, rewards)``), and then
+    their ``n`` transitions update the table one by one, in body order. Transition ``t`` (body
+    ``t % n`` of round ``t // n``) draws the random numbers and the epsilon of :func:`q_learning`'s
+    step ``t``, so one body learns exactly as :func:`q_learning` does, and ``n`` bodies
+    reproduce their table from ``seed`` bit for bit. The result's history is in transition order:
+    step ``t`` goes from ``states[t]`` to ``states[t + n]`` (the first ``n``: the bodies' start
+    states). ``on_progress(k)`` is told after the round in which every ``progress_every``
+    transitions end. Outcomes are checked as :func:`q_learning` checks them, naming the body.
+    """
+    name = type(bodies).__name__
+    if not callable(getattr(bodies, "go", None)) or not hasattr(bodies, "states"):
+        raise TypeError(f"q_learning_batch needs bodies.states and bodies.go(actions); {name}")
+    n = validate.positive_int(bodies.n, "bodies.n")
+    rounds = -(-validate.steps(steps) // n)
+    run = _QRun.of(
+        name, bodies, rounds * n, eta, gamma, epsilon, epsilon_final, q0, n_states, n_actions
+    )
+    progress_every = validate.positive_int(progress_every, "progress_every")
+    starts = states = run.starts(bodies)
+    history = _QHistory(run.steps)
+    draws = _BatchDraws(run, np.random.default_rng(validate.seed(seed)), history)
+    q = [[run.q0] * run.n_actions for _ in range(run.n_states)]
+    interrupted, told = False, 0
+    try:
+        for first in range(0, run.steps, n):
+            actions = [
+                epsilon_greedy(q[state], *draws.of(first + i)) for i, state in enumerate(states)
+            ]
+            states = _batch_update(run, q, states, actions, bodies.go(actions), history.taken)
+            if len(history.taken) >= _CHUNK:
+                history.record()
+            told = _tell(on_progress, progress_every, told, first + n)
+    except KeyboardInterrupt:
+        if not stop_on_interrupt:
+            raise
+        interrupted = True
+    history.record()
+    if on_progress is not None and history.done > told:
+        on_progress(history.done - told)
+    return history.result(np.array(q), starts, interrupted)
+
+
+class _BatchDraws:
+    """:func:`q_learning`'s random numbers, step by step: drawn a chunk at a time as it draws
+    them, so that transition ``t`` of a batch gets its step ``t``'s."""
+
+    def __init__(self, run: _QRun, rng: np.random.Generator, history: _QHistory):
+        self.run, self.history = run, history
+        self.streams = _random_streams(rng, run.steps, run.n_actions)
+        self.first, self.chunk = 0, ([], [], [])
+
+    def of(self, t: int) -> tuple[bool, int, float]:
+        """Step ``t``'s (explores, random action, tie break); steps come in order."""
+        if t - self.first >= len(self.chunk[0]):
+            self.first = t
+            n = min(_CHUNK, self.run.steps - t)
+            self.chunk = self.run.draws(self.streams, t, n, self.history)
+        i = t - self.first
+        return self.chunk[0][i], self.chunk[1][i], self.chunk[2][i]
+
+
+def _batch_update(run, q, states, actions, outcome, taken) -> list[int]:
+    """One round's transitions into ``q``, in body order; the bodies' next states."""
+    next_states, rewards = outcome
+    if len(next_states) != len(states) or len(rewards) != len(states):
+        raise validate.InvalidArgumentError(
+            f"{run.name}.go returned {len(next_states)} states and {len(rewards)} rewards for "
+            f"{len(states)} bodies"
+        )
+    checked = []
+    for i, (state, action) in enumerate(zip(states, actions, strict=True)):
+        next_state, reward = _checked_outcome(
+            f"{run.name} body {i}",
+            action,
+            (next_states[i], rewards[i]),
+            run.n_states,
+            run.limit,
+        )
+        q_update(q, state, action, reward, next_state, run.eta, run.gamma)
+        taken.append((action, reward, next_state))
+        checked.append(next_state)
+    return checked
+
+
+def _tell(on_progress, every: int, told: int, done: int) -> int:
+    """Tell ``on_progress`` of every whole ``every`` transitions done; the transitions told."""
+    if on_progress is not None and done // every > told // every:
+        on_progress(done // every * every - told)
+        return done // every * every
+    return told
 
 
 @dataclass(frozen=True)
@@ -414,7 +546,16 @@ class _QRun:
     def checked(
         cls, env, steps, eta, gamma, epsilon, epsilon_final, q0, n_states, n_actions
     ) -> _QRun:
-        name = _check_env(env)
+        return cls.of(
+            _check_env(env), env, steps, eta, gamma, epsilon, epsilon_final, q0, n_states, n_actions
+        )
+
+    @classmethod
+    def of(
+        cls, name, env, steps, eta, gamma, epsilon, epsilon_final, q0, n_states, n_actions
+    ) -> _QRun:
+        """The run on ``env`` (named ``name``), which starts from ``env.state``, or from the
+        first of ``env.states`` (a batch, whose every state :meth:`starts` checks)."""
         gamma = validate.gamma(gamma)
         n_states = validate.integer(
             n_states or getattr(env, "n_states", 16), "n_states", 1, validate.MAX_STATES
@@ -422,10 +563,7 @@ class _QRun:
         n_actions = validate.integer(
             n_actions or getattr(env, "n_actions", 4), "n_actions", 1, validate.MAX_ACTIONS
         )
-        try:
-            start = validate.state(env.state, n_states)
-        except validate.InvalidArgumentError as error:
-            raise validate.InvalidArgumentError(f"{name}.state: {error}") from None
+        state = env.state if hasattr(env, "state") else env.states[0]
         return cls(
             name=name,
             steps=validate.steps(steps),
@@ -436,9 +574,16 @@ class _QRun:
             q0=validate.q0(q0),
             n_states=n_states,
             n_actions=n_actions,
-            start=start,
+            start=_start(name, "state", state, n_states),
             limit=validate.MAX_VALUE_SCALE * (1.0 - gamma),
         )
+
+    def starts(self, bodies: SupportsBatchGo) -> list[int]:
+        """Every body's state, checked."""
+        return [
+            _start(self.name, f"states[{i}]", state, self.n_states)
+            for i, state in enumerate(bodies.states)
+        ]
 
     def draws(self, streams, first: int, n: int, history: _QHistory) -> tuple[list, list, list]:
         """Steps ``first .. first + n - 1``'s random numbers: whether each explores, its random
@@ -525,7 +670,7 @@ class _QHistory:
         self.done += len(taken)
         self.taken = []
 
-    def result(self, q: np.ndarray, start: int, interrupted: bool) -> QLearningResult:
+    def result(self, q: np.ndarray, starts: Sequence[int], interrupted: bool) -> QLearningResult:
         done, reward_sums, history = self.done, self.reward_sums, {}
         if self.keep_trace:
             actions, rewards, next_states = (
@@ -533,7 +678,7 @@ class _QHistory:
             )
             explored = self._explored
             history = {
-                "states": np.array([start, *next_states], dtype=np.int64),
+                "states": np.array([*starts, *next_states], dtype=np.int64),
                 "actions": np.array(actions, dtype=np.int64),
                 "rewards": np.array(rewards, dtype=float),
                 "explored": np.concatenate(explored)[:done] if explored else np.zeros(0, bool),

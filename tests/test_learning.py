@@ -74,3 +74,52 @@ def test_interrupted_learning_in_the_sim_is_not_measured(monkeypatch):
 def test_unknown_method_is_rejected():
     with pytest.raises(InvalidArgumentError, match="unknown method 'sarsa'"):
         learning.learn_in_sim("sarsa")
+
+
+SIM_Q = {"eta": 0.3, "epsilon": 0.2, "epsilon_final": 0.0, "q0": 1.0}
+
+
+def test_one_body_of_a_batch_learns_exactly_as_q_learning_does():
+    from mjwalker.batch import WalkerBatch
+    from mjwalker.sim import WalkerSim
+
+    with WalkerBatch(1, nthread=1, seed=7, state=3) as batch:
+        batched = solvers.q_learning_batch(batch, 150, seed=11, **SIM_Q)
+    alone = solvers.q_learning(WalkerSim(3, seed=batch.seeds[0]), 150, seed=11, **SIM_Q)
+    for name in ("Q", "states", "actions", "rewards", "explored"):
+        np.testing.assert_array_equal(getattr(batched, name), getattr(alone, name))
+
+
+def test_bodies_explore_into_one_table_in_body_order_whatever_the_threads():
+    from mjwalker.batch import WalkerBatch
+
+    runs = []
+    for nthread in (1, 2):
+        with WalkerBatch(3, nthread=nthread, seed=7) as batch:
+            runs.append(solvers.q_learning_batch(batch, 100, seed=11, **SIM_Q))
+            ends = batch.states
+    one, two = runs
+    for name in ("Q", "states", "actions", "rewards", "explored"):
+        np.testing.assert_array_equal(getattr(one, name), getattr(two, name))
+    assert one.steps == 102 and one.states.shape == (105,)  # rounded up to whole rounds of 3
+    # Replayed from the history alone, body by body in each round, the table is the result.
+    q = [[1.0] * 4 for _ in range(16)]
+    for t, (action, reward) in enumerate(zip(one.actions, one.rewards, strict=True)):
+        solvers.q_update(q, one.states[t], action, reward, one.states[t + 3], 0.3, 0.9)
+    np.testing.assert_array_equal(np.array(q), one.Q)
+    np.testing.assert_array_equal(one.states[:3], [0, 0, 0])  # the bodies' start states
+    np.testing.assert_array_equal(one.states[-3:], ends)  # where each body's last one ended
+
+
+def test_learn_in_sim_with_bodies_is_reproducible_and_labelled(reference):
+    q = q_settings("sim", steps=120)
+    runs = [
+        learning.learn_in_sim("q", q_settings=q, seed=2, bodies=4, nthread=n, reference=reference)
+        for n in (1, 2)
+    ]
+    np.testing.assert_array_equal(runs[0].Q, runs[1].Q)
+    assert runs[0].steps == 120 and runs[0].summary()["bodies"] == 4
+    one = learning.learn_in_sim("q", q_settings=q, seed=2, reference=reference)
+    assert one.bodies == 1 and "bodies" not in one.summary()
+    with pytest.raises(InvalidArgumentError, match="several bodies learn by Q-learning"):
+        learning.learn_in_sim("model", bodies=2)
