@@ -71,6 +71,7 @@ class WalkerBatch:
             on it.
         seed: draws each body's seed (``seeds``), which seeds its joint-reading noise and
             ``"random"`` start states.
+        seeds: each body's seed instead (e.g. one run per seed, as ``WalkerSim(seed=s)``).
         variations: one dict of :class:`~mjwalker.settings.SimSettings` fields per body (e.g.
             from :func:`mjwalker.settings.draw_variation`), over ``settings``.
         state, model_path, settings: as for ``WalkerSim``, shared by all bodies.
@@ -82,6 +83,7 @@ class WalkerBatch:
         *,
         nthread: int | None = None,
         seed: int | None = None,
+        seeds: Sequence[int] | None = None,
         variations: Sequence[Mapping[str, Any]] | None = None,
         state: int = 0,
         model_path: str | Path | None = None,
@@ -96,7 +98,13 @@ class WalkerBatch:
             raise InvalidArgumentError(
                 f"variations has {len(variations)} entries for {self.n} bodies: give one per body"
             )
-        self.seeds = body_seeds(seed, self.n)
+        if seeds is not None and seed is not None:
+            raise InvalidArgumentError("give seed (drawing every body's) or seeds, not both")
+        if seeds is not None and len(seeds) != self.n:
+            raise InvalidArgumentError(
+                f"seeds has {len(seeds)} entries for {self.n} bodies: give one per body"
+            )
+        self.seeds = body_seeds(seed, self.n) if seeds is None else list(seeds)
         first = WalkerSim(state, model_path=model_path, settings=SimSettings.of(None, **settings))
         nominal = load_model(model_path, textures=False)  # 25 kB a body, not 5 MB
         self.sims = [

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -230,6 +230,52 @@ def learn_in_sim(
         reference=reference,
         bodies=bodies,
     )
+
+
+def learn_seeds_in_sim(
+    seeds: Sequence[int],
+    *,
+    gamma: float = GAMMA,
+    q_settings: QSettings = SIM_Q_SETTINGS,
+    start: int = 0,
+    settings: SimSettings | None = None,
+    nthread: int | None = None,
+    reference: trials.WalkReport | None = None,
+) -> list[SimLearning]:
+    """One Q-learning run per seed, the runs stepped together as the bodies of one WalkerBatch
+    (on ``nthread`` threads): run ``i`` is ``learn_in_sim("q", seed=seeds[i], ...)``'s bit for
+    bit, but its ``wall_s``, which is the batch's time shared out evenly."""
+    gamma = validate.gamma(gamma)
+    changes = {} if settings is None else asdict(settings)
+    seeds = [validate.seed(seed) for seed in seeds]
+    with WalkerBatch(len(seeds), nthread=nthread, seeds=seeds, state=start, **changes) as batch:
+        started = time.perf_counter()
+        results = solvers.q_learning_each(
+            batch, q_settings.steps, seeds=seeds, gamma=gamma, **q_settings.options()
+        )
+        wall_s = (time.perf_counter() - started) / len(seeds)
+        settings = batch.sims[0].settings
+    if reference is None:
+        reference = trials.measure_gait(trials.table_walk_policy(), settings)
+    return [
+        SimLearning(
+            method="q",
+            policy=result.policy,
+            Q=result.Q,
+            steps=result.steps,
+            wall_s=wall_s,
+            gamma=gamma,
+            seed=seed,
+            settings=settings,
+            q_settings=q_settings,
+            result=result,
+            model=None,
+            interrupted=False,
+            walked=trials.measure_gait(result.policy, settings),
+            reference=reference,
+        )
+        for seed, result in zip(seeds, results, strict=True)
+    ]
 
 
 def _bodies(

@@ -476,6 +476,67 @@ def q_learning_batch(
     return history.result(np.array(q), starts, interrupted)
 
 
+def q_learning_each(
+    bodies: SupportsBatchGo,
+    steps: int = LAB_Q_SETTINGS.steps,
+    *,
+    seeds: Sequence[int | None],
+    eta: float = LAB_Q_SETTINGS.eta,
+    gamma: float = GAMMA,
+    epsilon: float = LAB_Q_SETTINGS.epsilon,
+    epsilon_final: float | None = LAB_Q_SETTINGS.epsilon_final,
+    q0: float = LAB_Q_SETTINGS.q0,
+    n_states: int | None = None,
+    n_actions: int | None = None,
+) -> list[QLearningResult]:
+    """:func:`q_learning` on every body of ``bodies`` at once, each into a table of its own:
+    body ``i``'s result is ``q_learning(body_i, steps, seed=seeds[i])``'s bit for bit (for a body
+    that acts as its own env would, e.g. a WalkerBatch body as its WalkerSim). One run per seed,
+    all stepped together."""
+    name = type(bodies).__name__
+    n = validate.positive_int(bodies.n, "bodies.n")
+    if len(seeds) != n:
+        raise validate.InvalidArgumentError(f"{len(seeds)} seeds for {n} bodies: give one each")
+    run = _QRun.of(name, bodies, steps, eta, gamma, epsilon, epsilon_final, q0, n_states, n_actions)
+    starts = run.starts(bodies)
+    learners = [_Learner(run, start, seed) for start, seed in zip(starts, seeds, strict=True)]
+    for t in range(run.steps):
+        actions = [learner.act(t) for learner in learners]
+        next_states, rewards = bodies.go(actions)
+        for i, learner in enumerate(learners):
+            learner.update(i, actions[i], next_states[i], rewards[i])
+    return [learner.result() for learner in learners]
+
+
+class _Learner:
+    """One body's Q-learning in :func:`q_learning_each`: its table, its draws, its history."""
+
+    def __init__(self, run: _QRun, start: int, seed: int | None):
+        self.run, self.start, self.state = run, start, start
+        self.history = _QHistory(run.steps)
+        self.draws = _BatchDraws(run, np.random.default_rng(validate.seed(seed)), self.history)
+        self.q = [[run.q0] * run.n_actions for _ in range(run.n_states)]
+
+    def act(self, t: int) -> int:
+        return epsilon_greedy(self.q[self.state], *self.draws.of(t))
+
+    def update(self, i: int, action: int, next_state: object, reward: object) -> None:
+        run = self.run
+        name = f"{run.name} body {i}"
+        next_state, reward = _checked_outcome(
+            name, action, (next_state, reward), run.n_states, run.limit
+        )
+        q_update(self.q, self.state, action, reward, next_state, run.eta, run.gamma)
+        self.history.taken.append((action, reward, next_state))
+        if len(self.history.taken) >= _CHUNK:
+            self.history.record()
+        self.state = next_state
+
+    def result(self) -> QLearningResult:
+        self.history.record()
+        return self.history.result(np.array(self.q), [self.start], False)
+
+
 class _BatchDraws:
     """:func:`q_learning`'s random numbers, step by step: drawn a chunk at a time as it draws
     them, so that transition ``t`` of a batch gets its step ``t``'s."""

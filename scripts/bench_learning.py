@@ -1,39 +1,85 @@
 """Learning in physics, measured: Q-learning and model identification against the sim.
 
 Every gait is measured by walking it continuously in the sim (80 actions from state 1) and
-compared with the table's "walk" gait walked the same way, in the same run. Prints each figure with
-its target and writes them to --json (default: bench_learning.json).
+compared with the table's "walk" gait walked the same way, in the same run. The seeds' runs are the
+bodies of one WalkerBatch (``learning.learn_seeds_in_sim``, on --threads threads: the figures do
+not depend on it). Last, ``learn --bodies``: 8 bodies exploring into one table against 1, for the
+same number of transitions and seeds: how well each learns per transition, and the wall-clock time
+per transition. Prints each figure with its target and writes them to --json (default:
+bench_learning.json).
 
-    python scripts/bench_learning.py [--seeds 10] [--quick]
+    python scripts/bench_learning.py [--seeds 10] [--threads N] [--quick]
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import statistics
 
 from mjwalker import files, learning, trials
 from mjwalker.settings import SIM_Q_SETTINGS
 
 
-def q_learning_runs(seeds: int, steps: int, gamma: float, reference: trials.WalkReport) -> list:
-    runs = []
+def q_learning_runs(
+    seeds: int, steps: int, gamma: float, reference: trials.WalkReport, nthread: int
+) -> list:
     settings = dataclasses.replace(SIM_Q_SETTINGS, steps=steps)
-    for seed in range(seeds):
-        learnt = learning.learn_in_sim(
-            "q", gamma=gamma, q_settings=settings, seed=seed, reference=reference
+    runs = learning.learn_seeds_in_sim(
+        range(seeds), gamma=gamma, q_settings=settings, nthread=nthread, reference=reference
+    )
+    return [
+        {
+            "seed": learnt.seed,
+            "speed": learnt.walked.speed,
+            "falls": learnt.walked.falls,
+            "wall_s": learnt.wall_s,
+            "cycle": learnt.gait.cycle,
+        }
+        for learnt in runs
+    ]
+
+
+def bodies_runs(
+    seeds: int, steps: int, bodies: int, reference: trials.WalkReport, nthread: int
+) -> dict:
+    """``learn --bodies``: each seed's greedy gait after ``steps`` transitions in all (as a
+    ratio to the table's walk gait), and the time learning took per transition."""
+    settings = dataclasses.replace(SIM_Q_SETTINGS, steps=steps)
+    runs = [
+        learning.learn_in_sim(
+            "q",
+            q_settings=settings,
+            seed=seed,
+            bodies=bodies,
+            nthread=nthread,
+            reference=reference,
         )
-        runs.append(
-            {
-                "seed": seed,
-                "speed": learnt.walked.speed,
-                "falls": learnt.walked.falls,
-                "wall_s": learnt.wall_s,
-                "cycle": learnt.gait.cycle,
-            }
-        )
-    return runs
+        for seed in range(seeds)
+    ]
+    ratios = [learnt.speed_ratio for learnt in runs]
+    return {
+        "bodies": bodies,
+        "steps": steps,
+        "ratios": ratios,
+        "median_ratio": statistics.median(ratios),
+        "falls": sum(learnt.walked.falls for learnt in runs),
+        "us_per_transition": 1e6 * sum(r.wall_s for r in runs) / sum(r.steps for r in runs),
+    }
+
+
+def bodies_comparison(seeds: int, steps: int, reference: trials.WalkReport, nthread: int) -> dict:
+    one, many = (bodies_runs(seeds, steps, n, reference, nthread) for n in (1, 8))
+    speed_up = one["us_per_transition"] / many["us_per_transition"]
+    print(
+        f"learn --bodies 8 vs 1, {steps} transitions, {seeds} seeds, {nthread} threads: "
+        f"greedy gait {many['median_ratio']:.2f}x vs {one['median_ratio']:.2f}x the table gait "
+        f"(median), {many['falls']} vs {one['falls']} falls; "
+        f"{many['us_per_transition'] / 1e3:.2f} vs {one['us_per_transition'] / 1e3:.2f} ms per "
+        f"transition: {speed_up:.2f}x faster ({os.cpu_count()} cores, shared machine)"
+    )
+    return {"one": one, "eight": many, "speed_up": speed_up}
 
 
 def main() -> None:
@@ -41,7 +87,12 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--quick", action="store_true", help="2 seeds, 300 steps: a smoke test")
     parser.add_argument("--json", default="bench_learning.json")
+    parser.add_argument(
+        "--threads", type=int, default=os.cpu_count() or 1, help="threads stepping the bodies"
+    )
     args = parser.parse_args()
+    if args.threads < 1:
+        parser.error(f"--threads must be at least 1, got {args.threads}")
     seeds, steps = (2, 300) if args.quick else (args.seeds, SIM_Q_SETTINGS.steps)
 
     walked = trials.measure_gait(trials.table_walk_policy())
@@ -50,7 +101,7 @@ def main() -> None:
     print(f"table 'walk' gait walked in the sim: {reference:.3f} m/s")
 
     for gamma in (0.9, 0.99):
-        runs = q_learning_runs(seeds, steps, gamma, walked)
+        runs = q_learning_runs(seeds, steps, gamma, walked, args.threads)
         median = statistics.median(r["speed"] for r in runs) / reference
         report["q_learning"][str(gamma)] = {
             "runs": runs,
@@ -83,6 +134,7 @@ def main() -> None:
             f"{model.speed_ratio:.2f}x (target >= 0.90), {model.walked.falls} falls; "
             f"from-rest probes alone: {from_rest.speed_ratio:.2f}x"
         )
+    report["bodies"] = bodies_comparison(seeds, steps, walked, args.threads)
     files.write_json(args.json, report)
     print(f"wrote {args.json}")
 

@@ -5,6 +5,9 @@ Every gait is measured by walking it continuously in the sim, never by adding up
 
     python scripts/experiments.py                 # the full study (several minutes)
     python scripts/experiments.py --quick         # tiny settings, for a smoke test
+
+The sim's seeds run together, as the bodies of one WalkerBatch on --threads threads (default: the
+machine's cores); each is the run it would be alone, so the figures do not depend on it.
 """
 
 from __future__ import annotations
@@ -12,14 +15,15 @@ from __future__ import annotations
 import argparse
 import csv
 import itertools
+import os
 import time
 from pathlib import Path
 
 import numpy as np
 
 from mjwalker import files, solvers, table, trials
+from mjwalker.batch import WalkerBatch
 from mjwalker.settings import SIM_Q_SETTINGS, SimSettings
-from mjwalker.sim import WalkerSim
 
 
 def walk_speed(policy, gaits: trials.GaitCache | None = None) -> tuple[float, int]:
@@ -46,8 +50,16 @@ def sim_options(**changes) -> dict:
     return {**SIM_Q_SETTINGS.options(), **changes}
 
 
+def sim_runs(seeds: int, steps: int, nthread: int, **changes) -> list[solvers.QLearningResult]:
+    """Q-learning in the sim for seeds ``0 .. seeds - 1``, each run a body of one WalkerBatch
+    (``solvers.q_learning_each``): run ``s`` is ``q_learning(WalkerSim(seed=s), seed=s)``."""
+    with WalkerBatch(seeds, nthread=nthread, seeds=range(seeds)) as bodies:
+        options = sim_options(**changes)
+        return solvers.q_learning_each(bodies, steps, seeds=range(seeds), **options)
+
+
 def learning_curves(
-    out: Path, seeds: int, table_steps: int, sim_steps: int, reference: float
+    out: Path, seeds: int, table_steps: int, sim_steps: int, reference: float, nthread: int
 ) -> list[str]:
     """Reward per step (moving average) against transitions, table and sim, several seeds."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -60,11 +72,12 @@ def learning_curves(
     for ax, env_name, steps in ((axes[0], "table", table_steps), (axes[1], "sim", sim_steps)):
         window = max(10, steps // 30)
         finals = []
-        for seed in range(seeds):
-            if env_name == "table":
-                result = solvers.q_learning(table.Environment(0, "walk"), steps, seed=seed)
-            else:
-                result = solvers.q_learning(WalkerSim(), steps, seed=seed, **sim_options())
+        results = (
+            [solvers.q_learning(table.Environment(0, "walk"), steps, seed=s) for s in range(seeds)]
+            if env_name == "table"
+            else sim_runs(seeds, steps, nthread)
+        )
+        for seed, result in enumerate(results):
             curve = result.reward_rate(window)
             ax.plot(np.arange(1, steps + 1), curve, linewidth=1, alpha=0.7, label=f"seed {seed}")
             finals.append(curve[-1])
@@ -91,7 +104,13 @@ def learning_curves(
 
 
 def epsilon_study(
-    out: Path, seeds: int, table_steps: int, sim_steps: int, sim_seeds: int, reference: float
+    out: Path,
+    seeds: int,
+    table_steps: int,
+    sim_steps: int,
+    sim_seeds: int,
+    reference: float,
+    nthread: int,
 ) -> list[str]:
     """How often Q-learning finds the optimal gait, by epsilon (the lab's question)."""
     rows = []
@@ -107,9 +126,10 @@ def epsilon_study(
         sim_hits = []
         for q0 in (0.0, 1.0):
             hits = 0
-            for seed in range(sim_seeds):
-                options = sim_options(epsilon=epsilon, epsilon_final=None, q0=q0)
-                result = solvers.q_learning(WalkerSim(), sim_steps, seed=seed, **options)
+            runs = sim_runs(
+                sim_seeds, sim_steps, nthread, epsilon=epsilon, epsilon_final=None, q0=q0
+            )
+            for result in runs:
                 speed, falls = walk_speed(result.policy, gaits)
                 hits += speed >= 0.9 * reference and falls == 0
             sim_hits.append(hits)
@@ -266,7 +286,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="experiments-out", help="output folder")
     parser.add_argument("--quick", action="store_true", help="tiny settings (a smoke test)")
+    parser.add_argument(
+        "--threads", type=int, default=os.cpu_count() or 1, help="threads stepping the bodies"
+    )
     args = parser.parse_args()
+    if args.threads < 1:
+        parser.error(f"--threads must be at least 1, got {args.threads}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
@@ -279,10 +304,21 @@ def main() -> None:
     reference = trials.measure_gait(trials.table_walk_policy()).speed
     summary = ["# mjwalker experiments", ""]
     summary += learning_curves(
-        out, min(sizes["seeds"], 5), sizes["table_steps"], sizes["sim_steps"], reference
+        out,
+        min(sizes["seeds"], 5),
+        sizes["table_steps"],
+        sizes["sim_steps"],
+        reference,
+        args.threads,
     )
     summary += epsilon_study(
-        out, sizes["seeds"], sizes["table_steps"], sizes["sim_steps"], sizes["sim_seeds"], reference
+        out,
+        sizes["seeds"],
+        sizes["table_steps"],
+        sizes["sim_steps"],
+        sizes["sim_seeds"],
+        reference,
+        args.threads,
     )
     summary += simplest_rewards(out, sizes["max_entries"], reference)
     summary += pruned_rewards(out, sizes["orders"], reference)

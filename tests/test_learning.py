@@ -123,3 +123,13 @@ def test_learn_in_sim_with_bodies_is_reproducible_and_labelled(reference):
     assert one.bodies == 1 and "bodies" not in one.summary()
     with pytest.raises(InvalidArgumentError, match="several bodies learn by Q-learning"):
         learning.learn_in_sim("model", bodies=2)
+
+
+def test_seeds_learnt_together_are_each_the_run_alone(reference):
+    q = q_settings("sim", steps=80)
+    together = learning.learn_seeds_in_sim([4, 5], q_settings=q, nthread=2, reference=reference)
+    for learnt in together:
+        alone = learning.learn_in_sim("q", q_settings=q, seed=learnt.seed, reference=reference)
+        for name in ("Q", "states", "actions", "rewards", "explored"):
+            np.testing.assert_array_equal(getattr(learnt.result, name), getattr(alone.result, name))
+        assert learnt.walked == alone.walked and learnt.steps == alone.steps == 80
