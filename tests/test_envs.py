@@ -188,3 +188,38 @@ def test_the_native_vector_env_matches_sync_vector_env(kwargs):
     assert native == _vector_run("sync", **kwargs)
     if "max_episode_steps" in kwargs:  # episodes ended, and were reset
         assert sum(any(step[3]) for step in native[1:]) >= 2
+
+
+def test_the_native_vector_env_is_public_vector_env_api_on_one_batch():
+    from mjwalker.batch import WalkerBatch
+
+    envs = gym.make_vec(
+        mjwalker.envs.SIM_ID, num_envs=3, vectorization_mode="vector_entry_point", nthread=1
+    )
+    assert not isinstance(envs, gym.vector.SyncVectorEnv)
+    assert isinstance(envs.unwrapped.batch, WalkerBatch) and envs.unwrapped.batch.n == 3
+    with pytest.raises(gym.error.ResetNeeded):
+        envs.step([0, 0, 0])
+    envs.close()
+    assert _vector_run("vector_entry_point", nthread=1) == _vector_run("vector_entry_point")
+
+
+def test_the_native_vector_env_renders_a_frame_per_body_as_sync_does():
+    frames = {}
+    for mode in ("vector_entry_point", "sync"):
+        envs = gym.make_vec(
+            mjwalker.envs.SIM_ID,
+            num_envs=2,
+            vectorization_mode=mode,
+            render_mode="rgb_array",
+            width=80,
+            height=60,
+        )
+        envs.reset(seed=5)
+        envs.step([1, 3])
+        frames[mode] = envs.render()
+        envs.close()
+    native = frames["vector_entry_point"]
+    assert isinstance(native, tuple) and len(native) == 2
+    assert all(frame.shape == (60, 80, 3) and frame.dtype == np.uint8 for frame in native)
+    assert all(np.array_equal(a, b) for a, b in zip(native, frames["sync"], strict=True))
