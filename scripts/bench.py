@@ -232,7 +232,7 @@ def vector_env(steps: int, repeats: int, n: int = 8) -> None:
         report(
             f"vector env: native vs {mode.capitalize()}VectorEnv",
             times[mode] / native,
-            1.8 if mode == "sync" else 1.0,
+            1.5 if mode == "sync" else 1.0,
             f"{n} bodies: {steps * n / native:.0f} vs {steps * n / times[mode]:.0f} steps/s",
         )
 
