@@ -6,13 +6,18 @@ seed=batch.seeds[i])`` given the same actions. ``go`` steps every body's action 
 ``mujoco.rollout`` call per body, see :class:`mjwalker.body.NativeStepper`) on a pool of
 ``nthread`` threads: MuJoCo releases Python's lock while it steps, so the bodies run in
 parallel, and each is described by :func:`mjwalker.body.describe` as ``WalkerSim.go`` describes
-it. The thread count never changes a result: each body is stepped by one thread at a time, in
-its own data.
+it. The thread count never changes a result: each body is stepped by one thread at a time.
+
+A body keeps no MjData between ``reset`` and ``go`` calls (an MjData is about 0.45 MB whatever
+the model): each thread lends one to the body it steps (:meth:`mjwalker.sim.WalkerSim.lent`),
+which rebuilds the body's data bit for bit from what it kept. Reading a body's ``data``, or
+``each``, gives the body a data of its own from then on.
 """
 
 from __future__ import annotations
 
 import os
+import threading
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, fields
@@ -106,7 +111,9 @@ class WalkerBatch:
             )
         self.seeds = body_seeds(seed, self.n) if seeds is None else list(seeds)
         first = WalkerSim(state, model_path=model_path, settings=SimSettings.of(None, **settings))
-        nominal = load_model(model_path, textures=False)  # 25 kB a body, not 5 MB
+        self._nominal = load_model(model_path, textures=False)  # 25 kB a body, not 5 MB
+        nominal = self._nominal
+        self._scratch = threading.local()  # a data for each thread to lend
         self.sims = [
             self._body(first, nominal, i, {**settings, **dict(variation)})
             for i, variation in enumerate(variations)
@@ -120,7 +127,9 @@ class WalkerBatch:
         """Body ``i``: ``first``'s twin on ``nominal``, as ``WalkerSim(**changes,
         seed=seeds[i])``."""
         try:
-            return first.twin(self.seeds[i], SimSettings.of(None, **changes), nominal)
+            return first.twin(
+                self.seeds[i], SimSettings.of(None, **changes), nominal, self._scratch_data()
+            )
         except MjwalkerError as error:
             raise type(error)(f"body {i}: {error}") from None
 
@@ -144,14 +153,14 @@ class WalkerBatch:
         all, or one per body), at rest at x = 0; returns the states."""
         starts = self._per_body(states, "states")
         self.last = None
-        return np.array(self._each(lambda i: self.sims[i].reset(starts[i])))
+        return np.array(self._each(lambda i: self._lent(i, lambda sim: sim.reset(starts[i]))))
 
     def go(self, actions: object) -> tuple[np.ndarray, np.ndarray]:
         """Take one action on every body (``actions``: one per body); returns the states read
         and the rewards. An error names the first body that failed; the others have acted."""
         actions = self._per_body(actions, "actions", single=False)
         checked = [self._checked(validate.action, a, i) for i, a in enumerate(actions)]
-        self._each(lambda i: self.sims[i].go(checked[i]))
+        self._each(lambda i: self._lent(i, lambda sim: sim.go(checked[i])))
         self.last = BatchTransitions.of([walker.last for walker in self.sims])
         return self.last.next_state.copy(), self.last.reward.copy()
 
@@ -159,6 +168,22 @@ class WalkerBatch:
         """``call(i, body)`` for every body, on the pool (one thread at a time on each body), for
         work that steps the bodies on their own (e.g. a check and a walk each)."""
         return self._each(lambda i: call(i, self.sims[i]))
+
+    def lent_each(self, call: Callable[[int, WalkerSim], T]) -> list[T]:
+        """``call(i, body)`` for every body, on the pool, each body in a data lent by its thread
+        (:meth:`mjwalker.sim.WalkerSim.lent`): ``call`` may only ``reset`` and ``go`` it."""
+        return self._each(lambda i: self._lent(i, lambda sim: call(i, sim)))
+
+    def _lent(self, i: int, call: Callable[[WalkerSim], T]) -> T:
+        with self.sims[i].lent(self._scratch_data()) as walker:
+            return call(walker)
+
+    def _scratch_data(self) -> mujoco.MjData:
+        """This thread's data to lend."""
+        data = getattr(self._scratch, "data", None)
+        if data is None:
+            data = self._scratch.data = mujoco.MjData(self._nominal)
+        return data
 
     def _per_body(self, values: object, name: str, single: bool = True) -> list:
         if single and (values is None or isinstance(values, int | str | np.integer)):

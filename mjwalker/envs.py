@@ -371,7 +371,7 @@ class WalkerSimVectorEnv(gym.vector.VectorEnv):
         for i, single in enumerate(seeds):
             if single is not None or self._randoms[i] is None:
                 self._randoms[i], _ = seeding.np_random(single)
-        outcomes = self.batch.each(lambda i, body: self._reset_one(i, body, options))
+        outcomes = self.batch.lent_each(lambda i, body: self._reset_one(i, body, options))
         self._autoreset[:] = False
         self._started = True
         infos: dict[str, Any] = {}
@@ -386,7 +386,7 @@ class WalkerSimVectorEnv(gym.vector.VectorEnv):
         if not self._started:
             raise gym.error.ResetNeeded("Cannot call env.step() before calling env.reset()")
         actions = list(iterate(self.action_space, actions))
-        outcomes = self.batch.each(lambda i, body: self._step_one(i, body, actions[i]))
+        outcomes = self.batch.lent_each(lambda i, body: self._step_one(i, body, actions[i]))
         infos: dict[str, Any] = {}
         for i, outcome in enumerate(outcomes):
             infos = self._add_info(infos, outcome[4], i)

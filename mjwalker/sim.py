@@ -95,8 +95,10 @@ class WalkerSim(SettingsView):
         self.model = load_model(model_path)
         self._nominal = copy.copy(self.model)
         self._in_use = threading.Lock()
-        self.data = mujoco.MjData(self.model)
-        self.body = Body(self.model, self.data)
+        self._data: mujoco.MjData | None = mujoco.MjData(self.model)
+        self._recipe: tuple[str, Any] | None = None  # how to rebuild a parked data
+        self._owns_data = True
+        self.body = Body(self.model, self._data)
         self._observer: Callable[[], None] | None = None
         self._native = NativeStepper()
         self.np_random = np.random.default_rng(validate.seed(seed))
@@ -114,21 +116,87 @@ class WalkerSim(SettingsView):
             self._reset(None, None)
 
     def twin(
-        self, seed: int | None, settings: SimSettings, nominal: mujoco.MjModel | None = None
+        self,
+        seed: int | None,
+        settings: SimSettings,
+        nominal: mujoco.MjModel | None = None,
+        scratch: mujoco.MjData | None = None,
     ) -> WalkerSim:
         """A WalkerSim on this one's loaded model, or on ``nominal`` (the same scene, e.g.
         without textures), shared read only, with physics and data of its own: bit-identical to
-        ``WalkerSim(self.start_state, settings=settings, seed=seed)``, without loading again."""
+        ``WalkerSim(self.start_state, settings=settings, seed=seed)``, without loading again.
+        Given ``scratch`` (a data of the same scene), the twin is made in it and parked (see
+        :meth:`lent`): it holds no MjData until one is lent to it or ``data`` is read."""
         twin = copy.copy(self)
         twin._nominal = self._nominal if nominal is None else nominal
         twin.model = copy.copy(twin._nominal)
-        twin.data = mujoco.MjData(twin.model)
-        twin.body = Body(twin.model, twin.data)
+        twin._data = mujoco.MjData(twin.model) if scratch is None else scratch
+        twin._recipe, twin._owns_data = None, scratch is None
+        twin.body = Body(twin.model, twin._data)
         twin._in_use, twin._native = threading.Lock(), NativeStepper()
         twin._observer = None
         twin.np_random = np.random.default_rng(validate.seed(seed))
         twin.configure(settings)
+        if scratch is not None:
+            twin._park()
         return twin
+
+    # -- data: its own, or lent ------------------------------------------------------------------
+
+    @property
+    def data(self) -> mujoco.MjData:
+        """The MjData of the body. A parked body (see :meth:`lent`) gets one of its own here,
+        rebuilt exactly as it was."""
+        if self._data is None:
+            own = mujoco.MjData(self.model)
+            self._rebuild(own)
+            self._owns_data = True
+        return self._data
+
+    @property
+    def parked(self) -> bool:
+        """Whether the sim holds no MjData now (see :meth:`lent`)."""
+        return self._data is None
+
+    @contextlib.contextmanager
+    def lent(self, scratch: mujoco.MjData) -> Iterator[WalkerSim]:
+        """The sim acting in ``scratch`` (a data of the same scene, e.g. one per thread of a
+        WalkerBatch) for the body of ``with``, then parked: a parked sim keeps no MjData, only
+        what rebuilds its data bit for bit (the state it rested in, or the state before the
+        last physics step of a natively stepped action, which is stepped again), so that many
+        bodies share a few datas. Only ``reset``, ``configure`` and ``go`` may act on it
+        meanwhile; a sim with a data of its own (or one stepped some other way) keeps it."""
+        if self._data is None:
+            self._rebuild(scratch)
+        try:
+            yield self
+        finally:
+            self._park()
+
+    def _park(self) -> None:
+        if self._owns_data:
+            return
+        if self._recipe is None:  # stepped in Python: keep a copy, it cannot be rebuilt
+            own = mujoco.MjData(self.model)
+            mujoco.mj_copyData(own, self.model, self._data)
+            self._attach(own)
+            self._owns_data = True
+            return
+        self._attach(None)
+
+    def _attach(self, data: mujoco.MjData | None) -> None:
+        self._data = self.body.data = data
+
+    def _rebuild(self, data: mujoco.MjData) -> None:
+        """``data`` made as this sim's was when it was parked."""
+        self._attach(data)
+        kind, saved = self._recipe
+        mujoco.mj_resetData(self.model, data)
+        mujoco.mj_setState(self.model, data, saved, SAVED_STATE)
+        if kind == "rested":
+            mujoco.mj_forward(self.model, data)
+        else:  # the state before the action's last step: step it again
+            mujoco.mj_step(self.model, data)
 
     @property
     def n_substeps(self) -> int:
@@ -170,6 +238,7 @@ class WalkerSim(SettingsView):
         mujoco.mj_resetData(self.model, self.data)
         mujoco.mj_setState(self.model, self.data, self._rested[state], SAVED_STATE)
         mujoco.mj_forward(self.model, self.data)
+        self._recipe = ("rested", self._rested[state])
         self._state = state
         self._fault = ""
         self.last: Transition | None = None
@@ -212,6 +281,7 @@ class WalkerSim(SettingsView):
     def _go(self, a: int) -> tuple[int, float]:
         if self._fault:
             raise PhysicsError(f"the last action failed ({self._fault}): reset() the sim first")
+        self._recipe = None  # until the action is stepped natively
         moved = take_action(
             self.body,
             self._state,
@@ -245,8 +315,17 @@ class WalkerSim(SettingsView):
         self._steps_to_observation = 0
 
     def _step_natively(self, controls: np.ndarray) -> bool:
-        """The whole action in one ``mujoco.rollout`` call (nothing watches between steps)."""
-        return self._native(self.model, self.data, controls)
+        """The action but its last step in one ``mujoco.rollout`` call (nothing watches between
+        steps), then the last step, from a state kept to rebuild the data (:meth:`lent`)."""
+        model, data = self.model, self.data
+        if not self._native(model, data, controls[:-1]):
+            return False
+        data.ctrl[:] = controls[-1]
+        before_last = np.empty(mujoco.mj_stateSize(model, SAVED_STATE))
+        mujoco.mj_getState(model, data, before_last, SAVED_STATE)
+        mujoco.mj_step(model, data)
+        self._recipe = ("stepped", before_last)
+        return True
 
     def _advance(self, n_steps: int) -> None:
         if self._observer is None:

@@ -27,6 +27,8 @@ import gc
 import os
 import platform
 import statistics
+import subprocess
+import sys
 import time
 from collections.abc import Callable
 
@@ -157,12 +159,6 @@ def batched_probing(repeats: int) -> None:
 # -- many bodies ---------------------------------------------------------------------------------
 
 
-def resident_mb() -> float:
-    """This process's resident memory now, MB (Linux)."""
-    with open("/proc/self/statm") as statm:
-        return int(statm.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
-
-
 def many_bodies(actions: int, repeats: int, bodies: int = 64) -> None:
     from mjwalker.batch import WalkerBatch
 
@@ -182,20 +178,33 @@ def many_bodies(actions: int, repeats: int, bodies: int = 64) -> None:
         1.8,
         f"{actions * bodies / two_time:.0f} vs {actions * bodies / one_time:.0f} actions/s",
     )
-    before = resident_mb()
-    sims = [sim.WalkerSim() for _ in range(20)]
-    per_sim = (resident_mb() - before) / len(sims)
-    before = resident_mb()
-    batch = WalkerBatch(1000, nthread=2, seed=0)
-    batch.go([1] * 1000)
-    per_body = (resident_mb() - before) / 1000
+    per_sim = resident_growth("[sim.WalkerSim() for _ in range(20)]") / 20
+    batch_mb = resident_growth("WalkerBatch(1000, nthread=2, seed=0).go([1] * 1000)")
     report(
-        "memory: a WalkerSim vs a batch body",
-        per_sim / per_body,
-        5.0,
-        f"1000 bodies in {per_body * 1000:.0f} MB ({per_body:.2f} MB each, {per_sim:.1f} MB a sim)",
+        "memory: 300 MB / 1000 batch bodies",
+        300 / batch_mb,
+        1.0,
+        f"1000 bodies in {batch_mb:.0f} MB ({batch_mb:.2f} MB each, {per_sim:.1f} MB a sim: "
+        f"{per_sim * 1000 / batch_mb:.0f}x less), resident, in a fresh process",
     )
-    del sims, batch
+
+
+def resident_growth(statement: str) -> float:
+    """How much resident memory (MB) ``statement`` adds, run in a fresh Python process."""
+    code = (
+        "import os\n"
+        "from mjwalker import sim\n"
+        "from mjwalker.batch import WalkerBatch\n"
+        "def mb():\n"
+        "    with open('/proc/self/statm') as statm:\n"
+        "        return int(statm.read().split()[1]) * os.sysconf('SC_PAGE_SIZE') / 2**20\n"
+        "sim.WalkerSim().go(1)\n"  # imports and first-use allocations out of the figure
+        "before = mb()\n"
+        f"kept = {statement}\n"
+        "print(mb() - before)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return float(done.stdout.split()[-1])
 
 
 def fidelity_batch(variations: int) -> None:

@@ -85,3 +85,29 @@ def test_a_fault_names_its_body_and_the_others_act(tmp_path, monkeypatch):
     with pytest.raises(PhysicsError, match=r"^body 2: MuJoCo warned"):
         batch.go([1, 1, 1])
     assert [w.last.next_state for w in batch.sims[:2]] == [2, 2]
+
+
+def test_parked_bodies_hold_no_data_and_rebuild_it_bit_for_bit():
+    """Between calls a body keeps no MjData: its data, rebuilt when read, is the data of its
+    own WalkerSim, contacts, sensors and warm start included."""
+    batch = WalkerBatch(len(VARIATIONS), nthread=2, seed=3, variations=VARIATIONS)
+    batch.reset(1)
+    assert all(body.parked for body in batch.sims)
+    for actions in ACTIONS[:12]:
+        batch.go(actions)
+    assert all(body.parked for body in batch.sims)
+    for i, variation in enumerate(VARIATIONS):
+        walker = sim.WalkerSim(1, seed=batch.seeds[i], **variation)
+        for action in ACTIONS[:12, i]:
+            walker.go(int(action))
+        rebuilt, own = batch.sims[i].data, walker.data
+        assert not batch.sims[i].parked  # reading data gives it one of its own
+        for name in ("qpos", "qvel", "qacc_warmstart", "ctrl", "sensordata", "xpos", "time"):
+            assert (
+                np.asarray(getattr(rebuilt, name)).tobytes()
+                == np.asarray(getattr(own, name)).tobytes()
+            ), name
+        assert rebuilt.ncon == own.ncon
+        assert rebuilt.contact.geom[: own.ncon].tolist() == own.contact.geom[: own.ncon].tolist()
+        batch.sims[i].go(1)  # and acts on as its twin does
+        assert batch.sims[i].go(0) == (walker.go(1), walker.go(0))[1]
