@@ -6,7 +6,10 @@
 - batched probing with mujoco.rollout on 2 threads against 1;
 - many bodies: a WalkerBatch of 64 on 2 threads against 1, the memory of 1000 bodies against
   WalkerSims', fidelity's random variations in one batch on 2 threads against 1, and the native
-  vector env against Gymnasium's SyncVectorEnv and AsyncVectorEnv over WalkerSim-v0;
+  vector env against Gymnasium's SyncVectorEnv and AsyncVectorEnv over WalkerSim-v0, and
+  ``fidelity --variations 100`` against the code before issue 18 (commit PRE_BATCH, checked out
+  in a temporary git worktree: only in a git checkout, and only without --quick), its JSON
+  checked equal;
 - policy iteration and Q-learning on the table against pymdptoolbox and the lab's pure-Python way;
 - offscreen rendering against MuJoCo's default Renderer settings;
 - how cost grows: 1, 2 and 4 sims stepped together, and the solvers on random MDPs of 256 and
@@ -17,20 +20,23 @@ threaded probing and rendering). Prints each ratio with its target and writes th
 --json (default: bench.json). pymdptoolbox is a benchmark-only dependency (pip install
 ".[bench]"); without it, those two comparisons are skipped.
 
-    python scripts/bench.py [--quick]
+    python scripts/bench.py [--quick] [--threads N]
 """
 
 from __future__ import annotations
 
 import argparse
 import gc
+import json
 import os
 import platform
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
@@ -221,6 +227,62 @@ def fidelity_batch(variations: int) -> None:
     )
 
 
+PRE_BATCH = "5046b4b"  # main just before issue 18 (native stepping, WalkerBatch)
+WALL_KEYS = {"wall_s", "seconds_wall", "elapsed_s"}  # wall-clock figures (as snapshot.py)
+
+
+def fidelity_against_old(variations: int, nthread: int) -> None:
+    """``mjwalker fidelity --variations N --json`` here and at PRE_BATCH, timed in turns."""
+    root = Path(__file__).resolve().parent.parent
+    if not (root / ".git").exists():
+        print("fidelity vs the code before issue 18: skipped (not a git checkout)")
+        return
+    with tempfile.TemporaryDirectory() as folder:
+        old = Path(folder) / "pre-batch"
+        git = ["git", "-C", str(root)]
+        subprocess.run(
+            [*git, "worktree", "add", "--detach", str(old), PRE_BATCH],
+            check=True,
+            capture_output=True,
+        )
+        try:
+            argv = ["fidelity", "--variations", str(variations), "--json", "--out-dir"]
+            old_s, old_out = _timed_cli(old, [*argv, f"{folder}/old"])
+            new_s, new_out = _timed_cli(root, [*argv, f"{folder}/new", "--threads", str(nthread)])
+        finally:
+            subprocess.run([*git, "worktree", "remove", "--force", str(old)], check=True)
+    same = _without_times(json.loads(old_out)) == _without_times(json.loads(new_out))
+    report(
+        f"fidelity --variations {variations}: now vs before issue 18",
+        old_s / new_s,
+        1.7,
+        f"{new_s:.0f} s on {nthread} threads vs {old_s:.0f} s; the same JSON: {same}",
+    )
+
+
+def _timed_cli(checkout: Path, argv: list[str]) -> tuple[float, str]:
+    """Wall time and output of ``python -m mjwalker *argv`` run from ``checkout``'s code."""
+    env = {**os.environ, "PYTHONPATH": str(checkout)}
+    started = time.perf_counter()
+    done = subprocess.run(
+        [sys.executable, "-m", "mjwalker", *argv],
+        cwd=checkout,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return time.perf_counter() - started, done.stdout
+
+
+def _without_times(value):
+    if isinstance(value, dict):
+        return {k: _without_times(v) for k, v in value.items() if k not in WALL_KEYS}
+    if isinstance(value, list):
+        return [_without_times(v) for v in value]
+    return value
+
+
 def vector_env(steps: int, repeats: int, n: int = 8) -> None:
     import gymnasium as gym
 
@@ -393,6 +455,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="tiny sizes: checks the script runs")
     parser.add_argument("--json", default="bench.json")
+    parser.add_argument(
+        "--threads",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="threads for fidelity (default: cores)",
+    )
     args = parser.parse_args()
     transitions, repeats, frames = (20, 1, 3) if args.quick else (600, 5, 40)
     started = time.perf_counter()
@@ -405,6 +473,8 @@ def main() -> None:
     many_bodies(max(2, transitions // 60), repeats)
     fidelity_batch(4 if args.quick else 20)
     vector_env(max(2, transitions // 20), repeats)
+    if not args.quick:
+        fidelity_against_old(100, args.threads)
     solver_comparison(repeats)
     solver_scaling(repeats)
     rendering(frames, repeats)
