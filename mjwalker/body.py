@@ -394,8 +394,11 @@ def move_controls(
     :meth:`Body.move_leg` sets from targets ``ctrl``: the other leg keeps its targets in ``ctrl``
     (its commanded poses), the moving leg's are overwritten chunk by chunk."""
     rows = np.tile(ctrl, (steps.total, 1))
-    targets, n_steps = zip(*steps.targets(start_pose, end_pose), strict=True)
-    rows[:, body.leg_ctrl[2 * leg : 2 * leg + 2]] = np.repeat(targets, n_steps, axis=0)
+    schedule = poses.ease_schedule(start_pose, end_pose, steps.chunks)  # as steps.targets
+    moving = body.leg_ctrl[2 * leg : 2 * leg + 2]
+    eased = steps.chunk * steps.chunks
+    rows[:eased, moving] = np.repeat(schedule, steps.chunk, axis=0)
+    rows[eased:, moving] = schedule[-1]  # the hold
     return rows
 
 

@@ -190,7 +190,7 @@ def many_bodies(actions: int, repeats: int, bodies: int = 64) -> None:
         "memory: 300 MB / 1000 batch bodies",
         300 / batch_mb,
         1.0,
-        f"1000 bodies in {batch_mb:.0f} MB ({batch_mb:.2f} MB each, {per_sim:.1f} MB a sim: "
+        f"1000 bodies in {batch_mb:.0f} MB ({batch_mb:.0f} kB each, {per_sim:.1f} MB a sim: "
         f"{per_sim * 1000 / batch_mb:.0f}x less), resident, in a fresh process",
     )
 
