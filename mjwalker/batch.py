@@ -11,7 +11,8 @@ it. The thread count never changes a result: each body is stepped by one thread 
 A body keeps no MjData between ``reset`` and ``go`` calls (an MjData is about 0.45 MB whatever
 the model): each thread lends one to the body it steps (:meth:`mjwalker.sim.WalkerSim.lent`),
 which rebuilds the body's data bit for bit from what it kept. Reading a body's ``data``, or
-``each``, gives the body a data of its own from then on.
+``each``, gives the body a data of its own from then on. Bodies of the same settings share one
+MjModel and its rest states, read only (``configure`` gives a body a model of its own).
 """
 
 from __future__ import annotations
@@ -114,6 +115,7 @@ class WalkerBatch:
         self._nominal = load_model(model_path, textures=False)  # 25 kB a body, not 5 MB
         nominal = self._nominal
         self._scratch = threading.local()  # a data for each thread to lend
+        self._family: dict = {}  # one model and its rest states for the bodies of each settings
         self.sims = [
             self._body(first, nominal, i, {**settings, **dict(variation)})
             for i, variation in enumerate(variations)
@@ -128,7 +130,11 @@ class WalkerBatch:
         seed=seeds[i])``."""
         try:
             return first.twin(
-                self.seeds[i], SimSettings.of(None, **changes), nominal, self._scratch_data()
+                self.seeds[i],
+                SimSettings.of(None, **changes),
+                nominal,
+                self._scratch_data(),
+                self._family,
             )
         except MjwalkerError as error:
             raise type(error)(f"body {i}: {error}") from None

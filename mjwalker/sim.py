@@ -21,6 +21,7 @@ import numpy as np
 
 from mjwalker import poses, table, validate
 from mjwalker.body import (
+    ActionSteps,
     Body,
     NativeStepper,
     Transition,
@@ -92,8 +93,10 @@ class WalkerSim(SettingsView):
         **changes: Any,
     ):
         self.start_state = validate.state(state)
+        self.model_path = model_path  # None: the packaged scene
         self.model = load_model(model_path)
         self._nominal = copy.copy(self.model)
+        self._shares_model = False  # a twin's model may be its family's (see twin)
         self._in_use = threading.Lock()
         self._data: mujoco.MjData | None = mujoco.MjData(self.model)
         self._recipe: tuple[str, Any] | None = None  # how to rebuild a parked data
@@ -110,10 +113,19 @@ class WalkerSim(SettingsView):
         settings = SimSettings.of(settings or getattr(self, "settings", None), **changes)
         steps = action_steps(settings.action_time, settings.timestep or self._nominal.opt.timestep)
         with self._using():
+            if self._shares_model:  # never change the family's: a model of its own from now on
+                self.model = self.body.model = copy.copy(self._nominal)
+                self._shares_model = False
             set_physics(self.model, settings, self._nominal)
-            self.settings, self.steps = settings, steps
-            self._rested: dict[int, np.ndarray] = {}
-            self._reset(None, None)
+            self._settle(settings, steps, {})
+
+    def _settle(
+        self, settings: SimSettings, steps: ActionSteps, rested: dict[int, np.ndarray]
+    ) -> None:
+        """Take ``settings``, with the rest states already made for them, and reset."""
+        self.settings, self.steps = settings, steps
+        self._rested = rested
+        self._reset(None, None)
 
     def twin(
         self,
@@ -121,22 +133,33 @@ class WalkerSim(SettingsView):
         settings: SimSettings,
         nominal: mujoco.MjModel | None = None,
         scratch: mujoco.MjData | None = None,
+        family: dict[SimSettings, tuple[mujoco.MjModel, dict]] | None = None,
     ) -> WalkerSim:
         """A WalkerSim on this one's loaded model, or on ``nominal`` (the same scene, e.g.
         without textures), shared read only, with physics and data of its own: bit-identical to
         ``WalkerSim(self.start_state, settings=settings, seed=seed)``, without loading again.
+
         Given ``scratch`` (a data of the same scene), the twin is made in it and parked (see
-        :meth:`lent`): it holds no MjData until one is lent to it or ``data`` is read."""
+        :meth:`lent`): it holds no MjData until one is lent to it or ``data`` is read. Given
+        ``family`` (a dict shared by twins of one ``nominal``), twins of the same settings share
+        one model and its rest states, read only, until one is configured again."""
         twin = copy.copy(self)
         twin._nominal = self._nominal if nominal is None else nominal
-        twin.model = copy.copy(twin._nominal)
+        kin = None if family is None else family.get(settings)
+        twin.model = copy.copy(twin._nominal) if kin is None else kin[0]
+        twin._shares_model = family is not None
         twin._data = mujoco.MjData(twin.model) if scratch is None else scratch
         twin._recipe, twin._owns_data = None, scratch is None
         twin.body = Body(twin.model, twin._data)
         twin._in_use, twin._native = threading.Lock(), NativeStepper()
         twin._observer = None
         twin.np_random = np.random.default_rng(validate.seed(seed))
-        twin.configure(settings)
+        steps = action_steps(settings.action_time, settings.timestep or twin._nominal.opt.timestep)
+        if kin is None:
+            set_physics(twin.model, settings, twin._nominal)
+        twin._settle(settings, steps, {} if kin is None else kin[1])
+        if family is not None and kin is None:
+            family[settings] = (twin.model, twin._rested)
         if scratch is not None:
             twin._park()
         return twin

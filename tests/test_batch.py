@@ -111,3 +111,16 @@ def test_parked_bodies_hold_no_data_and_rebuild_it_bit_for_bit():
         assert rebuilt.contact.geom[: own.ncon].tolist() == own.contact.geom[: own.ncon].tolist()
         batch.sims[i].go(1)  # and acts on as its twin does
         assert batch.sims[i].go(0) == (walker.go(1), walker.go(0))[1]
+
+
+def test_bodies_of_one_settings_share_a_model_until_one_is_configured():
+    batch = WalkerBatch(4, nthread=2, seed=6, variations=[{}, {}, {"slope": 2.0}, {}])
+    models = [body.model for body in batch.sims]
+    assert models[0] is models[1] is models[3] and models[2] is not models[0]
+    batch.sims[1].configure(slope=-3.0)  # its own model now; the others keep theirs
+    assert batch.sims[1].model is not models[0] and batch.sims[0].model.opt.gravity[0] == 0.0
+    batch.reset(1)
+    states, rewards = batch.go([1, 1, 1, 1])
+    for i, changes in enumerate([{}, {"slope": -3.0}, {"slope": 2.0}, {}]):
+        walker = sim.WalkerSim(1, seed=batch.seeds[i], **changes)
+        assert walker.go(1) == (states[i], rewards[i])
