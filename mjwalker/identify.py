@@ -1,8 +1,8 @@
 """Learning in physics from a model: probe the sim, build its tables, solve them.
 
-``probe(walker, nthread)`` takes every (state, action) once from rest, batched through
-``mujoco.rollout`` (bit-identical to resetting and acting one pair at a time, see
-:func:`mjwalker.trials.check`). ``identify(walker)`` turns the probes into transition and reward
+``probe(walker, nthread)`` takes every (state, action) once from rest, each pair a body of one
+:class:`mjwalker.batch.WalkerBatch` (bit-identical to resetting and acting one pair at a time,
+see :func:`mjwalker.trials.check`). ``identify(walker)`` turns the probes into transition and reward
 tables, solves them with policy iteration, and then corrects the rewards by walking: the sim is not
 exactly Markov in the 16 states (what an action does depends on how the body got there), so the
 rewards seen while walking the current policy replace the from-rest probes of those pairs.
@@ -10,42 +10,39 @@ rewards seen while walking the current policy replace the from-rest probes of th
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
-import mujoco
 import numpy as np
-from mujoco import rollout
 
 from mjwalker import solvers, table, validate
-from mjwalker.body import Body, Reading, action_controls, describe, reward
+from mjwalker.batch import WalkerBatch
+from mjwalker.body import Reading, describe, reward
 from mjwalker.settings import GAMMA, WALK_START
 from mjwalker.sim import WalkerSim
 from mjwalker.trials import CheckRow
 
 ALL_PAIRS = [(s, a) for s in range(table.N_STATES) for a in range(table.N_ACTIONS)]
-FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 
 class BatchProber:
-    """Probes (state, action) pairs from rest in batches through ``mujoco.rollout``.
+    """Probes (state, action) pairs from rest, each pair a body of one
+    :class:`mjwalker.batch.WalkerBatch` of the walker's twins (its scene and settings).
 
-    Everything that does not change between batches (rest states, warm starts, controls, one
-    MjData per thread, the thread pool) is made once, so a batch is almost all stepping. Each
-    probe is described by :func:`mjwalker.body.describe` from the readings before and after it,
-    as ``WalkerSim.go`` describes an action.
+    The probes are the batch's own stepping (each body reset into its state and acting
+    natively, ``nthread`` threads at once), each described by :func:`mjwalker.body.describe` as
+    ``WalkerSim.go`` describes an action, and read in pair order with the walker's
+    ``read_state``, so that its reading noise is drawn as :func:`mjwalker.trials.check` draws it.
+    The batch is made on the first probe, with a body per pair, and grows when more are asked.
     """
 
     def __init__(self, walker: WalkerSim, nthread: int = 1):
         self.walker = walker
         self.nthread = validate.integer(nthread, "nthread", 1, 64)
-        self._datas = [mujoco.MjData(walker.model) for _ in range(self.nthread)]
-        self._runner = rollout.Rollout(nthread=self.nthread)
-        self._starts: dict[int, tuple[np.ndarray, np.ndarray, Reading]] = {}
-        self._controls: dict[tuple[int, int], np.ndarray] = {}
-        self._end = Body(walker.model, mujoco.MjData(walker.model))  # reads a probe's end state
+        self._batch: WalkerBatch | None = None
 
     def close(self) -> None:
-        self._runner.close()
+        if self._batch is not None:
+            self._batch.close()
 
     def __enter__(self) -> BatchProber:
         return self
@@ -53,55 +50,55 @@ class BatchProber:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def _start(self, state: int) -> tuple[np.ndarray, np.ndarray, Reading]:
-        """The full physics state, warm start and reading of the body at rest in ``state``."""
-        if state not in self._starts:
-            walker = self.walker
-            walker.reset(state)
-            full = np.empty(mujoco.mj_stateSize(walker.model, FULL))
-            mujoco.mj_getState(walker.model, walker.data, full, FULL)
-            self._starts[state] = (full, walker.data.qacc_warmstart.copy(), walker.body.reading())
-            walker.reset()
-        return self._starts[state]
-
-    def _control(self, pair: tuple[int, int]) -> np.ndarray:
-        if pair not in self._controls:
-            self._controls[pair] = action_controls(self.walker.body, *pair, self.walker.steps)
-        return self._controls[pair]
-
     def probe(self, pairs: list[tuple[int, int]] | None = None) -> list[CheckRow]:
-        """Take each pair once from rest; the rows match :func:`mjwalker.trials.check`'s."""
+        """Take each pair once from rest; the rows match :func:`mjwalker.trials.check`'s. The
+        walker is left at rest in its start state."""
         pairs = (
             ALL_PAIRS
             if pairs is None
             else [(validate.state(s), validate.action(a)) for s, a in pairs]
         )
-        starts = [self._start(s) for s, _ in pairs]
-        final = self._runner.rollout(
-            self.walker.model,
-            self._datas,
-            np.array([start[0] for start in starts]),
-            np.array([self._control(pair) for pair in pairs]),
-            initial_warmstart=np.array([start[1] for start in starts]),
-        )[0][:, -1]
+        readings = self._bodies(len(pairs)).lent_each(
+            lambda i, body: _probed(body, pairs[i]) if i < len(pairs) else None
+        )
+        walker = self.walker
+        walker.reset()
         return [
-            self._row(pair, start[2], end)
-            for pair, start, end in zip(pairs, starts, final, strict=True)
+            CheckRow.of(
+                describe(
+                    *pair, before, after, walker.read_state(after.joint_angles), walker.fall_penalty
+                )
+            )
+            for pair, (before, after) in zip(pairs, readings, strict=False)
         ]
 
-    def _row(self, pair: tuple[int, int], before: Reading, end: np.ndarray) -> CheckRow:
-        body = self._end
-        mujoco.mj_setState(body.model, body.data, end, FULL)
-        mujoco.mj_forward(body.model, body.data)  # the contacts of the end state
-        after = body.reading()
-        next_state = self.walker.read_state(after.joint_angles)
-        return CheckRow.of(describe(*pair, before, after, next_state, self.walker.fall_penalty))
+    def _bodies(self, n: int) -> WalkerBatch:
+        if self._batch is None or self._batch.n < n:
+            self.close()
+            walker = self.walker
+            self._batch = WalkerBatch(
+                n,
+                nthread=self.nthread,
+                seed=0,  # draws only the bodies' own reading noise, which the probes do not read
+                model_path=walker.model_path,
+                **asdict(walker.settings),
+            )
+        return self._batch
+
+
+def _probed(body: WalkerSim, pair: tuple[int, int]) -> tuple[Reading, Reading]:
+    """The readings of ``body`` at rest in the pair's state and after its action."""
+    state, action = pair
+    body.reset(state)
+    before = body.body.reading()
+    body.go(action)
+    return before, body.body.reading()
 
 
 def probe(
     walker: WalkerSim, pairs: list[tuple[int, int]] | None = None, nthread: int = 1
 ) -> list[CheckRow]:
-    """Take each (state, action) once from rest, all in one ``mujoco.rollout`` batch."""
+    """Take each (state, action) once from rest, all in one batch (:class:`BatchProber`)."""
     with BatchProber(walker, nthread) as prober:
         return prober.probe(pairs)
 
