@@ -212,3 +212,16 @@ def test_help_loads_no_physics():
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.splitlines()[-1] == "False False"
+
+
+def test_learn_with_bodies_gives_one_table_whatever_the_threads(capsys):
+    argv = ["learn", "--env", "sim", "--steps", "60", "--seed", "4", "--bodies", "3", "--json"]
+    payloads = []
+    for threads in ("1", "2"):
+        code, out, _ = run(capsys, *argv, "--threads", threads)
+        payloads.append(json.loads(out))
+        assert code == 0
+    one, two = payloads
+    assert one["bodies"] == 3 and one["steps"] == 60 and one["Q"] == two["Q"]
+    code, out, _ = run(capsys, "learn", "--env", "sim", "--steps", "60", "--seed", "4")
+    assert code == 0 and "of 3 bodies" not in out

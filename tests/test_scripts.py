@@ -15,8 +15,10 @@ SCRIPTS = Path(__file__).resolve().parent.parent / "scripts"
 
 def test_experiments_run_end_to_end_on_tiny_settings(tmp_path):
     subprocess.run(
-        [sys.executable, str(SCRIPTS / "experiments.py"), "--quick", "--threads", "2"]
-        + ["--out", str(tmp_path)],
+        [
+            *(sys.executable, str(SCRIPTS / "experiments.py"), "--quick"),
+            *("--threads", "2", "--out", str(tmp_path)),
+        ],
         check=True,
         capture_output=True,
     )
