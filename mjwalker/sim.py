@@ -21,6 +21,7 @@ import numpy as np
 
 from mjwalker import poses, table, validate
 from mjwalker.body import (
+    ActionSteps,
     Body,
     NativeStepper,
     Transition,
@@ -93,11 +94,15 @@ class WalkerSim(SettingsView):
         **changes: Any,
     ):
         self.start_state = validate.state(state)
+        self.model_path = model_path  # None: the packaged scene
         self.model = load_model(model_path)
         self._nominal = copy.copy(self.model)
+        self._shares_model = False  # a twin's model may be its family's (see twin)
         self._in_use = threading.Lock()
-        self.data = mujoco.MjData(self.model)
-        self.body = Body(self.model, self.data)
+        self._data: mujoco.MjData | None = mujoco.MjData(self.model)
+        self._recipe: tuple[str, Any] | None = None  # how to rebuild a parked data
+        self._owns_data = True
+        self.body = Body(self.model, self._data)
         self._observer: Callable[[], None] | None = None
         self._native = NativeStepper()
         self.np_random = np.random.default_rng(validate.seed(seed))
@@ -109,27 +114,113 @@ class WalkerSim(SettingsView):
         settings = SimSettings.of(settings or getattr(self, "settings", None), **changes)
         steps = action_steps(settings.action_time, settings.timestep or self._nominal.opt.timestep)
         with self._using():
+            if self._shares_model:  # never change the family's: a model of its own from now on
+                self.model = self.body.model = copy.copy(self._nominal)
+                self._shares_model = False
             set_physics(self.model, settings, self._nominal)
-            self.settings, self.steps = settings, steps
-            self._rested: dict[int, np.ndarray] = {}
-            self._reset(None, None)
+            self._settle(settings, steps, {})
+
+    def _settle(
+        self, settings: SimSettings, steps: ActionSteps, rested: dict[int, np.ndarray]
+    ) -> None:
+        """Take ``settings``, with the rest states already made for them, and reset."""
+        self.settings, self.steps = settings, steps
+        self._rested = rested
+        self._reset(None, None)
 
     def twin(
-        self, seed: int | None, settings: SimSettings, nominal: mujoco.MjModel | None = None
+        self,
+        seed: int | None,
+        settings: SimSettings,
+        nominal: mujoco.MjModel | None = None,
+        scratch: mujoco.MjData | None = None,
+        family: dict[SimSettings, tuple[mujoco.MjModel, dict]] | None = None,
     ) -> WalkerSim:
         """A WalkerSim on this one's loaded model, or on ``nominal`` (the same scene, e.g.
         without textures), shared read only, with physics and data of its own: bit-identical to
-        ``WalkerSim(self.start_state, settings=settings, seed=seed)``, without loading again."""
+        ``WalkerSim(self.start_state, settings=settings, seed=seed)``, without loading again.
+
+        Given ``scratch`` (a data of the same scene), the twin is made in it and parked (see
+        :meth:`lent`): it holds no MjData until one is lent to it or ``data`` is read. Given
+        ``family`` (a dict shared by twins of one ``nominal``), twins of the same settings share
+        one model and its rest states, read only, until one is configured again."""
         twin = copy.copy(self)
         twin._nominal = self._nominal if nominal is None else nominal
-        twin.model = copy.copy(twin._nominal)
-        twin.data = mujoco.MjData(twin.model)
-        twin.body = Body(twin.model, twin.data)
+        kin = None if family is None else family.get(settings)
+        twin.model = copy.copy(twin._nominal) if kin is None else kin[0]
+        twin._shares_model = family is not None
+        twin._data = mujoco.MjData(twin.model) if scratch is None else scratch
+        twin._recipe, twin._owns_data = None, scratch is None
+        twin.body = Body(twin.model, twin._data)
         twin._in_use, twin._native = threading.Lock(), NativeStepper()
         twin._observer = None
         twin.np_random = np.random.default_rng(validate.seed(seed))
-        twin.configure(settings)
+        steps = action_steps(settings.action_time, settings.timestep or twin._nominal.opt.timestep)
+        if kin is None:
+            set_physics(twin.model, settings, twin._nominal)
+        twin._settle(settings, steps, {} if kin is None else kin[1])
+        if family is not None and kin is None:
+            family[settings] = (twin.model, twin._rested)
+        if scratch is not None:
+            twin._park()
         return twin
+
+    # -- data: its own, or lent ------------------------------------------------------------------
+
+    @property
+    def data(self) -> mujoco.MjData:
+        """The MjData of the body. A parked body (see :meth:`lent`) gets one of its own here,
+        rebuilt exactly as it was."""
+        if self._data is None:
+            own = mujoco.MjData(self.model)
+            self._rebuild(own)
+            self._owns_data = True
+        return self._data
+
+    @property
+    def parked(self) -> bool:
+        """Whether the sim holds no MjData now (see :meth:`lent`)."""
+        return self._data is None
+
+    @contextlib.contextmanager
+    def lent(self, scratch: mujoco.MjData) -> Iterator[WalkerSim]:
+        """The sim acting in ``scratch`` (a data of the same scene, e.g. one per thread of a
+        WalkerBatch) for the body of ``with``, then parked: a parked sim keeps no MjData, only
+        what rebuilds its data bit for bit (the state it rested in, or the state before the
+        last physics step of a natively stepped action, which is stepped again), so that many
+        bodies share a few datas. Only ``reset``, ``configure`` and ``go`` may act on it
+        meanwhile; a sim with a data of its own (or one stepped some other way) keeps it."""
+        if self._data is None:
+            self._rebuild(scratch)
+        try:
+            yield self
+        finally:
+            self._park()
+
+    def _park(self) -> None:
+        if self._owns_data:
+            return
+        if self._recipe is None:  # stepped in Python: keep a copy, it cannot be rebuilt
+            own = mujoco.MjData(self.model)
+            mujoco.mj_copyData(own, self.model, self._data)
+            self._attach(own)
+            self._owns_data = True
+            return
+        self._attach(None)
+
+    def _attach(self, data: mujoco.MjData | None) -> None:
+        self._data = self.body.data = data
+
+    def _rebuild(self, data: mujoco.MjData) -> None:
+        """``data`` made as this sim's was when it was parked."""
+        self._attach(data)
+        kind, saved = self._recipe
+        mujoco.mj_resetData(self.model, data)
+        mujoco.mj_setState(self.model, data, saved, SAVED_STATE)
+        if kind == "rested":
+            mujoco.mj_forward(self.model, data)
+        else:  # the state before the action's last step: step it again
+            mujoco.mj_step(self.model, data)
 
     @property
     def n_substeps(self) -> int:
@@ -176,6 +267,7 @@ class WalkerSim(SettingsView):
         mujoco.mj_resetData(self.model, self.data)
         mujoco.mj_setState(self.model, self.data, self._rested[state], SAVED_STATE)
         mujoco.mj_forward(self.model, self.data)
+        self._recipe = ("rested", self._rested[state])
         self._state = state
         self._fault = ""
         self.last: Transition | None = None
@@ -218,6 +310,7 @@ class WalkerSim(SettingsView):
     def _go(self, a: int) -> tuple[int, float]:
         if self._fault:
             raise PhysicsError(f"the last action failed ({self._fault}): reset() the sim first")
+        self._recipe = None  # until the action is stepped natively
         moved = take_action(
             self.body,
             self._state,
@@ -251,8 +344,19 @@ class WalkerSim(SettingsView):
         self._steps_to_observation = 0
 
     def _step_natively(self, controls: np.ndarray, log: np.ndarray) -> bool:
-        """The whole action in one ``mujoco.rollout`` call (nothing watches between steps)."""
-        return self._native(self.model, self.data, controls, log)
+        """The action but its last step in one ``mujoco.rollout`` call (nothing watches between
+        steps), then the last step, from a state kept to rebuild the data (:meth:`lent`); each
+        step's sensors into the rows of ``log``."""
+        model, data = self.model, self.data
+        if not self._native(model, data, controls[:-1], log[:-1]):
+            return False
+        data.ctrl[:] = controls[-1]
+        before_last = np.empty(mujoco.mj_stateSize(model, SAVED_STATE))
+        mujoco.mj_getState(model, data, before_last, SAVED_STATE)
+        mujoco.mj_step(model, data)
+        log[-1] = data.sensordata
+        self._recipe = ("stepped", before_last)
+        return True
 
     def _advance(self, n_steps: int) -> None:
         if self._observer is None:

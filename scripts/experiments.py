@@ -5,6 +5,9 @@ Every gait is measured by walking it continuously in the sim, never by adding up
 
     python scripts/experiments.py                 # the full study (several minutes)
     python scripts/experiments.py --quick         # tiny settings, for a smoke test
+
+The sim's seeds run together, as the bodies of one WalkerBatch on --threads threads (default: the
+machine's cores); each is the run it would be alone, so the figures do not depend on it.
 """
 
 from __future__ import annotations
@@ -15,20 +18,19 @@ import csv
 import itertools
 import os
 import time
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from mjwalker import files, gaits, learning, solvers, table, trials
+from mjwalker.batch import WalkerBatch
 from mjwalker.settings import EVALUATION_STEPS, SIM_Q_SETTINGS, QSettings, SimSettings
-from mjwalker.sim import WalkerSim
 
 
-def walk_speed(policy, gaits: trials.GaitCache | None = None) -> tuple[float, int]:
+def walk_speed(policy, cache: trials.GaitCache | None = None) -> tuple[float, int]:
     """Speed (m/s) and falls of ``policy`` walked continuously (``trials.measure_gait``), looked
-    up in ``gaits`` when given."""
-    walked = gaits.measure(policy) if gaits is not None else trials.measure_gait(policy)
+    up in ``cache`` when given."""
+    walked = cache.measure(policy) if cache is not None else trials.measure_gait(policy)
     return walked.speed, walked.falls
 
 
@@ -49,8 +51,16 @@ def sim_options(**changes) -> dict:
     return {**SIM_Q_SETTINGS.options(), **changes}
 
 
+def sim_runs(seeds: int, steps: int, nthread: int, **changes) -> list[solvers.QLearningResult]:
+    """Q-learning in the sim for seeds ``0 .. seeds - 1``, each run a body of one WalkerBatch
+    (``solvers.q_learning_each``): run ``s`` is ``q_learning(WalkerSim(seed=s), seed=s)``."""
+    with WalkerBatch(seeds, nthread=nthread, seeds=range(seeds)) as bodies:
+        options = sim_options(**changes)
+        return solvers.q_learning_each(bodies, steps, seeds=range(seeds), **options)
+
+
 def learning_curves(
-    out: Path, seeds: int, table_steps: int, sim_steps: int, reference: float
+    out: Path, seeds: int, table_steps: int, sim_steps: int, reference: float, nthread: int
 ) -> list[str]:
     """Reward per step (moving average) against transitions, table and sim, several seeds."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -63,11 +73,12 @@ def learning_curves(
     for ax, env_name, steps in ((axes[0], "table", table_steps), (axes[1], "sim", sim_steps)):
         window = max(10, steps // 30)
         finals = []
-        for seed in range(seeds):
-            if env_name == "table":
-                result = solvers.q_learning(table.Environment(0, "walk"), steps, seed=seed)
-            else:
-                result = solvers.q_learning(WalkerSim(), steps, seed=seed, **sim_options())
+        results = (
+            [solvers.q_learning(table.Environment(0, "walk"), steps, seed=s) for s in range(seeds)]
+            if env_name == "table"
+            else sim_runs(seeds, steps, nthread)
+        )
+        for seed, result in enumerate(results):
             curve = result.reward_rate(window)
             ax.plot(np.arange(1, steps + 1), curve, linewidth=1, alpha=0.7, label=f"seed {seed}")
             finals.append(curve[-1])
@@ -94,11 +105,17 @@ def learning_curves(
 
 
 def epsilon_study(
-    out: Path, seeds: int, table_steps: int, sim_steps: int, sim_seeds: int, reference: float
+    out: Path,
+    seeds: int,
+    table_steps: int,
+    sim_steps: int,
+    sim_seeds: int,
+    reference: float,
+    nthread: int,
 ) -> list[str]:
     """How often Q-learning finds the optimal gait, by epsilon (the lab's question)."""
     rows = []
-    gaits = trials.GaitCache()
+    cache = trials.GaitCache()
     for epsilon in (0.0, 0.05, 0.1, 0.3):
         table_hits = 0
         for seed in range(seeds):
@@ -110,10 +127,11 @@ def epsilon_study(
         sim_hits = []
         for q0 in (0.0, 1.0):
             hits = 0
-            for seed in range(sim_seeds):
-                options = sim_options(epsilon=epsilon, epsilon_final=None, q0=q0)
-                result = solvers.q_learning(WalkerSim(), sim_steps, seed=seed, **options)
-                speed, falls = walk_speed(result.policy, gaits)
+            runs = sim_runs(
+                sim_seeds, sim_steps, nthread, epsilon=epsilon, epsilon_final=None, q0=q0
+            )
+            for result in runs:
+                speed, falls = walk_speed(result.policy, cache)
                 hits += speed >= 0.9 * reference and falls == 0
             sim_hits.append(hits)
         rows.append([epsilon, table_hits, seeds, *sim_hits, sim_seeds])
@@ -154,7 +172,7 @@ def reward_table(rows: list[list]) -> list[str]:
 def simplest_rewards(out: Path, max_entries: int, reference: float) -> list[str]:
     """The reward matrices with fewest non-zero entries (each +1 or -1) whose policy-iteration
     gait walks in the sim at least 90% as fast as the table's walk gait."""
-    gaits = trials.GaitCache()
+    cache = trials.GaitCache()
     found, tried = [], 0
     for k in range(1, max_entries + 1):
         for pairs in itertools.combinations(
@@ -168,7 +186,7 @@ def simplest_rewards(out: Path, max_entries: int, reference: float) -> list[str]
                     rew[s, a] = sign
                 tried += 1
                 policy = solvers.policy_iteration(table.TRANS, rew, 0.9).policy
-                speed, falls = walk_speed(policy, gaits)
+                speed, falls = walk_speed(policy, cache)
                 if speed >= 0.9 * reference and falls == 0:
                     found.append((k, pairs, signs, speed))
         if found:
@@ -181,7 +199,7 @@ def simplest_rewards(out: Path, max_entries: int, reference: float) -> list[str]
         "## The simplest reward matrix that walks",
         "",
         f"{tried} matrices with up to {max_entries} non-zero entries (+1/-1) tried; "
-        f"{len(gaits)} distinct gaits walked in the sim. Reference: the table's walk gait, "
+        f"{len(cache)} distinct gaits walked in the sim. Reference: the table's walk gait, "
         f"{reference:.3f} m/s.",
         "",
     ]
@@ -194,12 +212,12 @@ def simplest_rewards(out: Path, max_entries: int, reference: float) -> list[str]
 def pruned_rewards(out: Path, orders: int, reference: float) -> list[str]:
     """A local search from the "walk" preset: drop its non-zero entries one at a time, in random
     orders, keeping each drop whose policy-iteration gait still walks at 90% with no falls."""
-    gaits = trials.GaitCache()
+    cache = trials.GaitCache()
     rng = np.random.default_rng(0)
     base = np.array(table.REWARDS["walk"])
 
     def walks(rew: np.ndarray) -> float | None:
-        speed, falls = walk_speed(solvers.policy_iteration(table.TRANS, rew, 0.9).policy, gaits)
+        speed, falls = walk_speed(solvers.policy_iteration(table.TRANS, rew, 0.9).policy, cache)
         return speed if speed >= 0.9 * reference and falls == 0 else None
 
     found: dict[tuple, float] = {}
@@ -228,7 +246,7 @@ def pruned_rewards(out: Path, orders: int, reference: float) -> list[str]:
         "",
         f"From the {int(np.count_nonzero(base))} non-zero entries of `walk`, {orders} random "
         f"orders of dropping entries end in {len(found)} locally minimal matrices "
-        f"({len(gaits)} distinct gaits walked):",
+        f"({len(cache)} distinct gaits walked):",
         "",
     ]
     return [*lines, *reward_table(rows[:8]), ""]
@@ -237,9 +255,9 @@ def pruned_rewards(out: Path, orders: int, reference: float) -> list[str]:
 def faster_gait_search(out: Path, reference: float) -> list[str]:
     """Hill-climbing on walked speed (the moonshot): starting from the table's walk gait, change
     one visited state's action at a time and keep any change that walks faster with no falls."""
-    gaits = trials.GaitCache()
+    cache = trials.GaitCache()
     policy = trials.table_walk_policy().copy()
-    speed, tried, improved = walk_speed(policy, gaits)[0], 0, True
+    speed, tried, improved = walk_speed(policy, cache)[0], 0, True
     while improved:
         improved = False
         gait = solvers.gait_cycle(policy, table.TRANS, 1)
@@ -250,7 +268,7 @@ def faster_gait_search(out: Path, reference: float) -> list[str]:
                 trial = policy.copy()
                 trial[state] = action
                 tried += 1
-                trial_speed, falls = walk_speed(trial, gaits)
+                trial_speed, falls = walk_speed(trial, cache)
                 if falls == 0 and trial_speed > speed + 1e-4:
                     policy, speed, improved = trial, trial_speed, True
     gait = solvers.gait_cycle(policy, table.TRANS, 1)
@@ -293,25 +311,27 @@ def learnt_row(name: str, weight: float, learner: str, seed, learnt) -> list:
     ]
 
 
-def weight_sweep(name: str, weights, q_seeds: int, sim_steps: int, reference, **fixed) -> list:
+def weight_sweep(
+    name: str, weights, q_seeds: int, sim_steps: int, reference, nthread: int, **fixed
+) -> list:
     """Model identification and ``q_seeds`` Q-learning seeds at each weight of the reward term
-    ``name`` (a SimSettings field), each learnt gait walked in the sim; the Q-learning runs on
-    threads (MuJoCo steps with Python's lock released)."""
+    ``name`` (a SimSettings field), each learnt gait walked in the sim; the seeds of a weight
+    run as the bodies of one WalkerBatch on ``nthread`` threads."""
     q = QSettings.of(SIM_Q_SETTINGS, steps=sim_steps)
-    runs = [(w, seed) for w in weights for seed in range(q_seeds)]
-
-    def learn(weight: float, seed: int | None, method: str):
+    rows = []
+    for weight in weights:
         settings = SimSettings(**fixed, **{name: weight})
-        return learning.learn_in_sim(
-            method, q_settings=q, seed=seed, settings=settings, reference=reference
+        model = learning.learn_in_sim("model", settings=settings, reference=reference)
+        rows.append(learnt_row(name, weight, "model", None, model))
+        seeds = list(range(q_seeds))
+        runs = (
+            learning.learn_seeds_in_sim(
+                seeds, q_settings=q, settings=settings, nthread=nthread, reference=reference
+            )
+            if seeds
+            else []
         )
-
-    with ThreadPoolExecutor(os.cpu_count() or 1) as pool:
-        learnt = list(pool.map(lambda run: learn(*run, "q"), runs))
-    rows = [learnt_row(name, w, "model", None, learn(w, None, "model")) for w in weights]
-    rows += [
-        learnt_row(name, w, "q", seed, run) for (w, seed), run in zip(runs, learnt, strict=True)
-    ]
+        rows += [learnt_row(name, weight, "q", s, run) for s, run in zip(seeds, runs, strict=True)]
     return rows
 
 
@@ -385,15 +405,17 @@ def plot_sweep(rows: list[list], reference: trials.WalkReport, term: str, path: 
 
 
 def reward_weights(
-    out: Path, q_seeds: int, sim_steps: int, energy_weights, flight_weights
+    out: Path, q_seeds: int, sim_steps: int, energy_weights, flight_weights, nthread: int
 ) -> list[str]:
     """How simple can the reward be, asked in physics: the energy weight swept for model
     identification and Q-learning; the flight weight swept with the plain sweep slide, whose
     hops it can see."""
     reference = trials.measure_gait(trials.table_walk_policy())
-    energy = weight_sweep("energy_cost_weight", energy_weights, q_seeds, sim_steps, reference)
+    energy = weight_sweep(
+        "energy_cost_weight", energy_weights, q_seeds, sim_steps, reference, nthread
+    )
     flight = weight_sweep(
-        "flight_cost_weight", flight_weights, 0, sim_steps, reference, slide="sweep"
+        "flight_cost_weight", flight_weights, 0, sim_steps, reference, nthread, slide="sweep"
     )
     write_csv(out / "reward_weights.csv", SWEEP_HEADER, energy + flight)
     plot_sweep(energy, reference, "energy_cost_weight", out / "energy_weight.png")
@@ -424,7 +446,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="experiments-out", help="output folder")
     parser.add_argument("--quick", action="store_true", help="tiny settings (a smoke test)")
+    parser.add_argument(
+        "--threads", type=int, default=os.cpu_count() or 1, help="threads stepping the bodies"
+    )
     args = parser.parse_args()
+    if args.threads < 1:
+        parser.error(f"--threads must be at least 1, got {args.threads}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
@@ -439,10 +466,21 @@ def main() -> None:
     reference = trials.measure_gait(trials.table_walk_policy()).speed
     summary = ["# mjwalker experiments", ""]
     summary += learning_curves(
-        out, min(sizes["seeds"], 5), sizes["table_steps"], sizes["sim_steps"], reference
+        out,
+        min(sizes["seeds"], 5),
+        sizes["table_steps"],
+        sizes["sim_steps"],
+        reference,
+        args.threads,
     )
     summary += epsilon_study(
-        out, sizes["seeds"], sizes["table_steps"], sizes["sim_steps"], sizes["sim_seeds"], reference
+        out,
+        sizes["seeds"],
+        sizes["table_steps"],
+        sizes["sim_steps"],
+        sizes["sim_seeds"],
+        reference,
+        args.threads,
     )
     summary += simplest_rewards(out, sizes["max_entries"], reference)
     summary += pruned_rewards(out, sizes["orders"], reference)
@@ -453,6 +491,7 @@ def main() -> None:
         sizes["sim_steps"],
         sizes["energy_weights"],
         sizes["flight_weights"],
+        args.threads,
     )
     summary.append(f"Took {time.perf_counter() - started:.0f} s.")
     with files.open_output(out / "summary.md") as handle:

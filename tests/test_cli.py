@@ -57,6 +57,10 @@ def test_learn_saves_a_policy_that_reads_back(capsys, tmp_path):
         (["learn", "--q0", "inf"], "q0 must be in"),
         (["learn", "--method", "model"], "--method model learns from the sim: add --env sim"),
         (["learn", "--env", "sim", "--reward", "minimal"], "--reward is the table's"),
+        (["learn", "--bodies", "2"], "--bodies is for Q-learning in the sim: add --env sim"),
+        (["learn", "--env", "sim", "--method", "model", "--bodies", "2"], "--bodies is for"),
+        (["learn", "--env", "sim", "--bodies", "0"], "bodies must be in 1..1000"),
+        (["learn", "--env", "sim", "--threads", "0"], "threads must be in 1..256"),
         (["walk-backwards"], "invalid choice"),
         (["walk", "--action-time", "0"], "action_time must be in (0, 10]"),
         (["walk", "--cycles", "0"], "cycles must be in 1..1000,"),
@@ -208,3 +212,16 @@ def test_help_loads_no_physics():
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.splitlines()[-1] == "False False"
+
+
+def test_learn_with_bodies_gives_one_table_whatever_the_threads(capsys):
+    argv = ["learn", "--env", "sim", "--steps", "60", "--seed", "4", "--bodies", "3", "--json"]
+    payloads = []
+    for threads in ("1", "2"):
+        code, out, _ = run(capsys, *argv, "--threads", threads)
+        payloads.append(json.loads(out))
+        assert code == 0
+    one, two = payloads
+    assert one["bodies"] == 3 and one["steps"] == 60 and one["Q"] == two["Q"]
+    code, out, _ = run(capsys, "learn", "--env", "sim", "--steps", "60", "--seed", "4")
+    assert code == 0 and "of 3 bodies" not in out
