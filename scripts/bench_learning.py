@@ -14,11 +14,12 @@ bench_learning.json).
 from __future__ import annotations
 
 import argparse
+import collections
 import dataclasses
 import os
 import statistics
 
-from mjwalker import files, learning, trials
+from mjwalker import files, gaits, learning, trials
 from mjwalker.settings import SIM_Q_SETTINGS
 
 
@@ -36,6 +37,8 @@ def q_learning_runs(
             "falls": learnt.walked.falls,
             "wall_s": learnt.wall_s,
             "cycle": learnt.gait.cycle,
+            "gait": gaits.story(learnt.gait),
+            "cost_of_transport": learnt.walked.cost_of_transport,
         }
         for learnt in runs
     ]
@@ -113,7 +116,10 @@ def main() -> None:
             f"gait (target >= 0.90), {steps} transitions, "
             # 3000 transitions of 800 physics steps (0.8 s actions at 1 ms) each
             f"{statistics.median(r['wall_s'] for r in runs):.2f} s each (target < 15 s), "
-            f"{sum(r['falls'] for r in runs)} falls in their walks"
+            f"{sum(r['falls'] for r in runs)} falls in their walks; gaits: "
+            + ", ".join(
+                f"{n} x{c}" for n, c in collections.Counter(r["gait"] for r in runs).items()
+            )
         )
 
     for gamma in (0.9, 0.99):
@@ -126,13 +132,14 @@ def main() -> None:
             "falls": model.walked.falls,
             "from_rest_ratio": from_rest.speed_ratio,
             "cycle": model.gait.cycle,
+            "gait": gaits.story(model.gait),
             "walking_corrections": model.model.differences()["walking_corrections"],
         }
         print(
             f"model identification, gamma {gamma}: {model.steps} transitions "
             f"(target <= 128), {model.wall_s:.2f} s (target < 1 s), walks "
             f"{model.speed_ratio:.2f}x (target >= 0.90), {model.walked.falls} falls; "
-            f"from-rest probes alone: {from_rest.speed_ratio:.2f}x"
+            f"from-rest probes alone: {from_rest.speed_ratio:.2f}x; {gaits.story(model.gait)}"
         )
     report["bodies"] = bodies_comparison(seeds, steps, walked, args.threads)
     files.write_json(args.json, report)
