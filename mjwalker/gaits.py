@@ -66,13 +66,35 @@ def describe_gait(gait: solvers.Gait) -> str:
 
 
 def moves(gait: solvers.Gait) -> list[table.Move]:
-    """The table's move of each step of the cycle."""
+    """The table's move of each step of the cycle, from the state the cycle was entered at."""
     return [table.classify(s, a) for s, a in zip(gait.cycle, gait.actions, strict=True)]
+
+
+# Each known gait's moves as its story tells them: from the state its reference enters it at.
+_TOLD = {
+    "the 8-step walk": moves(_solved("walk", WALK_START)),
+    "the 4-step scoot": moves(_solved("minimal", 0)),
+    "the 2-step shuffle": [table.Move.SLIDE, table.Move.SLIDE],
+}
+
+
+def _rotations(steps: list) -> list[list]:
+    return [steps[k:] + steps[:k] for k in range(len(steps))]
+
+
+def told_moves(gait: solvers.Gait) -> list[table.Move]:
+    """The cycle's moves in the order its story tells them, wherever the cycle was entered: a
+    known gait's as its reference tells them, any other from its lowest state."""
+    told = moves(gait)
+    reference = _TOLD.get(gait_name(gait))
+    if reference is not None and reference in _rotations(told):
+        return reference
+    return _rotations(told)[gait.cycle.index(min(gait.cycle))] if told else told
 
 
 def story(gait: solvers.Gait) -> str:
     """The gait in the table's moves: "the 4-step scoot: slide, lift, push, lower"."""
-    return f"{gait_name(gait)}: {', '.join(MOVE_WORDS[move] for move in moves(gait))}"
+    return f"{gait_name(gait)}: {', '.join(MOVE_WORDS[move] for move in told_moves(gait))}"
 
 
 def is_table_gait(gait: solvers.Gait) -> bool:
