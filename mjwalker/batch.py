@@ -98,7 +98,7 @@ class WalkerBatch:
             )
         self.seeds = body_seeds(seed, self.n)
         first = WalkerSim(state, model_path=model_path, settings=SimSettings.of(None, **settings))
-        nominal = load_model(model_path, textures=False)  # 25 kB a body, not 5 MB
+        nominal = load_model(model_path, textures=False, body=first.layout.name)  # 25 kB a body
         self.sims = [
             self._body(first, nominal, i, {**settings, **dict(variation)})
             for i, variation in enumerate(variations)

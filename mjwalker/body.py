@@ -39,13 +39,18 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from mjwalker import poses, table
+from mjwalker import hexapod, poses, table
 from mjwalker.errors import InvalidArgumentError, InvalidModelError, ModelNotFoundError
 from mjwalker.settings import SimSettings
 
 # m, torso origin (hip) height below which the body is down; standing: 0.49, crouching: 0.36. The
 # torso's underside is at its origin, so a torso touching the floor is always below this too.
 FALL_HEIGHT = 0.42
+# rad, the torso's tilt (its up axis from the vertical) past which a free body is down. The
+# hexapod's walk tilts it at most 0.03 rad and a crouch on its six bent legs under 0.01 rad; a
+# tripod that loses a foot tips it past 0.3 rad (README: Beyond the rail). The biped's rail
+# holds it level.
+FALL_TILT = 0.25
 # An action eases its targets in over EASE_FRACTION of action_time, moving them every
 # CONTROL_PERIOD, then holds them. At 0.8 s a push (the hip's 0.36 m stroke) peaks at about 0.6 g
 # of torso acceleration, well inside what friction 1 gives, so the stance foot stays put; a few
@@ -84,6 +89,120 @@ WALKER_ELEMENTS = {
 }
 
 
+@dataclass(frozen=True)
+class Layout:
+    """What a body is made of, by name: its scene, its physical legs, which of them each leg of
+    the table moves, and its root. The biped's table legs are its two legs; the hexapod's are its
+    two tripods (:mod:`mjwalker.hexapod`); the hexapod one leg at a time has six."""
+
+    name: str
+    scene: str  # the MJCF scene in model_dir()
+    legs: tuple[str, ...]  # physical legs; each has joints and actuators LEG_hip, LEG_knee
+    groups: tuple[tuple[int, ...], ...]  # the physical legs (indices into legs) of each table leg
+    free: bool  # a free joint "root" (the hexapod), else the planar rail rootx, rootz
+    sensors: tuple[str, ...]
+
+    @property
+    def n_legs(self) -> int:
+        """Legs of the table: 2 gives the lab's 16 states and 4 actions."""
+        return len(self.groups)
+
+    @property
+    def n_states(self) -> int:
+        return table.n_states(self.n_legs)
+
+    @property
+    def n_actions(self) -> int:
+        return 2 * self.n_legs
+
+    @property
+    def joints(self) -> list[str]:
+        return [f"{leg}_{part}" for leg in self.legs for part in ("hip", "knee")]
+
+    @property
+    def leg_bodies(self) -> list[str]:
+        return [f"{leg}_{part}" for leg in self.legs for part in ("thigh", "shin")]
+
+    @property
+    def feet(self) -> list[str]:
+        return [f"{leg}_foot" for leg in self.legs]
+
+    @property
+    def elements(self) -> dict[str, list[str]]:
+        """What Body reads from a model; load_model checks that a scene has them all."""
+        root = ["root"] if self.free else ["rootx", "rootz"]
+        return {
+            "joint": [*root, *self.joints],
+            "actuator": self.joints,
+            "body": ["torso"],
+            "geom": ["floor", "torso", *self.feet],
+            "sensor": list(self.sensors),
+        }
+
+    @property
+    def trans(self) -> tuple[tuple[int, ...], ...]:
+        return _tables(self.n_legs)[0]
+
+    @property
+    def moves(self) -> tuple[tuple[table.Move, ...], ...]:
+        return _tables(self.n_legs)[1]
+
+    @property
+    def leg_moves(self) -> tuple[tuple[tuple[int, table.Pose, table.Pose], ...], ...]:
+        return _tables(self.n_legs)[2]
+
+    def leg_poses(self, table_poses: tuple[int, ...] | list[int]) -> list[int]:
+        """Each physical leg's pose when the table legs are in ``table_poses``."""
+        return hexapod.leg_poses(table_poses, self.groups)
+
+
+_TABLES: dict[int, tuple] = {2: (table.TRANS, table.MOVES, table.LEG_MOVES)}
+
+
+def _tables(n_legs: int) -> tuple:
+    """The transition table, the moves and the leg moves of ``n_legs`` table legs, made once."""
+    if n_legs not in _TABLES:
+        states, actions = range(table.n_states(n_legs)), range(2 * n_legs)
+        _TABLES[n_legs] = (
+            table.transition_table(n_legs),
+            table.move_table(n_legs),
+            tuple(tuple(table.leg_move(s, a, n_legs) for a in actions) for s in states),
+        )
+    return _TABLES[n_legs]
+
+
+BIPED = Layout("biped", "scene.xml", LEGS, ((0,), (1,)), False, tuple(SENSORS))
+HEXAPOD = Layout(
+    "hexapod",
+    "hexapod_scene.xml",
+    hexapod.LEGS,
+    tuple(tuple(hexapod.LEGS.index(leg) for leg in tripod) for tripod in hexapod.TRIPODS),
+    True,
+    tuple(hexapod.sensor_names()),
+)
+# Stage 2: the hexapod with each leg its own leg of the table (4096 states, 12 actions).
+HEXAPOD_LEGS = Layout(
+    "hexapod_legs",
+    HEXAPOD.scene,
+    hexapod.LEGS,
+    tuple((leg,) for leg in range(len(hexapod.LEGS))),
+    True,
+    HEXAPOD.sensors,
+)
+LAYOUTS = {layout.name: layout for layout in (BIPED, HEXAPOD, HEXAPOD_LEGS)}
+
+
+def layout(name: str) -> Layout:
+    """The :class:`Layout` of a body named in :data:`mjwalker.settings.BODIES`."""
+    return LAYOUTS[name]
+
+
+def layout_of(model: mujoco.MjModel) -> Layout:
+    """The layout a loaded model has: the biped's planar rail, or the hexapod's tripods."""
+    planar = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "rootx") >= 0
+    return BIPED if planar else HEXAPOD
+
+
 # -- the model -------------------------------------------------------------------------------------
 
 
@@ -102,11 +221,15 @@ def model_dir() -> Path:
     )
 
 
-def load_model(path: str | Path | None = None, *, textures: bool = True) -> mujoco.MjModel:
-    """The MJCF scene at ``path`` (default: the packaged one), checked to hold the walker.
-    ``textures=False`` leaves out its textures, which only pictures use: the packaged scene's
-    model shrinks from 5 MB to 25 kB, with bit-identical physics (for many bodies at once)."""
-    path = Path(path) if path is not None else model_dir() / "scene.xml"
+def load_model(
+    path: str | Path | None = None, *, textures: bool = True, body: str = "biped"
+) -> mujoco.MjModel:
+    """The MJCF scene at ``path`` (default: the packaged one of ``body``, "biped" or
+    "hexapod"), checked to hold that body. ``textures=False`` leaves out its textures, which only
+    pictures use: the packaged scene's model shrinks from 5 MB to 25 kB, with bit-identical
+    physics (for many bodies at once)."""
+    plan = layout(body)
+    path = Path(path) if path is not None else model_dir() / plan.scene
     if not path.is_file():
         raise ModelNotFoundError(f"{path}: model file not found; pass an existing MJCF file")
     try:
@@ -116,12 +239,14 @@ def load_model(path: str | Path | None = None, *, textures: bool = True) -> mujo
         raise InvalidModelError(f"{path}: MuJoCo cannot load it: {' '.join(lines)}") from None
     missing = [
         f"{kind} {name}"
-        for kind, names in WALKER_ELEMENTS.items()
+        for kind, names in plan.elements.items()
         for name in names
         if mujoco.mj_name2id(model, getattr(mujoco.mjtObj, f"mjOBJ_{kind.upper()}"), name) < 0
     ]
     if missing:
-        raise InvalidModelError(f"{path}: not the walker model, it lacks {', '.join(missing)}")
+        raise InvalidModelError(
+            f"{path}: not the {plan.name} walker model, it lacks {', '.join(missing)}"
+        )
     return model
 
 
@@ -144,16 +269,17 @@ def varied_model(nominal: mujoco.MjModel, settings: SimSettings) -> mujoco.MjMod
 def set_physics(model: mujoco.MjModel, settings: SimSettings, nominal: mujoco.MjModel) -> None:
     """Give ``model`` the physics variations of ``settings``, each relative to ``nominal`` (the
     model as loaded), so that setting them again never compounds."""
+    plan = layout_of(model)
     model.opt.timestep = settings.timestep or nominal.opt.timestep
     tilt = math.radians(settings.slope)  # uphill: gravity leans back, against walking forward
     g = float(np.linalg.norm(nominal.opt.gravity))
     model.opt.gravity[:] = (-g * math.sin(tilt), 0.0, -g * math.cos(tilt))
-    for name in ("floor", *FEET):
+    for name in ("floor", *plan.feet):
         geom = model.geom(name).id
         given = settings.friction
         model.geom_friction[geom, 0] = nominal.geom_friction[geom, 0] if given is None else given
     scales = {"torso": settings.torso_mass_scale} | dict.fromkeys(
-        LEG_BODIES, settings.leg_mass_scale
+        plan.leg_bodies, settings.leg_mass_scale
     )
     for name, scale in scales.items():
         body = model.body(name).id
@@ -164,6 +290,23 @@ def set_physics(model: mujoco.MjModel, settings: SimSettings, nominal: mujoco.Mj
     model.actuator_biasprm[:, 1] = nominal.actuator_biasprm[:, 1] * settings.kp_scale
 
 
+def orientation(quat: np.ndarray) -> tuple[float, float, float, float]:
+    """``(roll, pitch, yaw, tilt)`` of a unit quaternion ``(w, x, y, z)``, rad: its Z-Y-X Euler
+    angles and the angle of its z axis from the vertical."""
+    w, x, y, z = (float(q) for q in quat)
+    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    tilt = math.acos(max(-1.0, min(1.0, 1 - 2 * (x * x + y * y))))
+    return roll, pitch, yaw, tilt
+
+
+def split(joint_angles: np.ndarray, groups: tuple[tuple[int, ...], ...]) -> bool:
+    """Whether the physical legs of a group (a tripod) read as different poses."""
+    legs = [poses.leg_pose(hip, knee) for hip, knee in np.reshape(joint_angles, (-1, 2))]
+    return any(len({legs[leg] for leg in group}) > 1 for group in groups)
+
+
 def gravity(model: mujoco.MjModel) -> float:
     """The magnitude of the model's gravity, m/s^2."""
     return float(np.linalg.norm(model.opt.gravity))
@@ -172,9 +315,10 @@ def gravity(model: mujoco.MjModel) -> float:
 # -- the rules -------------------------------------------------------------------------------------
 
 
-def is_down(torso_z: float, torso_contact: bool = False) -> bool:
-    """The down rule: the torso origin below FALL_HEIGHT, or the torso touching the floor."""
-    return torso_z < FALL_HEIGHT or torso_contact
+def is_down(torso_z: float, torso_contact: bool = False, tilt: float = 0.0) -> bool:
+    """The down rule: the torso origin below FALL_HEIGHT, the torso touching the floor, or the
+    torso tilted (rad) past FALL_TILT."""
+    return torso_z < FALL_HEIGHT or torso_contact or tilt > FALL_TILT
 
 
 def fall_edge(was_down: bool, down: bool) -> bool:
@@ -232,13 +376,20 @@ class Reading:
 
     torso_x: float  # m, forward position of the torso origin (the hips)
     torso_z: float  # m, height of the torso origin above the floor
-    joint_angles: np.ndarray  # rad, [right_hip, right_knee, left_hip, left_knee]
-    foot_contacts: tuple[bool, bool]  # right, left foot on the floor
+    joint_angles: np.ndarray  # rad, [right_hip, right_knee, left_hip, left_knee] (per leg)
+    foot_contacts: tuple[bool, ...]  # each foot on the floor: right, left (Layout.feet)
     torso_contact: bool  # the torso touches the floor
+    # The free body's (0 on the biped's rail): sideways position and orientation, Z-Y-X Euler
+    torso_y: float = 0.0  # m, + left
+    roll: float = 0.0  # rad, about the forward axis
+    pitch: float = 0.0  # rad, + nose down
+    yaw: float = 0.0  # rad, + turning left
+    tilt: float = 0.0  # rad, the torso's up axis from the vertical
+    split: bool = False  # the legs of a table leg (a tripod) are not all in one pose
 
     @property
     def down(self) -> bool:
-        return is_down(self.torso_z, self.torso_contact)
+        return is_down(self.torso_z, self.torso_contact, self.tilt)
 
 
 @dataclass(frozen=True)
@@ -254,38 +405,56 @@ class LogColumns:
 
 
 class Body:
-    """Named measurements of the biped on MuJoCo's MjModel/MjData (ids looked up once)."""
+    """Named measurements of a walker on MuJoCo's MjModel/MjData (ids looked up once): the
+    biped, or the body ``layout`` names (default: the one the model holds, :func:`layout_of`)."""
 
-    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData):
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, layout: Layout | None = None):
         self.model, self.data = model, data
-        # qpos and ctrl indices, public so that readers of raw state vectors can share them
-        self.rootx = model.joint("rootx").qposadr[0]
-        self.rootz = model.joint("rootz").qposadr[0]
-        self.leg_qpos = np.array([model.joint(name).qposadr[0] for name in LEG_JOINTS])
-        self.leg_ctrl = np.array([model.actuator(name).id for name in LEG_JOINTS])
-        # Each leg's (hip, knee) controls as a slice when adjacent: cheaper than fancy indexing.
-        self._leg_ctrl_index = [
-            slice(first, first + 2) if second == first + 1 else np.array([first, second])
-            for first, second in self.leg_ctrl.reshape(-1, 2).tolist()
+        self.layout = plan = layout_of(model) if layout is None else layout
+        # qpos and ctrl indices, public so that readers of raw state vectors can share them. A
+        # free root's qpos is (x, y, z, quaternion), its body's position already in it.
+        if plan.free:
+            root = model.joint("root").qposadr[0]
+            self.rootx, self.rooty, self.rootz = root, root + 1, root + 2
+            self.root_quat = slice(root + 3, root + 7)
+            self.torso_origin = np.zeros(3)
+        else:
+            self.rootx = model.joint("rootx").qposadr[0]
+            self.rootz = model.joint("rootz").qposadr[0]
+            self.rooty, self.root_quat = None, None
+            self.torso_origin = model.body("torso").pos.copy()
+        self.leg_qpos = np.array([model.joint(name).qposadr[0] for name in plan.joints])
+        self.leg_ctrl = np.array([model.actuator(name).id for name in plan.joints])
+        # Each table leg's (hip, knee) controls, those of each of its physical legs in turn
+        self.group_ctrl = [
+            np.concatenate([self.leg_ctrl[2 * leg : 2 * leg + 2] for leg in group])
+            for group in plan.groups
         ]
-        self.torso_origin = model.body("torso").pos.copy()
+        # ... as a slice when adjacent: cheaper than fancy indexing.
+        self._leg_ctrl_index = [
+            slice(int(cols[0]), int(cols[0]) + len(cols))
+            if (np.diff(cols) == 1).all()
+            else cols
+            for cols in self.group_ctrl
+        ]
+        self._group_size = [len(group) for group in plan.groups]
         self.floor = model.geom("floor").id
         self.torso_geom = model.geom("torso").id
-        self.feet = np.array([model.geom(name).id for name in FEET])
+        self.feet = np.array([model.geom(name).id for name in plan.feet])
         self._sensors = {
             name: slice(
                 model.sensor(name).adr[0], model.sensor(name).adr[0] + model.sensor(name).dim[0]
             )
-            for name in SENSORS
+            for name in plan.sensors
         }
         # The sensor log's columns that ActionPhysics reads
         self.log_columns = LogColumns(
-            force=self.columns(*(f"{joint}_frc" for joint in LEG_JOINTS)),
-            speed=self.columns(*(f"{joint}_vel" for joint in LEG_JOINTS)),
-            touch=self.columns(*FOOT_TOUCH, "torso_touch"),
+            force=self.columns(*(f"{joint}_frc" for joint in plan.joints)),
+            speed=self.columns(*(f"{joint}_vel" for joint in plan.joints)),
+            touch=self.columns(*(f"{foot}_touch" for foot in plan.feet), "torso_touch"),
             torso_velocity=self.columns("torso_linvel"),
-            foot_velocity=[self.columns(f"{foot}_linvel") for foot in FEET],
-            foot_spin=[self.columns(f"{foot}_angvel") for foot in FEET],
+            foot_velocity=[self.columns(f"{foot}_linvel") for foot in plan.feet],
+            foot_spin=[self.columns(f"{foot}_angvel") for foot in plan.feet],
         )
 
     # The torso is read from qpos, not xpos: after mj_step, xpos still holds the previous step.
@@ -299,12 +468,35 @@ class Body:
         qpos = self.data.qpos if qpos is None else qpos
         return float(qpos[self.rootz] + self.torso_origin[2])
 
+    def torso_y(self, qpos: np.ndarray | None = None) -> float:
+        """Sideways position of the torso origin, m, + left; 0 on the biped's rail."""
+        if self.rooty is None:
+            return 0.0
+        qpos = self.data.qpos if qpos is None else qpos
+        return float(qpos[self.rooty])
+
+    def orientation(self, qpos: np.ndarray | None = None) -> tuple[float, float, float, float]:
+        """The torso's ``(roll, pitch, yaw, tilt)``, rad: Z-Y-X Euler angles of its frame and the
+        angle of its up axis from the vertical; all 0 on the biped's rail."""
+        if self.root_quat is None:
+            return 0.0, 0.0, 0.0, 0.0
+        qpos = self.data.qpos if qpos is None else qpos
+        return orientation(qpos[self.root_quat])
+
     def joint_angles(self) -> np.ndarray:
-        """``[right_hip, right_knee, left_hip, left_knee]``, rad."""
+        """``[right_hip, right_knee, left_hip, left_knee]`` (each leg's hip and knee), rad."""
         return self.data.qpos[self.leg_qpos].copy()
 
     def set_joint_targets(self, leg: int, targets: np.ndarray | tuple[float, float]) -> None:
-        self.data.ctrl[self._leg_ctrl_index[leg]] = targets
+        """Set table leg ``leg``'s ``(hip, knee)`` targets, on each of its physical legs."""
+        size = self._group_size[leg]
+        self.data.ctrl[self._leg_ctrl_index[leg]] = (
+            targets if size == 1 else np.tile(targets, size)
+        )
+
+    def split(self, joint_angles: np.ndarray) -> bool:
+        """Whether the physical legs of a table leg read as different poses."""
+        return split(joint_angles, self.layout.groups)
 
     def foot_heights(self) -> np.ndarray:
         """Height of the bottom of each foot over the floor (right, left), m."""
@@ -324,12 +516,14 @@ class Body:
 
     def foot_forces(self) -> np.ndarray:
         """Normal force on each foot (right, left) from its touch sensor, N; 0 in the air."""
-        return np.array([self.data.sensordata[self._sensors[name]][0] for name in FOOT_TOUCH])
+        return np.array(
+            [self.data.sensordata[self._sensors[f"{foot}_touch"]][0] for foot in self.layout.feet]
+        )
 
     def actuator_forces(self) -> np.ndarray:
         """``[right_hip, right_knee, left_hip, left_knee]`` servo torques, N m."""
         return np.array(
-            [self.data.sensordata[self._sensors[f"{joint}_frc"]][0] for joint in LEG_JOINTS]
+            [self.data.sensordata[self._sensors[f"{joint}_frc"]][0] for joint in self.layout.joints]
         )
 
     def floor_pairs(self) -> np.ndarray:
@@ -337,16 +531,32 @@ class Body:
         pairs = self.data.contact.geom[: self.data.ncon]
         return pairs[(pairs == self.floor).any(axis=1)]
 
-    def floor_contacts(self) -> tuple[tuple[bool, bool], bool]:
+    def floor_contacts(self) -> tuple[tuple[bool, ...], bool]:
         """Which feet (right, left) and whether the torso touch the floor."""
         # One array read of all contacts: iterating over MjContact structs is ~100x slower.
         touching = set(self.floor_pairs().ravel().tolist())
-        right, left = (int(foot) in touching for foot in self.feet)
-        return (right, left), self.torso_geom in touching
+        feet = tuple(int(foot) in touching for foot in self.feet)
+        return feet, self.torso_geom in touching
 
     def reading(self) -> Reading:
         feet, torso_contact = self.floor_contacts()
-        return Reading(self.torso_x(), self.torso_z(), self.joint_angles(), feet, torso_contact)
+        angles = self.joint_angles()
+        if not self.layout.free:
+            return Reading(self.torso_x(), self.torso_z(), angles, feet, torso_contact)
+        roll, pitch, yaw, tilt = self.orientation()
+        return Reading(
+            self.torso_x(),
+            self.torso_z(),
+            angles,
+            feet,
+            torso_contact,
+            torso_y=self.torso_y(),
+            roll=roll,
+            pitch=pitch,
+            yaw=yaw,
+            tilt=tilt,
+            split=self.split(angles),
+        )
 
     def is_down(self) -> bool:
         """Whether the body is down now (:func:`is_down`)."""
@@ -354,20 +564,26 @@ class Body:
 
     def put_in_pose(self, leg_poses: list[table.Pose]) -> None:
         """Set the joints and their targets to ``leg_poses`` and lower the body onto the floor."""
-        targets = np.concatenate([poses.pose_targets(pose) for pose in leg_poses])
+        physical = self.layout.leg_poses(leg_poses)
+        targets = np.concatenate([poses.pose_targets(pose) for pose in physical])
         self.data.qpos[self.leg_qpos] = targets
         self.data.ctrl[self.leg_ctrl] = targets
         self.data.qpos[self.rootx] = 0.0
         self.data.qpos[self.rootz] = 0.0
+        if self.layout.free:
+            self.data.qpos[self.rooty] = 0.0
+            self.data.qpos[self.root_quat] = (1.0, 0.0, 0.0, 0.0)
         mujoco.mj_kinematics(self.model, self.data)
         self.data.qpos[self.rootz] = -float(self.foot_heights().min())
 
     def rest_in(self, state: int) -> None:
         """Put the body into ``state``'s poses and let it settle on the floor, then move it to
         x = 0 and time 0."""
-        self.put_in_pose(list(table.decode(state)))
+        self.put_in_pose(list(table.decode(state, self.layout.n_legs)))
         mujoco.mj_step(self.model, self.data, round(SETTLE_TIME / self.model.opt.timestep))
         self.data.qpos[self.rootx] -= self.torso_x()
+        if self.layout.free:
+            self.data.qpos[self.rooty] -= self.torso_y()
         self.data.time = 0.0
         mujoco.mj_forward(self.model, self.data)
 
@@ -473,14 +689,18 @@ def move_controls(
     (its commanded poses), the moving leg's are overwritten chunk by chunk."""
     rows = np.tile(ctrl, (steps.total, 1))
     targets, n_steps = zip(*steps.targets(start_pose, end_pose, slide), strict=True)
-    rows[:, body.leg_ctrl[2 * leg : 2 * leg + 2]] = np.repeat(targets, n_steps, axis=0)
+    columns = body.group_ctrl[leg]  # the table leg's physical legs all move alike
+    eased = np.repeat(targets, n_steps, axis=0)
+    rows[:, columns] = eased if len(columns) == 2 else np.tile(eased, (1, len(columns) // 2))
     return rows
 
 
-def slide_of(state: int, action: int, design: str) -> poses.SlideDesign | None:
+def slide_of(
+    state: int, action: int, design: str, moves: tuple = table.MOVES
+) -> poses.SlideDesign | None:
     """The slide design that moves the leg of ``(state, action)``: ``design``'s for a slide,
-    None (the plain ease) for every other move."""
-    return poses.SLIDE_DESIGNS[design] if table.MOVES[state][action] is table.Move.SLIDE else None
+    None (the plain ease) for every other move (of ``moves``, default the lab's table's)."""
+    return poses.SLIDE_DESIGNS[design] if moves[state][action] is table.Move.SLIDE else None
 
 
 def action_controls(
@@ -488,12 +708,16 @@ def action_controls(
 ) -> np.ndarray:
     """``(steps.total, nu)`` actuator targets of one action from rest in ``state``, as
     :func:`take_action` sets them, for stepping it natively (``mujoco.rollout``)."""
-    leg, start_pose, end_pose = table.LEG_MOVES[state][action]
+    plan = body.layout
+    leg, start_pose, end_pose = plan.leg_moves[state][action]
     targets = np.zeros(body.model.nu)
     targets[body.leg_ctrl] = np.concatenate(
-        [poses.pose_targets(pose) for pose in table.decode(state)]
+        [
+            poses.pose_targets(pose)
+            for pose in plan.leg_poses(table.decode(state, plan.n_legs))
+        ]
     )
-    design = slide_of(state, action, slide)
+    design = slide_of(state, action, slide, plan.moves)
     return move_controls(body, leg, start_pose, end_pose, steps, targets, design)
 
 
@@ -620,7 +844,7 @@ def action_physics(body: Body, log: np.ndarray) -> ActionPhysics:
         energy=positive_work(log[:, at.force] * log[:, at.speed], dt),
         flight=float(np.mean(~touching.any(axis=1))),
         peak_accel=peak_acceleration(log[:, at.torso_velocity], dt),
-        slip=(slip[0], slip[1]),
+        slip=tuple(slip),
     )
 
 
@@ -637,17 +861,24 @@ class Transition:
     torso_z: float  # m, after the action
     fell: bool  # the body went from standing to down during this action (fall_edge)
     fallen: bool  # the body is down after it (is_down)
-    foot_contacts: tuple[bool, bool]  # right, left
+    foot_contacts: tuple[bool, ...]  # right, left (each foot, Layout.feet)
     torso_contact: bool
     reward: float
     energy: float  # J (ActionPhysics)
     flight: float  # fraction of the physics steps in the air
     peak_accel: float  # m/s^2
-    slip: tuple[float, float]  # m, right, left
+    slip: tuple[float, ...]  # m, right, left (each foot)
     reward_forward: float  # the reward's terms (RewardTerms)
     reward_fall: float
     reward_energy: float
     reward_flight: float
+    # The free body's, after the action (0 on the biped's rail; Reading)
+    torso_y: float = 0.0  # m, sideways, + left
+    roll: float = 0.0  # rad
+    pitch: float = 0.0  # rad
+    yaw: float = 0.0  # rad
+    tilt: float = 0.0  # rad, the torso's up axis from the vertical
+    split: bool = False  # a tripod's legs ended in different poses: the table's state not reached
 
 
 def describe(
@@ -658,10 +889,11 @@ def describe(
     next_state: int,
     physics: ActionPhysics,
     settings: SimSettings,
+    trans: tuple[tuple[int, ...], ...] = table.TRANS,
 ) -> Transition:
     """The transition an action from ``state`` made, from the readings before and after it, the
     state read after it (through the sensor model, with its noise) and its physics figures,
-    rewarded as ``settings`` weighs it."""
+    rewarded as ``settings`` weighs it; ``trans`` is the table it is expected to follow."""
     dx = after.torso_x - before.torso_x
     fell = fall_edge(before.down, after.down)
     terms = reward_terms(dx, fell, physics, settings)
@@ -669,7 +901,7 @@ def describe(
         state=state,
         action=action,
         next_state=next_state,
-        expected=table.TRANS[state][action],
+        expected=trans[state][action],
         dx=dx,
         torso_x=after.torso_x,
         torso_z=after.torso_z,
@@ -686,6 +918,12 @@ def describe(
         reward_fall=terms.fall,
         reward_energy=terms.energy,
         reward_flight=terms.flight,
+        torso_y=after.torso_y,
+        roll=after.roll,
+        pitch=after.pitch,
+        yaw=after.yaw,
+        tilt=after.tilt,
+        split=after.split,
     )
 
 
@@ -708,8 +946,9 @@ def take_action(
     :func:`move_controls` are stepped by ``native(controls, log)`` in one call,
     bit-identically; otherwise (or where it cannot) ``advance(n)`` steps the physics between
     target updates."""
-    leg, start_pose, end_pose = table.LEG_MOVES[state][action]
-    slide = slide_of(state, action, settings.slide)
+    plan = body.layout
+    leg, start_pose, end_pose = plan.leg_moves[state][action]
+    slide = slide_of(state, action, settings.slide, plan.moves)
     before = body.reading()
     log = np.empty((steps.total, body.model.nsensordata))
     stepped = native is not None and native(
@@ -721,4 +960,5 @@ def take_action(
         check()
     after = body.reading()
     next_state = read_state(after.joint_angles)
-    return describe(state, action, before, after, next_state, action_physics(body, log), settings)
+    physics = action_physics(body, log)
+    return describe(state, action, before, after, next_state, physics, settings, plan.trans)

@@ -37,7 +37,8 @@ def stroke(model: mujoco.MjModel) -> float:
     """
     data = mujoco.MjData(model)
     body = Body(model, data)
-    hip, foot = model.body("right_thigh").id, model.geom("right_foot").id
+    leg = body.layout.legs[0]  # the biped's right leg, the hexapod's front left
+    hip, foot = model.body(f"{leg}_thigh").id, model.geom(f"{leg}_foot").id
     offsets, shin_angles = [], []
     for pose in (table.Pose.DOWN_FORWARD, table.Pose.DOWN_BACK):
         targets = poses.pose_targets(pose)

@@ -128,7 +128,21 @@ def leg_pose(hip: float, knee: float) -> table.Pose:
     return table.Pose.UP_BACK if up else table.Pose.DOWN_BACK
 
 
-def discretise(joint_angles: np.ndarray | list[float]) -> int:
-    """The table state of ``[right_hip, right_knee, left_hip, left_knee]`` joint angles (rad)."""
+def discretise(
+    joint_angles: np.ndarray | list[float], groups: tuple[tuple[int, ...], ...] | None = None
+) -> int:
+    """The table state of ``[right_hip, right_knee, left_hip, left_knee]`` joint angles (rad).
+
+    ``groups``: the physical legs that make each leg of the table (the hexapod's tripods); a
+    group reads as the pose its legs agree on, or, where they split, as the pose most of them
+    are in (the first leg's on a three-way split), and the transition says it split
+    (:func:`mjwalker.body.split`)."""
     angles = np.asarray(joint_angles, dtype=float).reshape(-1, 2)
-    return table.encode([leg_pose(hip, knee) for hip, knee in angles])
+    legs = [leg_pose(hip, knee) for hip, knee in angles]
+    if groups is None:
+        return table.encode(legs)
+    return table.encode([_majority([legs[leg] for leg in group]) for group in groups])
+
+
+def _majority(legs: list[table.Pose]) -> table.Pose:
+    return max(legs, key=legs.count)

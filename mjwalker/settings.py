@@ -28,6 +28,11 @@ GAMMA = 0.9  # the lab's discount factor, for policy iteration and Q-learning al
 WALK_START = 1  # the first state of the table's walk gait: walks and videos start there
 EVALUATION_STEPS = 80  # actions a learnt gait is walked to measure it (ten 8-step cycles)
 CAMERA = "side"  # the model's camera that tracks the torso (models/scene.xml)
+# The bodies a sim can be (mjwalker.body.LAYOUTS): the biped on its planar rail, the free hexapod
+# with its tripods as the table's two legs, and (stage 2) the hexapod with each leg on its own.
+BODIES = ("biped", "hexapod", "hexapod_legs")
+# The camera each body is filmed from by default: the hexapod's shows three dimensions.
+BODY_CAMERAS = {"biped": CAMERA, "hexapod": "perspective", "hexapod_legs": "perspective"}
 
 DEFAULT_ACTION_TIME = 0.8  # s of sim time per action (mjwalker.body: why so slow)
 # Subtracted from the reward (m of displacement) when the body falls: worth more than two pushes,
@@ -135,6 +140,15 @@ class SimSettings(Settings):
         0.0,
         _real("joint_noise", 0.0, 0.5),
         "std (rad) of Gaussian noise on the joint reading before discretisation",
+    )
+
+    # Which body: the model and the layout of its legs (mjwalker.body.LAYOUTS)
+    body: str = setting(
+        "biped",
+        lambda value: validate.choice(value, "body", BODIES),
+        "the body: biped (on its planar rail), hexapod (free, its tripods the table's legs) or "
+        "hexapod_legs (each leg on its own: 4096 states, 12 actions)",
+        kind=str,
     )
 
 

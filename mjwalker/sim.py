@@ -21,11 +21,14 @@ import numpy as np
 
 from mjwalker import poses, table, validate
 from mjwalker.body import (
+    BIPED,
     Body,
+    Layout,
     NativeStepper,
     Transition,
     action_steps,
     gravity,
+    layout,
     load_model,
     physics_fault,
     set_physics,
@@ -37,25 +40,41 @@ from mjwalker.settings import SettingsView, SimSettings
 SAVED_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
 
-def check_start(spec: object) -> int | str:
-    """A start state: 0..15, or "random" (a standing state drawn when the episode starts)."""
-    return spec if isinstance(spec, str) and spec == "random" else validate.state(spec)
+def check_start(spec: object, n_legs: int = 2) -> int | str:
+    """A start state: 0..15 (of ``n_legs`` table legs), or "random" (a standing state drawn when
+    the episode starts)."""
+    if isinstance(spec, str) and spec == "random":
+        return spec
+    return validate.state(spec, table.n_states(n_legs))
 
 
-def pick_start(spec: object, rng: np.random.Generator | np.random.RandomState) -> int:
+def standing_states(n_legs: int = 2) -> list[int]:
+    """The states with a table leg on the floor."""
+    if n_legs == 2:
+        return table.STANDING_STATES
+    return [s for s in range(table.n_states(n_legs)) if not table.all_up(s, n_legs)]
+
+
+def pick_start(
+    spec: object, rng: np.random.Generator | np.random.RandomState, n_legs: int = 2
+) -> int:
     """``spec`` as a state, or a standing state drawn with ``rng`` when ``spec`` is "random"."""
-    spec = check_start(spec)
-    return int(rng.choice(table.STANDING_STATES)) if spec == "random" else spec
+    spec = check_start(spec, n_legs)
+    return int(rng.choice(standing_states(n_legs))) if spec == "random" else spec
 
 
 def read_state(
-    joint_angles: np.ndarray, noise: float, rng: np.random.Generator | np.random.RandomState
+    joint_angles: np.ndarray,
+    noise: float,
+    rng: np.random.Generator | np.random.RandomState,
+    plan: Layout = BIPED,
 ) -> int:
     """The state read from joint angles after Gaussian reading noise of std ``noise`` (rad),
-    drawn with ``rng``: the sensor model of both sims."""
+    drawn with ``rng``: the sensor model of both sims. A body whose table legs are groups of
+    legs (the hexapod's tripods) reads each group as one pose (:func:`mjwalker.poses.discretise`)."""
     if noise:
         joint_angles = joint_angles + rng.normal(0.0, noise, np.shape(joint_angles))
-    return poses.discretise(joint_angles)
+    return poses.discretise(joint_angles, None if plan is BIPED else plan.groups)
 
 
 class WalkerSim(SettingsView):
@@ -67,7 +86,8 @@ class WalkerSim(SettingsView):
 
     Args:
         state: start state (0..15) that ``reset()`` returns to by default.
-        model_path: an MJCF scene to load instead of the packaged ``models/scene.xml``.
+        model_path: an MJCF scene to load instead of the packaged one of ``body``
+            (``models/scene.xml``, ``models/hexapod_scene.xml``).
         seed: seeds ``np_random``, which draws the joint-reading noise and ``"random"`` start
             states (default: fresh entropy).
         settings: a :class:`SimSettings` (default: the defaults), changed by any keyword argument
@@ -77,7 +97,9 @@ class WalkerSim(SettingsView):
             ``torso_mass_scale``, ``leg_mass_scale``, ``kp_scale`` (factors, default 1),
             ``slope`` (degrees, + uphill, as tilted gravity) and ``joint_noise`` (std in rad of
             Gaussian noise added to the joint reading before discretisation, drawn from
-            ``np_random``).
+            ``np_random``); and ``body``: "biped" (the default, on its planar rail), "hexapod"
+            (a free body, its tripods the table's two legs, :mod:`mjwalker.hexapod`) or
+            "hexapod_legs" (each leg its own table leg: 4096 states, 12 actions).
     """
 
     n_states = table.N_STATES
@@ -92,21 +114,35 @@ class WalkerSim(SettingsView):
         seed: int | None = None,
         **changes: Any,
     ):
-        self.start_state = validate.state(state)
-        self.model = load_model(model_path)
-        self._nominal = copy.copy(self.model)
+        body = SimSettings.of(settings, **changes).body
+        self._model_path = model_path
         self._in_use = threading.Lock()
-        self.data = mujoco.MjData(self.model)
-        self.body = Body(self.model, self.data)
+        self._load(body)
+        self.start_state = validate.state(state, self.n_states)
         self._observer: Callable[[], None] | None = None
         self._native = NativeStepper()
         self.np_random = np.random.default_rng(validate.seed(seed))
         self.configure(settings, **changes)
 
+    def _load(self, body: str) -> None:
+        """Load ``body``'s model (or ``model_path``, holding that body)."""
+        self.layout = layout(body)
+        self.n_states, self.n_actions = self.layout.n_states, self.layout.n_actions
+        self.model = load_model(self._model_path, body=body)
+        self._nominal = copy.copy(self.model)
+        self.data = mujoco.MjData(self.model)
+        self.body = Body(self.model, self.data, self.layout)
+
     def configure(self, settings: SimSettings | None = None, **changes: Any) -> None:
         """Change the settings (``settings``, then any field given by keyword; unchanged fields
-        keep their current values) and reset the sim into its start state."""
+        keep their current values) and reset the sim into its start state. A new ``body`` loads
+        its model and starts it in state 0 if the start state is not one of its states."""
         settings = SimSettings.of(settings or getattr(self, "settings", None), **changes)
+        if settings.body != self.layout.name:
+            with self._using():
+                self._load(settings.body)
+            if self.start_state >= self.n_states:
+                self.start_state = 0
         steps = action_steps(settings.action_time, settings.timestep or self._nominal.opt.timestep)
         with self._using():
             set_physics(self.model, settings, self._nominal)
@@ -124,7 +160,7 @@ class WalkerSim(SettingsView):
         twin._nominal = self._nominal if nominal is None else nominal
         twin.model = copy.copy(twin._nominal)
         twin.data = mujoco.MjData(twin.model)
-        twin.body = Body(twin.model, twin.data)
+        twin.body = Body(twin.model, twin.data, twin.layout)
         twin._in_use, twin._native = threading.Lock(), NativeStepper()
         twin._observer = None
         twin.np_random = np.random.default_rng(validate.seed(seed))
@@ -170,7 +206,8 @@ class WalkerSim(SettingsView):
     def _reset(self, state: int | str | None, seed: int | None) -> int:
         if seed is not None:
             self.np_random = np.random.default_rng(validate.seed(seed))
-        state = pick_start(self.start_state if state is None else state, self.np_random)
+        start = self.start_state if state is None else state
+        state = pick_start(start, self.np_random, self.layout.n_legs)
         if state not in self._rested:
             self._rested[state] = self._rest_in(state)
         mujoco.mj_resetData(self.model, self.data)
@@ -211,7 +248,7 @@ class WalkerSim(SettingsView):
             self._in_use.release()
 
     def go(self, a: int) -> tuple[int, float]:
-        a = validate.action(a)
+        a = validate.action(a, self.n_actions)
         with self._using():
             return self._go(a)
 
@@ -235,7 +272,7 @@ class WalkerSim(SettingsView):
     def read_state(self, joint_angles: np.ndarray) -> int:
         """The state the sim reads from joint angles (:func:`read_state`, noise from
         ``np_random``)."""
-        return read_state(joint_angles, self.settings.joint_noise, self.np_random)
+        return read_state(joint_angles, self.settings.joint_noise, self.np_random, self.layout)
 
     def watch(self, observer: Callable[[], None] | None, period: float = 1 / 30) -> None:
         """Call ``observer()`` every ``period`` seconds of sim time while acting (e.g. to record
