@@ -432,9 +432,7 @@ class Body:
         ]
         # ... as a slice when adjacent: cheaper than fancy indexing.
         self._leg_ctrl_index = [
-            slice(int(cols[0]), int(cols[0]) + len(cols))
-            if (np.diff(cols) == 1).all()
-            else cols
+            slice(int(cols[0]), int(cols[0]) + len(cols)) if (np.diff(cols) == 1).all() else cols
             for cols in self.group_ctrl
         ]
         self._group_size = [len(group) for group in plan.groups]
@@ -490,9 +488,7 @@ class Body:
     def set_joint_targets(self, leg: int, targets: np.ndarray | tuple[float, float]) -> None:
         """Set table leg ``leg``'s ``(hip, knee)`` targets, on each of its physical legs."""
         size = self._group_size[leg]
-        self.data.ctrl[self._leg_ctrl_index[leg]] = (
-            targets if size == 1 else np.tile(targets, size)
-        )
+        self.data.ctrl[self._leg_ctrl_index[leg]] = targets if size == 1 else np.tile(targets, size)
 
     def split(self, joint_angles: np.ndarray) -> bool:
         """Whether the physical legs of a table leg read as different poses."""
@@ -712,10 +708,7 @@ def action_controls(
     leg, start_pose, end_pose = plan.leg_moves[state][action]
     targets = np.zeros(body.model.nu)
     targets[body.leg_ctrl] = np.concatenate(
-        [
-            poses.pose_targets(pose)
-            for pose in plan.leg_poses(table.decode(state, plan.n_legs))
-        ]
+        [poses.pose_targets(pose) for pose in plan.leg_poses(table.decode(state, plan.n_legs))]
     )
     design = slide_of(state, action, slide, plan.moves)
     return move_controls(body, leg, start_pose, end_pose, steps, targets, design)

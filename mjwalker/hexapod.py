@@ -129,9 +129,9 @@ _HEADER = """\
   (models/walker.xml): hips at x = {front:g}, {middle:g}, {rear:g} m and y = +-{hip_y:g} m (the
   middle ones at +-{middle_y:g} m, on a cross bar, so that a tripod does not tip as a push ends),
   each leg a hip pitch hinge and a knee hinge driven by position actuators, its plane splayed
-  {splay:g} rad outward. Lengths in metres, masses in kg, angles in radians. Hinge axes point along the leg
-  frame's -y, so a positive hip angle swings the leg forward (+x, the way the robot faces) and a
-  negative knee angle folds the shin back, as on the biped.
+  {splay:g} rad outward. Lengths in metres, masses in kg, angles in radians. Hinge axes point
+  along the leg frame's -y, so a positive hip angle swings the leg forward (+x, the way the robot
+  faces) and a negative knee angle folds the shin back, as on the biped.
 
   The legs move in two tripods, A ({tripod_a}) and B ({tripod_b}): each tripod is one leg of
   the lab's table (mjwalker.hexapod). Contact, servos and timestep are the biped's, chosen by
@@ -278,8 +278,8 @@ def model_xml() -> str:
       <site name="torso_touch" type="box" size="{sx + 0.002:g} {sy + 0.002:g} {sz + 0.002:g}"
             pos="0 0 {sz:g}" group="5"/>
       <!-- The cross bar that carries the middle hips: seen, massless, touching nothing. -->
-      <geom name="middle_bar" type="capsule" size="0.025" fromto="0 {-HIP_Y["middle"]:g} 0 0 {HIP_Y["middle"]:g} 0"
-            mass="0" rgba="0.3 0.4 0.6 1"/>
+      <geom name="middle_bar" type="capsule" size="0.025" mass="0" rgba="0.3 0.4 0.6 1"
+            fromto="0 {-HIP_Y["middle"]:g} 0 0 {HIP_Y["middle"]:g} 0"/>
       <geom name="nose" type="sphere" size="0.04" pos="{sx + 0.01:g} 0 {sz:g}" mass="0"
             rgba="0.9 0.9 0.9 1"/>
       <!-- Tracking cameras live in the torso: MJCF cameras track the body they are in. "side"

@@ -71,7 +71,7 @@ def read_state(
 ) -> int:
     """The state read from joint angles after Gaussian reading noise of std ``noise`` (rad),
     drawn with ``rng``: the sensor model of both sims. A body whose table legs are groups of
-    legs (the hexapod's tripods) reads each group as one pose (:func:`mjwalker.poses.discretise`)."""
+    legs (the hexapod's tripods) reads each group as one pose (:func:`poses.discretise`)."""
     if noise:
         joint_angles = joint_angles + rng.normal(0.0, noise, np.shape(joint_angles))
     return poses.discretise(joint_angles, None if plan is BIPED else plan.groups)

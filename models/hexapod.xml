@@ -5,9 +5,9 @@
   (models/walker.xml): hips at x = 0.55, 0, -0.55 m and y = +-0.15 m (the
   middle ones at +-0.25 m, on a cross bar, so that a tripod does not tip as a push ends),
   each leg a hip pitch hinge and a knee hinge driven by position actuators, its plane splayed
-  0.15 rad outward. Lengths in metres, masses in kg, angles in radians. Hinge axes point along the leg
-  frame's -y, so a positive hip angle swings the leg forward (+x, the way the robot faces) and a
-  negative knee angle folds the shin back, as on the biped.
+  0.15 rad outward. Lengths in metres, masses in kg, angles in radians. Hinge axes point
+  along the leg frame's -y, so a positive hip angle swings the leg forward (+x, the way the robot
+  faces) and a negative knee angle folds the shin back, as on the biped.
 
   The legs move in two tripods, A (front_left, middle_right, rear_left) and B (front_right, middle_left, rear_right): each tripod is one leg of
   the lab's table (mjwalker.hexapod). Contact, servos and timestep are the biped's, chosen by
@@ -56,8 +56,8 @@
       <site name="torso_touch" type="box" size="0.622 0.152 0.052"
             pos="0 0 0.05" group="5"/>
       <!-- The cross bar that carries the middle hips: seen, massless, touching nothing. -->
-      <geom name="middle_bar" type="capsule" size="0.025" fromto="0 -0.25 0 0 0.25 0"
-            mass="0" rgba="0.3 0.4 0.6 1"/>
+      <geom name="middle_bar" type="capsule" size="0.025" mass="0" rgba="0.3 0.4 0.6 1"
+            fromto="0 -0.25 0 0 0.25 0"/>
       <geom name="nose" type="sphere" size="0.04" pos="0.63 0 0.05" mass="0"
             rgba="0.9 0.9 0.9 1"/>
       <!-- Tracking cameras live in the torso: MJCF cameras track the body they are in. "side"
