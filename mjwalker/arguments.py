@@ -120,8 +120,16 @@ def settings_of(args: argparse.Namespace, family: type[F]) -> F:
 
 
 def sim_settings(args: argparse.Namespace) -> SimSettings:
-    """The :class:`mjwalker.settings.SimSettings` the options give."""
-    return settings_of(args, SimSettings)
+    """The :class:`mjwalker.settings.SimSettings` the options give. The commands act on the
+    lab's 16 states, so ``--body hexapod_legs`` (4096 states) is for the API and
+    ``scripts/hexapod_stage2.py``."""
+    chosen = settings_of(args, SimSettings)
+    if chosen.body not in settings.CLI_BODIES:
+        raise validate.InvalidArgumentError(
+            f"--body {chosen.body} has {4**6} states: the commands take the lab's 16, so use "
+            f"{' or '.join(settings.CLI_BODIES)} (stage 2 is python scripts/hexapod_stage2.py)"
+        )
+    return chosen
 
 
 def q_settings(args: argparse.Namespace, env: str) -> QSettings:

@@ -35,6 +35,7 @@ from mjwalker import (
 from mjwalker.arguments import EXIT_USAGE
 from mjwalker.errors import MjwalkerError
 from mjwalker.settings import (
+    BODY_CAMERAS,
     EVALUATION_STEPS,
     GAMMA,
     SIM_Q_SETTINGS,
@@ -347,12 +348,18 @@ def cmd_check(args: argparse.Namespace) -> int:
             "state  action  move           expected  sim      dx  fell",
         ]
         for row in rows:
-            mark = "" if row.next_state == row.expected else "  <- differs"
+            mark = "" if row.agrees else "  <- differs"
             lines.append(
                 f"{row.state:>5}  {row.action:>6}  {row.move.value:<13}  {row.expected:>8}  "
                 f"{row.next_state:>3}  {row.dx:+.3f}  {'yes' if row.fell else 'no':>4}{mark}"
             )
         lines.append(f"{agree}/{len(rows)} transitions agree with the table")
+        if walker.layout.free:
+            lines.append(
+                f"free body: tilt at most {max(row.tilt for row in rows):.3f} rad after an "
+                f"action, sideways at most {max(abs(row.torso_y) for row in rows) * 1e3:.1f} mm, "
+                f"yaw at most {max(abs(row.yaw) for row in rows):.4f} rad"
+            )
         return "\n".join(lines)
 
     _emit(args, payload, report)
@@ -394,10 +401,21 @@ def cmd_walk(args: argparse.Namespace) -> int:
             f"{walked.speed:.3f} m/s, {walked.distance_per_push:.3f} m per forward push\n"
             f"cost of transport {walked.cost_of_transport:.2f} ({sum(walked.energy):.1f} J), "
             f"{walked.flight_fraction:.1%} of the time in the air, peak torso acceleration "
-            f"{walked.peak:.1f} m/s^2"
+            f"{walked.peak:.1f} m/s^2" + _free_body_line(walker, walked)
         ),
     )
     return 0
+
+
+def _free_body_line(walker: Any, walked: Any) -> str:
+    """The free body's figures of a walk (nothing for the biped on its rail)."""
+    if not walker.layout.free:
+        return ""
+    return (
+        f"\nfree body: {walked.sideways * 1e3:+.1f} mm sideways "
+        f"({abs(walked.sideways) / max(walked.distance, 1e-9):.2%} of the distance), yaw "
+        f"{walked.yaw:+.4f} rad, tilt at most {walked.tilt_max:.3f} rad after an action"
+    )
 
 
 def _refuse_learn_only(args: argparse.Namespace) -> None:
@@ -417,7 +435,10 @@ def _wrote(recorded: dict, what: str) -> str:
 
 def _frames(args: argparse.Namespace) -> dict[str, Any]:
     """The video options that say how each frame is made."""
-    return {name: getattr(args, name) for name in ("width", "height", "fps", "camera")}
+    frames = {name: getattr(args, name) for name in ("width", "height", "fps", "camera")}
+    if frames["camera"] == VideoSettings().camera:  # the default: the body's own
+        frames["camera"] = BODY_CAMERAS[args.body]
+    return frames
 
 
 def _video_learning(args: argparse.Namespace) -> int:

@@ -22,13 +22,14 @@ from dm_control.rl import control
 from dm_control.suite import base
 from dm_env import specs
 
-from mjwalker import poses, sim, table, validate
+from mjwalker import sim, table, validate
 from mjwalker.body import (
     ActionSteps,
     Body,
     NativeStepper,
     Transition,
     action_steps,
+    layout,
     load_model,
     physics_fault,
     take_action,
@@ -67,7 +68,7 @@ class Physics(mujoco.Physics):
 
     def state(self) -> int:
         """The joint angles read as a table state (:func:`mjwalker.poses.discretise`)."""
-        return poses.discretise(self.joint_angles())
+        return sim.read_state(self.joint_angles(), 0.0, None, self.body.layout)
 
     def fallen(self) -> bool:
         """Whether the body is down: the torso low or touching the floor."""
@@ -152,7 +153,8 @@ class Walk(base.Task, SettingsView):
         self._state = self.last.next_state
 
     def _read_state(self, joint_angles: np.ndarray) -> int:
-        return sim.read_state(joint_angles, self.settings.joint_noise, self.random)
+        plan = layout(self.settings.body)
+        return sim.read_state(joint_angles, self.settings.joint_noise, self.random, plan)
 
     def steps(self, physics: Physics) -> ActionSteps:
         """The physics steps of an action, as WalkerSim takes them."""
@@ -166,7 +168,9 @@ class Walk(base.Task, SettingsView):
             state=specs.BoundedArray((), np.int32, 0, table.N_STATES - 1, name="state"),
             torso_x=specs.Array((), np.float64, name="torso_x"),
             torso_z=specs.Array((), np.float64, name="torso_z"),
-            joint_angles=specs.Array((4,), np.float64, name="joint_angles"),
+            joint_angles=specs.Array(
+                (len(physics.body.layout.joints),), np.float64, name="joint_angles"
+            ),
         )
 
     def get_observation(self, physics: Physics) -> collections.OrderedDict:
@@ -249,6 +253,6 @@ def load(
     too."""
     task = Walk(random=validate.seed(seed), **task_kwargs)
     # The model WalkerSim loads, with the same physics variations, so both sims step the same.
-    model = varied_model(load_model(), task.settings)
+    model = varied_model(load_model(body=task.settings.body), task.settings)
     physics = Physics.from_model(wrapper.MjModel(model))
     return WalkEnvironment(physics, task, time_limit)

@@ -246,8 +246,8 @@ class WalkerSimEnv(gym.Env):
         **sim_settings: Any,
     ):
         self.render_mode = _check_render_mode(render_mode, self.metadata["render_modes"])
-        self.start_state = sim.check_start(start_state)
         self.sim = sim.WalkerSim(**sim_settings)
+        self.start_state = sim.check_start(start_state, self.sim.layout.n_legs)
         self.settings = self.sim.settings  # what randomise varies from
         self.randomise = bool(randomise)
         self.terminate_on_fall = bool(terminate_on_fall)
@@ -255,8 +255,8 @@ class WalkerSimEnv(gym.Env):
         self.width = validate.integer(width, "width", 1, model.vis.global_.offwidth)
         self.height = validate.integer(height, "height", 1, model.vis.global_.offheight)
         self.camera = render.check_camera(model, camera)
-        self.observation_space = spaces.Discrete(table.N_STATES)
-        self.action_space = spaces.Discrete(table.N_ACTIONS)
+        self.observation_space = spaces.Discrete(self.sim.n_states)
+        self.action_space = spaces.Discrete(self.sim.n_actions)
         # made on the first render(), so that building the env makes no GL context
         self._renderer = (
             render.ThreadRenderer(model, self.width, self.height, self.camera)
@@ -274,7 +274,7 @@ class WalkerSimEnv(gym.Env):
             info["variation"] = settings.draw_variation(self.np_random)
             self.sim.configure(self.settings, **info["variation"])
         spec = (options or {}).get("state", self.start_state)
-        state = self.sim.reset(sim.pick_start(spec, self.np_random))
+        state = self.sim.reset(sim.pick_start(spec, self.np_random, self.sim.layout.n_legs))
         body = self.sim.body
         return state, {"torso_x": body.torso_x(), "torso_z": body.torso_z(), **info}
 
@@ -295,6 +295,11 @@ class WalkerSimEnv(gym.Env):
             "flight": moved.flight,
             "peak_accel": moved.peak_accel,
             "slip": np.array(moved.slip),
+            "torso_y": moved.torso_y,
+            "roll": moved.roll,
+            "pitch": moved.pitch,
+            "yaw": moved.yaw,
+            "tilt": moved.tilt,
             "reward_forward": moved.reward_forward,
             "reward_fall": moved.reward_fall,
             "reward_energy": moved.reward_energy,

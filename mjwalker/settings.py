@@ -31,6 +31,8 @@ CAMERA = "side"  # the model's camera that tracks the torso (models/scene.xml)
 # The bodies a sim can be (mjwalker.body.LAYOUTS): the biped on its planar rail, the free hexapod
 # with its tripods as the table's two legs, and (stage 2) the hexapod with each leg on its own.
 BODIES = ("biped", "hexapod", "hexapod_legs")
+BODIES_OF_THE_TABLE = ("biped", "hexapod")  # those with the lab's two legs: 16 states, 4 actions
+CLI_BODIES = BODIES_OF_THE_TABLE
 # The camera each body is filmed from by default: the hexapod's shows three dimensions.
 BODY_CAMERAS = {"biped": CAMERA, "hexapod": "perspective", "hexapod_legs": "perspective"}
 

@@ -28,15 +28,27 @@ class CheckRow:
     energy: float  # J
     flight: float  # fraction of the action's physics steps in the air
     peak_accel: float  # m/s^2
-    slip: tuple[float, float]  # m, right, left
+    slip: tuple[float, ...]  # m, right, left (each foot)
+    # The free body's, after the action (0 on the biped's rail): mjwalker.body.Transition's
+    torso_y: float = 0.0  # m, sideways
+    roll: float = 0.0  # rad
+    pitch: float = 0.0  # rad
+    yaw: float = 0.0  # rad
+    tilt: float = 0.0  # rad
+    split: bool = False  # a tripod's legs ended in different poses
+
+    @property
+    def agrees(self) -> bool:
+        """The sim reached the table's next state (every leg of each tripod in its pose)."""
+        return self.next_state == self.expected and not self.split
 
     @classmethod
-    def of(cls, moved: Transition) -> CheckRow:
+    def of(cls, moved: Transition, n_legs: int = 2) -> CheckRow:
         state, action = moved.state, moved.action
         return cls(
             state,
             action,
-            table.classify(state, action),
+            table.classify(state, action, n_legs),
             moved.expected,
             moved.next_state,
             moved.dx,
@@ -46,6 +58,12 @@ class CheckRow:
             moved.flight,
             moved.peak_accel,
             moved.slip,
+            moved.torso_y,
+            moved.roll,
+            moved.pitch,
+            moved.yaw,
+            moved.tilt,
+            moved.split,
         )
 
     def summary(self) -> dict:
@@ -66,7 +84,7 @@ def check(walker: WalkerSim) -> list[CheckRow]:
 
 def agreement(rows: list[CheckRow]) -> int:
     """How many rows' sim next state is the table's."""
-    return sum(row.next_state == row.expected for row in rows)
+    return sum(row.agrees for row in rows)
 
 
 def falls_as_table(rows: list[CheckRow]) -> bool:
@@ -90,6 +108,10 @@ class WalkReport:
     flight: list[float]  # each action's fraction of physics steps in the air
     peak_accel: list[float]  # m/s^2, each action's
     weight: float  # N, the body's mass times gravity
+    # The free body's (0 on the biped's rail), from the readings after each action
+    sideways: float = 0.0  # m, the torso's sideways displacement over the walk, + left
+    yaw: float = 0.0  # rad, its heading at the end, + left
+    tilt_max: float = 0.0  # rad, its largest tilt after an action
 
     @property
     def speed(self) -> float:
@@ -145,14 +167,14 @@ def walk(walker: WalkerSim, policy: object, steps: int, start: int | None = None
 
 def _walk(walker: WalkerSim, policy: np.ndarray, steps: int, start: int | None) -> WalkReport:
     state = walker.reset(start)
-    x0, t0 = walker.body.torso_x(), walker.data.time
+    x0, y0, t0 = walker.body.torso_x(), walker.body.torso_y(), walker.data.time
     states, actions, moved = [state], [], []
     agree = falls = pushes = 0
     for _ in range(steps):
         action = int(policy[state])
         pushes += table.MOVES[state][action] is table.Move.FORWARD_PUSH
         state, _ = walker.go(action)
-        agree += state == walker.last.expected
+        agree += state == walker.last.expected and not walker.last.split
         falls += walker.last.fell
         states.append(state)
         actions.append(action)
@@ -171,6 +193,9 @@ def _walk(walker: WalkerSim, policy: np.ndarray, steps: int, start: int | None) 
         flight=[m.flight for m in moved],
         peak_accel=[m.peak_accel for m in moved],
         weight=walker.weight,
+        sideways=walker.body.torso_y() - y0,
+        yaw=walker.body.orientation()[2],
+        tilt_max=max((m.tilt for m in moved), default=0.0),
     )
 
 

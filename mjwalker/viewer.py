@@ -41,6 +41,8 @@ MAX_LAG = 0.25  # s of wall time the pacing may fall behind before it stops tryi
 CAMERA_DISTANCE = 2.4  # m from the torso
 CAMERA_AZIMUTH = 90.0  # deg: looking along +y, the robot walking to the right
 CAMERA_ELEVATION = -12.0  # deg
+# The free hexapod, from behind, right and above: all three dimensions (distance m, degrees)
+HEXAPOD_CAMERA = (3.6, 125.0, -22.0)
 CLOSE_TIMEOUT = 5.0  # s to wait for the viewer's window thread to finish
 
 
@@ -213,6 +215,8 @@ class Viewer:
         camera.distance = CAMERA_DISTANCE
         camera.azimuth = CAMERA_AZIMUTH
         camera.elevation = CAMERA_ELEVATION
+        if self.walker.layout.free:
+            camera.distance, camera.azimuth, camera.elevation = HEXAPOD_CAMERA
 
     def _stopping(self) -> bool:
         return time.perf_counter() > self._deadline or not self._handle.is_running()
