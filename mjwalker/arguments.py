@@ -361,6 +361,14 @@ def _fidelity(commands: Commands) -> None:
         default=20,
         help="random physics variations to walk (default: 20; 100 for the robustness target)",
     )
+    fidelity.add_argument(
+        "--body",
+        type=lambda text: _checked(
+            lambda value: validate.choice(value, "body", settings.CLI_BODIES), text
+        ),
+        default=SimSettings().body,
+        help=f"the body to measure: {' or '.join(settings.CLI_BODIES)} (default: biped)",
+    )
     _add_threads(fidelity)
     _add_out_dir(fidelity, "fidelity-out")
     _add_json(fidelity)

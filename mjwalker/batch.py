@@ -142,7 +142,11 @@ class WalkerBatch:
         """Take one action on every body (``actions``: one per body); returns the states read
         and the rewards. An error names the first body that failed; the others have acted."""
         actions = self._per_body(actions, "actions", single=False)
-        checked = [self._checked(validate.action, a, i) for i, a in enumerate(actions)]
+        n_actions = self.sims[0].n_actions  # 4, or 12 for the hexapod one leg at a time
+        checked = [
+            self._checked(lambda a: validate.action(a, n_actions), a, i)
+            for i, a in enumerate(actions)
+        ]
         self._each(lambda i: self.sims[i].go(checked[i]))
         self.last = BatchTransitions.of([walker.last for walker in self.sims])
         return self.last.next_state.copy(), self.last.reward.copy()

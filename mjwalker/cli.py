@@ -541,7 +541,7 @@ def cmd_fidelity(args: argparse.Namespace) -> int:
 
     out_dir = files.make_folder(args.out_dir)
     files.check_output(out_dir / "fidelity.json")
-    report = fidelity.full(variations=args.variations, nthread=args.threads)
+    report = fidelity.full(variations=args.variations, nthread=args.threads, body=args.body)
     payload = report.summary()
     json_path = out_dir / "fidelity.json"
     files.write_json(json_path, payload)

@@ -64,6 +64,7 @@ class StepLog:
         self.penetration: list[float] = []  # m, deepest foot below the floor surface (>= 0)
         self.torso_z: list[float] = []
         self.torso_acceleration: list[float] = []  # m/s^2, forward
+        self.tilt: list[float] = []  # rad, the torso's up axis from the vertical (free bodies)
 
     def __call__(self) -> None:
         model, data, body = self.walker.model, self.walker.data, self.walker.body
@@ -82,11 +83,13 @@ class StepLog:
                 slip.append(float(self._velocity[3] - radius * self._velocity[1]))
             else:
                 slip.append(0.0)
-        self.on_floor.append((on_floor[0], on_floor[1]))
-        self.slip_speed.append((slip[0], slip[1]))
+        self.on_floor.append(tuple(on_floor))
+        self.slip_speed.append(tuple(slip))
         self.penetration.append(depth)
         self.torso_z.append(body.torso_z())
         self.torso_acceleration.append(float(data.qacc[body.rootx]))
+        if body.layout.free:
+            self.tilt.append(body.orientation()[3])
 
     def __len__(self) -> int:
         return len(self.on_floor)
@@ -119,6 +122,10 @@ class TrialFigures:
     penetration_max: float  # m, deepest foot below the floor surface
     torso_z_min: float | None  # m (walks only)
     pushes: PushFigures
+    # The free body's (0 on the biped's rail)
+    tilt_max: float = 0.0  # rad, the torso's largest tilt at any physics step
+    sideways: float = 0.0  # m, the walk's sideways drift, + left (walks only)
+    yaw: float = 0.0  # rad, the walk's heading at its end, + left (walks only)
 
 
 def _watched(walker: WalkerSim, run) -> tuple[object, StepLog]:
@@ -140,10 +147,11 @@ def _push_figures(
     slip = np.array(log.slip_speed)
     acceleration = np.abs(np.array(log.torso_acceleration))
     paths, nets, peaks = [], [], []
+    groups = walker.body.layout.groups  # the feet of each table leg: the biped's one, a tripod's
     for index, leg, _ in pushes:
         steps = slice(index * n, (index + 1) * n)
-        paths.append(float(np.abs(slip[steps, leg]).sum() * dt))
-        nets.append(abs(float(slip[steps, leg].sum() * dt)))
+        paths.append(max(float(np.abs(slip[steps, foot]).sum() * dt) for foot in groups[leg]))
+        nets.append(max(abs(float(slip[steps, foot].sum() * dt)) for foot in groups[leg]))
         peaks.append(float(acceleration[steps].max()))
     if not pushes:
         return PushFigures(0, *[None] * 7)
@@ -183,6 +191,7 @@ def check_trial(walker: WalkerSim) -> TrialFigures:
         penetration_max=max(log.penetration),
         torso_z_min=None,
         pushes=_push_figures(walker, log, pushes),
+        tilt_max=max(log.tilt, default=0.0),
     )
 
 
@@ -216,6 +225,9 @@ def walk_trial(
         penetration_max=max(log.penetration),
         torso_z_min=min(log.torso_z),
         pushes=_push_figures(walker, log, pushes),
+        tilt_max=max(log.tilt, default=0.0),
+        sideways=walked.sideways,
+        yaw=walked.yaw,
     )
 
 
@@ -295,13 +307,13 @@ class GaitRun:
     seed: int | None = None
 
 
-def gait_runs(runs: list[GaitRun], nthread: int | None = None) -> list[dict]:
+def gait_runs(runs: list[GaitRun], nthread: int | None = None, body: str = "biped") -> list[dict]:
     """:func:`gait_figures` of every run, all bodies in one :class:`mjwalker.batch.WalkerBatch`
     on ``nthread`` threads (default: the machine's cores): bit-identical to one at a time."""
     if not runs:
         return []
     variations = [run.settings for run in runs]
-    with WalkerBatch(len(runs), nthread=nthread, variations=variations) as bodies:
+    with WalkerBatch(len(runs), nthread=nthread, variations=variations, body=body) as bodies:
         return bodies.each(lambda i, walker: _gait(walker, runs[i].steps, runs[i].seed))
 
 
@@ -387,13 +399,15 @@ def _random_table(runs: list[GaitRun], results: list[dict]) -> dict:
     }
 
 
-def full(variations: int = 20, seed: int = 0, nthread: int | None = None) -> Fidelity:
+def full(
+    variations: int = 20, seed: int = 0, nthread: int | None = None, body: str = "biped"
+) -> Fidelity:
     """Everything: the default body's figures, the timestep convergence, one-setting sweeps and
     ``variations`` seeded random variations, all of them but the first in one batch of bodies
-    on ``nthread`` threads."""
-    report = measure()
+    on ``nthread`` threads; of the biped or the hexapod (``body``)."""
+    report = measure(body=body)
     parts = [convergence_runs(), sweep_runs(), random_runs(variations, seed)]
-    results = iter(gait_runs([run for part in parts for run in part], nthread))
+    results = iter(gait_runs([run for part in parts for run in part], nthread, body))
     converged, swept, drawn = ([next(results) for _ in part] for part in parts)
     return replace(
         report,
@@ -426,6 +440,13 @@ def summary_lines(report: Fidelity) -> list[str]:
         f"margins: the walk's lowest torso is {report.walk_margin * mm:.0f} mm above the fall "
         f"line ({report.fall_height} m), the crouch rests {report.crouch_margin * mm:.0f} mm below",
     ]
+    if walk.tilt_max or check.tilt_max:  # the free body
+        lines.append(
+            f"free body: the walk tilts at most {walk.tilt_max:.3f} rad (the check "
+            f"{check.tilt_max:.3f}), drifts {walk.sideways * mm:+.1f} mm sideways "
+            f"({abs(walk.sideways) / walk.distance:.2%} of the distance) and turns "
+            f"{walk.yaw:+.4f} rad ({abs(walk.yaw) / walk.distance * 10:.4f} rad per 10 m)"
+        )
     for run in report.convergence:
         lines.append(
             f"timestep {run['timestep'] * mm:.3g} ms: {run['speed']:.4f} m/s, "

@@ -1,0 +1,108 @@
+"""Stage 2: the hexapod one leg at a time (4096 states, 12 actions) against its statics.
+
+    python scripts/hexapod_stage2.py probe --out stage2.json  # all 49,152 pairs (~10 min)
+    python scripts/hexapod_stage2.py report stage2.json       # agreement, failures, the gait
+    python scripts/hexapod_stage2.py scaling --pairs 480      # steps/s on 1, 2, ... threads
+
+``probe`` takes every (state, action) from rest through the batch (:mod:`mjwalker.stage2`) and
+writes each probe's figures; ``report`` sets them against the statics-derived table
+(:mod:`mjwalker.statics`), says which rule fails where, solves the table the probes measured and
+walks its gait in physics against the tripod gait.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from dataclasses import asdict, fields
+
+import numpy as np
+
+from mjwalker import solvers, stage2, statics, trials
+from mjwalker.body import load_model
+from mjwalker.settings import GAMMA
+from mjwalker.sim import WalkerSim
+
+
+def _probe(args: argparse.Namespace) -> int:
+    run = stage2.probe(nthread=args.threads, bodies=args.bodies)
+    payload = {
+        "wall_s": run.wall_s,
+        "physics_steps": run.physics_steps,
+        "steps_per_s": run.steps_per_s,
+        "nthread": run.nthread,
+        "bodies": run.bodies,
+        "probes": [list(asdict(p).values()) for p in run.probes],
+        "columns": [item.name for item in fields(stage2.Probe)],
+    }
+    with open(args.out, "w") as out:
+        json.dump(payload, out)
+    print(
+        f"probed {len(run.probes)} pairs in {run.wall_s:.0f} s on {run.nthread} threads: "
+        f"{run.physics_steps / 1e6:.1f} M physics steps, {run.steps_per_s:,.0f} steps/s; "
+        f"wrote {args.out}"
+    )
+    return 0
+
+
+def load_run(path: str) -> stage2.ProbeRun:
+    with open(path) as source:
+        payload = json.load(source)
+    probes = [stage2.Probe(*row) for row in payload["probes"]]
+    return stage2.ProbeRun(
+        probes, payload["wall_s"], payload["physics_steps"], payload["nthread"], payload["bodies"]
+    )
+
+
+def _scaling(args: argparse.Namespace) -> int:
+    rng = np.random.default_rng(0)
+    states = rng.choice(4096, max(1, args.pairs // 12), replace=False)
+    pairs = [(int(s), a) for s in states for a in range(12)]
+    base = None
+    for nthread in range(1, (os.cpu_count() or 1) + 1):
+        run = stage2.probe(pairs, nthread=nthread, bodies=max(8, 4 * nthread))
+        base = base or run.steps_per_s
+        print(
+            f"{nthread} thread(s): {len(pairs)} pairs in {run.wall_s:.1f} s, "
+            f"{run.steps_per_s:,.0f} steps/s ({run.steps_per_s / base:.2f} x one thread)"
+        )
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    run = load_run(args.run)
+    derived = statics.derive(load_model(body="hexapod", textures=False))
+    found = stage2.compare(run, derived)
+    print(json.dumps({k: v for k, v in found.items() if k != "examples"}, indent=1))
+    trans, rew = stage2.identified(run)
+    solution = solvers.policy_iteration(trans, rew, GAMMA)
+    walker = WalkerSim(body=stage2.BODY, seed=0)
+    start = int(np.argmax(solution.value))
+    walked = trials.walk(walker, solution.policy, args.steps, start)
+    print(
+        f"gait of the measured 4096-state table from state {start}: {walked.agree}/{walked.steps} "
+        f"agree, {walked.falls} falls, {walked.distance:.2f} m at {walked.speed:.4f} m/s"
+    )
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+    probe = commands.add_parser("probe")
+    probe.add_argument("--out", default="stage2.json")
+    probe.add_argument("--threads", type=int, default=os.cpu_count() or 1)
+    probe.add_argument("--bodies", type=int, default=64)
+    report = commands.add_parser("report")
+    report.add_argument("run")
+    report.add_argument("--steps", type=int, default=160)
+    scaling = commands.add_parser("scaling")
+    scaling.add_argument("--pairs", type=int, default=480)
+    args = parser.parse_args(argv)
+    return {"probe": _probe, "report": _report, "scaling": _scaling}[args.command](args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,257 @@
+"""The six-legged body (mjwalker.hexapod): its generated model, its tripods, its walk in 3D, and
+the statics of stage 2 (one leg at a time)."""
+
+import json
+import math
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from mjwalker import body, cli, fidelity, hexapod, poses, statics, table, trials
+from mjwalker.errors import InvalidArgumentError
+from mjwalker.sim import WalkerSim
+
+MODELS = Path(__file__).resolve().parent.parent / "models"
+
+
+@pytest.fixture(scope="module")
+def model():
+    return body.load_model(body="hexapod")
+
+
+@pytest.fixture(scope="module")
+def walker():
+    return WalkerSim(body="hexapod", seed=0)
+
+
+@pytest.fixture(scope="module")
+def checked(walker):
+    return trials.check(walker)
+
+
+@pytest.fixture(scope="module")
+def walked(walker):
+    """The table's walk, 160 actions, with every physics step's tilt."""
+    tilts = []
+    walker.watch(lambda: tilts.append(walker.body.orientation()[3]), walker.model.opt.timestep)
+    try:
+        report = trials.walk(walker, trials.table_walk_policy(), fidelity.WALK_STEPS, 1)
+    finally:
+        walker.watch(None)
+    return report, np.array(tilts)
+
+
+# -- the model -------------------------------------------------------------------------------------
+
+
+def test_the_committed_model_is_what_the_generator_writes():
+    assert (MODELS / "hexapod.xml").read_text() == hexapod.model_xml()
+    assert (MODELS / "hexapod_scene.xml").read_text() == hexapod.scene_xml()
+
+
+def test_model_has_a_free_root_named_elements_and_its_sensors(model):
+    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    assert model.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE and model.joint(0).name == "root"
+    assert model.nu == 12 and [model.actuator(i).name for i in range(model.nu)] == (
+        body.HEXAPOD.joints
+    )
+    assert all(model.geom(i).name for i in range(model.ngeom))
+    assert all(model.body(i).name for i in range(1, model.nbody))
+    assert all(model.site(i).name for i in range(model.nsite)) and (model.site_group == 5).all()
+    assert [model.sensor(i).name for i in range(model.nsensor)] == list(body.HEXAPOD.sensors)
+    assert np.all(np.abs(model.jnt_range[1:]) < np.pi)  # radians
+    assert {"side", "perspective"} <= {model.camera(i).name for i in range(model.ncam)}
+
+
+def test_home_keyframe_stands_in_state_3_on_six_feet(model):
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    mujoco.mj_forward(model, data)
+    walker_body = body.Body(model, data)
+    assert poses.discretise(walker_body.joint_angles(), body.HEXAPOD.groups) == 3
+    np.testing.assert_allclose(walker_body.foot_heights(), 0.0, atol=2e-3)
+    mujoco.mj_step(model, data, 500)  # it stays up on its own six feet
+    weight = float(model.body_mass.sum()) * body.gravity(model)
+    np.testing.assert_allclose(walker_body.foot_forces().sum(), weight, rtol=0.02)
+    assert not walker_body.reading().down
+
+
+def test_random_controls_over_every_actuator_range_raise_no_warning(model, tmp_path, monkeypatch):
+    """Menagerie's model test, as tests/test_model.py runs it on the biped."""
+    monkeypatch.chdir(tmp_path)
+    assert model.actuator_ctrllimited.all() and model.nkey >= 1
+    low, high = model.actuator_ctrlrange.T
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(0)
+    for key in range(model.nkey):
+        mujoco.mj_resetDataKeyframe(model, data, key)
+        controls = [rng.uniform(low, high) for _ in range(100)]
+        for actuator in range(model.nu):
+            for end in (low, high):
+                ctrl = data.ctrl.copy()
+                ctrl[actuator] = end[actuator]
+                controls.append(ctrl)
+        for ctrl in controls:
+            data.ctrl[:] = ctrl
+            mujoco.mj_step(model, data, 20)
+            warned = [mujoco.mjtWarning(i).name for i in np.flatnonzero(data.warning.number)]
+            assert not warned, f"keyframe {model.key(key).name}: MuJoCo warned {warned}"
+
+
+def test_a_biped_scene_is_not_a_hexapod(tmp_path):
+    with pytest.raises(Exception, match="not the hexapod walker model"):
+        body.load_model(body.model_dir() / "scene.xml", body="hexapod")
+
+
+# -- tripods ---------------------------------------------------------------------------------------
+
+
+def test_tripods_are_the_tables_two_legs():
+    a, b = hexapod.TRIPODS
+    assert a == ("front_left", "middle_right", "rear_left")
+    assert set(b) == set(hexapod.LEGS) - set(a)
+    # each tripod straddles the body: legs on both sides, one at each station
+    for tripod in hexapod.TRIPODS:
+        assert {leg.split("_")[0] for leg in tripod} == set(hexapod.STATIONS)
+        assert {leg.split("_")[1] for leg in tripod} == set(hexapod.SIDES)
+
+
+def test_a_tripod_reads_as_a_pose_only_when_its_legs_agree():
+    groups = body.HEXAPOD.groups
+    legs = [table.Pose.DOWN_FORWARD] * 3 + [table.Pose.UP_BACK] * 3
+    angles = np.concatenate([poses.pose_targets(pose) for pose in legs])
+    assert poses.discretise(angles, groups) == table.encode([3, 1])
+    assert not body.split(angles, groups)
+    angles[0:2] = poses.pose_targets(table.Pose.UP_FORWARD)  # one leg of tripod A lifts
+    assert body.split(angles, groups)
+    assert poses.discretise(angles, groups) == table.encode([3, 1])  # read by its majority
+
+
+def test_body_reads_orientation_from_the_free_root():
+    roll, pitch, yaw, tilt = body.orientation(
+        [math.cos(0.05), 0.0, 0.0, math.sin(0.05)]  # 0.1 rad about z
+    )
+    assert yaw == pytest.approx(0.1) and roll == pitch == tilt == pytest.approx(0.0)
+    roll, _, _, tilt = body.orientation([math.cos(0.1), math.sin(0.1), 0.0, 0.0])
+    assert roll == pytest.approx(0.2) and tilt == pytest.approx(0.2)
+
+
+# -- the check and the walk ------------------------------------------------------------------------
+
+
+def test_check_agrees_64_of_64_and_falls_exactly_at_the_tables_fall_pairs(checked):
+    assert trials.agreement(checked) == table.N_STATES * table.N_ACTIONS
+    assert trials.falls_as_table(checked)
+    assert not any(row.split for row in checked)
+    # every standing move of the check is sound: no flight
+    assert max(row.flight for row in checked if row.move is not table.Move.FALL) == 0.0
+
+
+def test_the_tripod_walk_holds_its_targets(walker, walked):
+    report, tilts = walked
+    assert report.agree == report.steps == fidelity.WALK_STEPS and report.falls == 0
+    assert report.flight_fraction == 0.0
+    stroke = fidelity.stroke(walker.model)
+    assert 0.9 <= report.distance_per_push / stroke <= 1.02
+    assert tilts.max() <= 0.05  # rad, at every physics step
+    assert abs(report.sideways) <= 0.01 * report.distance  # drift
+    assert abs(report.yaw) <= 0.02 * report.distance / 10.0  # rad per 10 m
+    # The tripod walks as fast as the railed biped, within 5%.
+    biped = trials.walk(WalkerSim(seed=0), trials.table_walk_policy(), 80, 1)
+    assert report.speed == pytest.approx(biped.speed, rel=0.05)
+
+
+def test_info_and_json_carry_the_free_bodys_figures(capsys):
+    code = cli.main(["check", "--body", "hexapod", "--json"])
+    payload = json.loads(capsys.readouterr().out)
+    assert code == 0 and payload["agree"] == 64 and payload["settings"]["body"] == "hexapod"
+    assert {"torso_y", "roll", "pitch", "yaw", "tilt", "split"} <= set(payload["rows"][0])
+
+
+def test_bad_body_is_one_line_and_exit_code_2(capsys):
+    assert cli.main(["walk", "--body", "octopod"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "body must be one of" in err
+    assert cli.main(["check", "--body", "hexapod_legs"]) == 2
+    assert "hexapod_stage2.py" in capsys.readouterr().err
+
+
+def test_gym_dm_and_batch_take_the_body():
+    import gymnasium as gym
+
+    from mjwalker import dm
+    from mjwalker.batch import WalkerBatch
+
+    env = gym.make("mjwalker/WalkerSim-v0", body="hexapod")
+    state, _ = env.reset(seed=0, options={"state": 1})
+    state, _, _, _, info = env.step(1)
+    assert state == 2 and {"torso_y", "roll", "pitch", "yaw"} <= set(info)
+    environment = dm.load(seed=0, body="hexapod", start_state=1)
+    assert environment.reset().observation["joint_angles"].shape == (12,)
+    assert int(environment.step(1).observation["state"]) == 2
+    with WalkerBatch(2, nthread=2, body="hexapod") as bodies:
+        bodies.reset(1)
+        states, _ = bodies.go([1, 0])
+    assert states.tolist() == [2, 0]
+
+
+def test_the_biped_keeps_its_rail_and_zero_free_body_figures():
+    walker = WalkerSim(seed=0)
+    walker.go(1)
+    info = walker.info
+    assert walker.layout is body.BIPED
+    assert info["torso_y"] == info["roll"] == info["pitch"] == info["yaw"] == 0.0
+    with pytest.raises(InvalidArgumentError, match="body must be one of"):
+        WalkerSim(body="tripod")
+
+
+# -- stage 2: one leg at a time --------------------------------------------------------------------
+
+
+def test_support_margin_of_a_polygon():
+    square = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=float)
+    assert hexapod.support_margin([0, 0], square) == pytest.approx(1.0)
+    assert hexapod.support_margin([0.5, 0], square) == pytest.approx(0.5)
+    assert hexapod.support_margin([2, 0], square) == pytest.approx(-1.0)
+    assert hexapod.support_margin([0, 0], square[:2]) == -math.inf  # two feet: no polygon
+    collinear = np.array([[0, 0], [1, 0], [2, 0]], dtype=float)
+    assert hexapod.support_margin([1, 0], collinear) == -math.inf
+
+
+@pytest.fixture(scope="module")
+def derived():
+    return statics.derive(body.load_model(body="hexapod", textures=False))
+
+
+def test_statics_derived_table_of_six_legs(derived):
+    n_legs = 6
+    assert derived.falls.shape == (4096, 12) and derived.trans == table.transition_table(n_legs)
+    all_down = table.encode([table.Pose.DOWN_BACK] * n_legs)
+    assert derived.standing[all_down] and not derived.falls[all_down].any()
+    # a tripod stands, and lifting one of its legs tips it
+    a_down = table.encode([0, 0, 0, 1, 1, 1])
+    assert derived.standing[a_down]
+    assert all(derived.falls[a_down, 2 * leg] for leg in range(3))
+    # the crouch (no leg down) and a body on two feet do not stand
+    assert not derived.standing[table.encode([1] * n_legs)]
+    assert not derived.standing[table.encode([0, 0, 1, 1, 1, 1])]
+    # the table's own fall rule is a special case: lifting the last down leg
+    for state, action in [(s, a) for s in range(0, 4096, 97) for a in range(12)]:
+        if table.classify(state, action, n_legs) is table.Move.FALL and derived.standing[state]:
+            assert derived.falls[state, action]
+
+
+def test_stage_2_probes_follow_the_statics_on_a_sample(derived):
+    from mjwalker import stage2
+
+    pairs = [
+        (table.encode([0] * 6), 0),  # lift a leg from six down: stands
+        (table.encode([0, 0, 0, 1, 1, 1]), 0),  # lift a leg of the standing tripod: falls
+        (table.encode([0, 0, 0, 1, 1, 1]), 7),  # swing an up leg over the tripod: stands
+        (table.encode([0, 0, 0, 0, 1, 1]), 7),  # swing over four feet: stands
+    ]
+    run = stage2.probe(pairs, nthread=2, bodies=4)
+    assert [p.fell for p in run.probes] == [bool(derived.falls[s, a]) for s, a in pairs]
+    assert [stage2.agrees(p, derived) for p in run.probes] == [True] * len(pairs)
