@@ -286,7 +286,7 @@ def model_xml() -> str:
            looks from the right as the biped's does; "perspective" from behind, right and
            above, which shows all three dimensions (tilt, drift, yaw). -->
       <camera name="side" pos="0 -3.2 0.05" xyaxes="1 0 0 0 0.1 1" mode="trackcom"/>
-      <camera name="perspective" pos="-2.2 -2.6 1.6" xyaxes="0.76 -0.65 0 0.3 0.35 0.89"
+      <camera name="perspective" pos="-1.5 -1.9 1.2" xyaxes="0.78 -0.62 0 0.3 0.38 0.88"
               mode="trackcom"/>
 {legs}    </body>
   </worldbody>

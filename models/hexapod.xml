@@ -64,7 +64,7 @@
            looks from the right as the biped's does; "perspective" from behind, right and
            above, which shows all three dimensions (tilt, drift, yaw). -->
       <camera name="side" pos="0 -3.2 0.05" xyaxes="1 0 0 0 0.1 1" mode="trackcom"/>
-      <camera name="perspective" pos="-2.2 -2.6 1.6" xyaxes="0.76 -0.65 0 0.3 0.35 0.89"
+      <camera name="perspective" pos="-1.5 -1.9 1.2" xyaxes="0.78 -0.62 0 0.3 0.38 0.88"
               mode="trackcom"/>
       <body name="front_left_thigh" pos="0.55 0.15 0" axisangle="1 0 0 0.15">
         <joint name="front_left_hip" class="hip"/>
