@@ -648,6 +648,33 @@ def _demo_films(out_dir: Path, policy: Any) -> tuple[Path, Path]:
     return video_path, lapse_path
 
 
+def _demo_hexapod(out_dir: Path, policy: Any) -> Path:
+    """Step 8: beyond the rail, the table's gait walked and filmed on the free hexapod."""
+    from mjwalker import render, trials
+    from mjwalker.settings import SimSettings
+    from mjwalker.sim import WalkerSim
+
+    walker = WalkerSim(body="hexapod")
+    walked = trials.walk_cycles(walker, policy, DEMO_CYCLES, WALK_START)
+    print(
+        "\n8. Beyond the rail: the free hexapod, its tripods the table's two legs, walks the "
+        f"policy-iteration gait for {walked.steps} actions: "
+        + _walk_report(walked)
+        + _free_body_line(walker, walked)
+    )
+    film, path = DEMO_FILM, out_dir / "hexapod.mp4"
+    render.record_walk(
+        policy,
+        path,
+        seconds=film.seconds,
+        width=film.width,
+        height=film.height,
+        camera=BODY_CAMERAS["hexapod"],
+        settings=SimSettings(body="hexapod"),
+    )
+    return path
+
+
 def _demo_pictures(out_dir: Path, policy: Any, on_table: Any) -> tuple[Path, Path, Path]:
     """The gait's cartoon strip, the policy grid and Q-learning's curve and Q table."""
     rew = table.REWARDS[table.DEFAULT_REWARD]
@@ -680,6 +707,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     files.write_policy(sim_policy_path, in_sim.policy, in_sim.Q, env="sim", steps=in_sim.steps)
     video_path, lapse_path = _demo_films(out_dir, model.policy)
     strip_path, grid_path, learning_path = _demo_pictures(out_dir, policy, on_table)
+    hexapod_path = _demo_hexapod(out_dir, policy)
     print(f"\nwrote {policy_path} (learned policy and Q table)")
     print(f"wrote {strip_path} (cartoon strip of the gait)")
     print(f"wrote {grid_path} (the 16 states with the policy's actions and values, gait marked)")
@@ -687,6 +715,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     print(f"wrote {sim_policy_path} (policy and Q table learnt in the sim)")
     print(f"wrote {video_path} (video of the learnt gait walking in MuJoCo)")
     print(f"wrote {lapse_path} (time-lapse of Q-learning in MuJoCo, as view --learn shows it)")
+    print(f"wrote {hexapod_path} (video of the hexapod walking the table's gait, in 3D)")
     return 0
 
 

@@ -20,9 +20,9 @@ import numpy as np
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from mjwalker import figures, render, trials  # noqa: E402
-from mjwalker.settings import BODY_CAMERAS, WALK_START  # noqa: E402
-from mjwalker.sim import WalkerSim  # noqa: E402
+from mjwalker import figures, render, trials
+from mjwalker.settings import BODY_CAMERAS, WALK_START
+from mjwalker.sim import WalkerSim
 
 DOCS = Path(__file__).resolve().parent.parent / "docs"
 SIZE = (640, 400)  # px
