@@ -50,7 +50,7 @@ FALL_HEIGHT = 0.42
 # hexapod's walk tilts it at most 0.03 rad and a crouch on its six bent legs under 0.01 rad; a
 # tripod that loses a foot tips it past 0.3 rad (README: Beyond the rail). The biped's rail
 # holds it level.
-FALL_TILT = 0.25
+FALL_TILT = 0.1
 # An action eases its targets in over EASE_FRACTION of action_time, moving them every
 # CONTROL_PERIOD, then holds them. At 0.8 s a push (the hip's 0.36 m stroke) peaks at about 0.6 g
 # of torso acceleration, well inside what friction 1 gives, so the stance foot stays put; a few

@@ -42,6 +42,14 @@ TORSO_HALF = (0.62, 0.15, 0.05)  # m, the torso box's half sizes: 1.24 m long
 # kg: three times the biped's 4 kg, so that each leg of a stance tripod carries what the biped's
 # stance leg carries and the biped's servos (kp, kv, force range) hold it as they hold the biped.
 TORSO_MASS = 12.0
+# m, the torso box's centre ahead of the middle hips, which puts the body's centre of mass 63 mm
+# ahead of the hips' centre. A symmetric body has knife edges: two diagonal feet (front left
+# forward, rear right back; or the middle feet, one forward, one back) lie on a line through the
+# centre of mass, so one leg at a time (stage 2) 600 of the 4096 states rest with it within 11 mm
+# of an edge of their support, where physics falls or stands by rounding. 70 mm clears every edge
+# by 15 mm or more (mjwalker.statics), and costs the tripod walk little: it tilts at most 0.035 rad
+# instead of 0.018.
+TORSO_X = 0.07
 # Tripod A (table leg 0) and tripod B (table leg 1), three legs each; LEGS lists A then B so each
 # tripod's actuators are adjacent.
 TRIPODS = (
@@ -273,14 +281,14 @@ def model_xml() -> str:
     <body name="torso" pos="0 0 {home[2]:g}" childclass="walker">
       <freejoint name="root"/>
       <site name="torso" group="5"/>
-      <geom name="torso" type="box" size="{sx:g} {sy:g} {sz:g}" pos="0 0 {sz:g}"
+      <geom name="torso" type="box" size="{sx:g} {sy:g} {sz:g}" pos="{TORSO_X:g} 0 {sz:g}"
             mass="{TORSO_MASS:g}" contype="1" conaffinity="1" rgba="0.3 0.4 0.6 1"/>
       <site name="torso_touch" type="box" size="{sx + 0.002:g} {sy + 0.002:g} {sz + 0.002:g}"
-            pos="0 0 {sz:g}" group="5"/>
+            pos="{TORSO_X:g} 0 {sz:g}" group="5"/>
       <!-- The cross bar that carries the middle hips: seen, massless, touching nothing. -->
       <geom name="middle_bar" type="capsule" size="0.025" mass="0" rgba="0.3 0.4 0.6 1"
             fromto="0 {-HIP_Y["middle"]:g} 0 0 {HIP_Y["middle"]:g} 0"/>
-      <geom name="nose" type="sphere" size="0.04" pos="{sx + 0.01:g} 0 {sz:g}" mass="0"
+      <geom name="nose" type="sphere" size="0.04" pos="{TORSO_X + sx + 0.01:g} 0 {sz:g}" mass="0"
             rgba="0.9 0.9 0.9 1"/>
       <!-- Tracking cameras live in the torso: MJCF cameras track the body they are in. "side"
            looks from the right as the biped's does; "perspective" from behind, right and

@@ -12,13 +12,13 @@ from __future__ import annotations
 import time
 from collections import Counter
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
 from mjwalker import table
 from mjwalker.batch import WalkerBatch
-from mjwalker.body import HEXAPOD_LEGS
+from mjwalker.body import FALL_HEIGHT, FALL_TILT, HEXAPOD_LEGS
 from mjwalker.statics import StaticsTable
 
 BODY = HEXAPOD_LEGS.name
@@ -127,6 +127,21 @@ def probe(
     steps = len(pairs) * n_substeps + len(states) * settle_steps
     probes.sort(key=lambda p: (p.state, p.action))
     return ProbeRun(probes, wall, steps, nthread, bodies)
+
+
+def judged(p: Probe, fall_tilt: float = FALL_TILT) -> Probe:
+    """``p`` with its standing and fall read again by the down rule with another tilt threshold:
+    the rule reads the body, it does not move it, so this is what a probe with that threshold
+    would have found."""
+
+    def down(z: float, contact: bool, tilt: float) -> bool:
+        return z < FALL_HEIGHT or contact or tilt > fall_tilt
+
+    stood = not down(p.rest_z, p.rest_contact, p.rest_tilt)
+    fallen = down(p.torso_z, p.torso_contact, p.tilt)
+    fell = stood and fallen
+    reward = p.reward + (1.0 if p.fell else 0.0) - (1.0 if fell else 0.0)  # fall_penalty 1
+    return replace(p, stood=stood, fallen=fallen, fell=fell, reward=reward)
 
 
 def agrees(p: Probe, derived: StaticsTable) -> bool:

@@ -7,13 +7,14 @@ line, tips over. Statics says what does: a body at rest stands while its centre 
 the support polygon of its down feet, and an action *falls* when, anywhere along it, the centre of
 mass comes within ``margin`` of that polygon's edge (or leaves it) from a state that stood.
 
-Along an action the moving leg never carries the body: a lift unloads it, a lowered foot lands
-only at the end, and a down leg that sweeps while others are down (a slide) is skimmed just clear
-of the floor (:data:`mjwalker.poses.SLIDE_DESIGNS`). So the support is the feet of the other down
-legs, each where its pose puts it under a level torso at the standing height; the centre of mass
-moves with the moving leg along its joint-target schedule (:func:`mjwalker.poses.ease_schedule`),
-computed by MuJoCo's kinematics. :func:`derive` makes the table; the physics probes of
-``scripts/hexapod_stage2.py`` check it.
+Along an action a lifted leg stops carrying the body as it starts, and a lowered foot lands only
+at the end; a down leg that sweeps while others are down (a slide) is skimmed a few millimetres
+clear of the floor (:data:`mjwalker.poses.SLIDE_DESIGNS`), so near that a tip lands on it: it
+supports the body where the sweep carries it. So the support is the feet of the down legs but a
+lifted one, each where its pose puts it under a level torso at the standing height; the centre of
+mass moves with the moving leg along its joint-target schedule
+(:func:`mjwalker.poses.ease_schedule`), computed by MuJoCo's kinematics. :func:`derive` makes
+the table; the physics probes of ``scripts/hexapod_stage2.py`` check it.
 """
 
 from __future__ import annotations
@@ -80,7 +81,8 @@ def derive(
         rest[state] = hexapod.support_margin(com, feet[down])
         for action in range(n_actions):
             leg, start, end = plan.leg_moves[state][action]
-            support = [other for other in down if other != leg]
+            sliding = plan.moves[state][action] is table.Move.SLIDE
+            support = [other for other in down if other != leg or sliding]
             if len(support) < 3:
                 continue  # -inf: no polygon without the moving leg
             design = slide_of(state, action, slide, plan.moves)

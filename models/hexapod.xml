@@ -51,14 +51,14 @@
     <body name="torso" pos="0 0 0.4892" childclass="walker">
       <freejoint name="root"/>
       <site name="torso" group="5"/>
-      <geom name="torso" type="box" size="0.62 0.15 0.05" pos="0 0 0.05"
+      <geom name="torso" type="box" size="0.62 0.15 0.05" pos="0.07 0 0.05"
             mass="12" contype="1" conaffinity="1" rgba="0.3 0.4 0.6 1"/>
       <site name="torso_touch" type="box" size="0.622 0.152 0.052"
-            pos="0 0 0.05" group="5"/>
+            pos="0.07 0 0.05" group="5"/>
       <!-- The cross bar that carries the middle hips: seen, massless, touching nothing. -->
       <geom name="middle_bar" type="capsule" size="0.025" mass="0" rgba="0.3 0.4 0.6 1"
             fromto="0 -0.25 0 0 0.25 0"/>
-      <geom name="nose" type="sphere" size="0.04" pos="0.63 0 0.05" mass="0"
+      <geom name="nose" type="sphere" size="0.04" pos="0.7 0 0.05" mass="0"
             rgba="0.9 0.9 0.9 1"/>
       <!-- Tracking cameras live in the torso: MJCF cameras track the body they are in. "side"
            looks from the right as the biped's does; "perspective" from behind, right and
