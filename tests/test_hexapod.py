@@ -171,7 +171,9 @@ def test_info_and_json_carry_the_free_bodys_figures(capsys):
 
 
 def test_bad_body_is_one_line_and_exit_code_2(capsys):
-    assert cli.main(["walk", "--body", "octopod"]) == 2
+    with pytest.raises(SystemExit) as stopped:  # argparse's own exit, with its one line
+        cli.main(["walk", "--body", "octopod"])
+    assert stopped.value.code == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "body must be one of" in err
     assert cli.main(["check", "--body", "hexapod_legs"]) == 2
@@ -253,5 +255,7 @@ def test_stage_2_probes_follow_the_statics_on_a_sample(derived):
         (table.encode([0, 0, 0, 0, 1, 1]), 7),  # swing over four feet: stands
     ]
     run = stage2.probe(pairs, nthread=2, bodies=4)
-    assert [p.fell for p in run.probes] == [bool(derived.falls[s, a]) for s, a in pairs]
-    assert [stage2.agrees(p, derived) for p in run.probes] == [True] * len(pairs)
+    fell = {(p.state, p.action): p.fell for p in run.probes}
+    assert fell == {(s, a): bool(derived.falls[s, a]) for s, a in pairs}
+    assert [fell[pair] for pair in pairs] == [False, True, False, False]
+    assert all(stage2.agrees(p, derived) for p in run.probes)
