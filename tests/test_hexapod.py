@@ -3,6 +3,8 @@ the statics of stage 2 (one leg at a time)."""
 
 import json
 import math
+import subprocess
+import sys
 from pathlib import Path
 
 import mujoco
@@ -14,6 +16,7 @@ from mjwalker.errors import InvalidArgumentError
 from mjwalker.sim import WalkerSim
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
+SCRIPTS = Path(__file__).resolve().parent.parent / "scripts"
 
 
 @pytest.fixture(scope="module")
@@ -259,3 +262,15 @@ def test_stage_2_probes_follow_the_statics_on_a_sample(derived):
     assert fell == {(s, a): bool(derived.falls[s, a]) for s, a in pairs}
     assert [fell[pair] for pair in pairs] == [False, True, False, False]
     assert all(stage2.agrees(p, derived) for p in run.probes)
+
+
+def test_scripts_check_the_model_and_draw_the_pictures(tmp_path):
+    done = subprocess.run([sys.executable, str(SCRIPTS / "make_hexapod.py"), "--check"])
+    assert done.returncode == 0
+    subprocess.run(
+        [sys.executable, str(SCRIPTS / "pictures.py"), "--out", str(tmp_path)],
+        check=True,
+        capture_output=True,
+    )
+    for name in ("biped.png", "hexapod.png", "hexapod_walk.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
