@@ -160,7 +160,7 @@ def steps_for(policy: np.ndarray, start: int, cycles: int) -> int:
 def walk(walker: WalkerSim, policy: object, steps: int, start: int | None = None) -> WalkReport:
     """Run ``policy`` in the sim for ``steps`` actions without resets, acting on the sim's own
     discretised state."""
-    policy = validate.policy(policy)
+    policy = validate.policy(policy, walker.n_states, walker.n_actions)
     steps = validate.positive_int(steps, "steps")
     return _walk(walker, policy, steps, start)
 
@@ -172,7 +172,7 @@ def _walk(walker: WalkerSim, policy: np.ndarray, steps: int, start: int | None) 
     agree = falls = pushes = 0
     for _ in range(steps):
         action = int(policy[state])
-        pushes += table.MOVES[state][action] is table.Move.FORWARD_PUSH
+        pushes += walker.layout.moves[state][action] is table.Move.FORWARD_PUSH
         state, _ = walker.go(action)
         agree += state == walker.last.expected and not walker.last.split
         falls += walker.last.fell

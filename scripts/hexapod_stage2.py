@@ -20,7 +20,7 @@ from dataclasses import asdict, fields
 
 import numpy as np
 
-from mjwalker import solvers, stage2, statics, trials
+from mjwalker import solvers, stage2, statics, table, trials
 from mjwalker.body import load_model
 from mjwalker.settings import GAMMA
 from mjwalker.sim import WalkerSim
@@ -73,18 +73,38 @@ def _scaling(args: argparse.Namespace) -> int:
 
 def _report(args: argparse.Namespace) -> int:
     run = load_run(args.run)
-    derived = statics.derive(load_model(body="hexapod", textures=False))
+    model = load_model(body="hexapod", textures=False)
+    for margin in args.margins:  # how the agreement depends on the statics' margin
+        found = stage2.compare(run, statics.derive(model, margin=margin))
+        print(f"margin {margin * 1e3:g} mm: {found['agree']}/{found['pairs']} agree")
+    derived = statics.derive(model)
     found = stage2.compare(run, derived)
     print(json.dumps({k: v for k, v in found.items() if k != "examples"}, indent=1))
+    for kind, rows in found["examples"].items():
+        print(f"e.g. {kind}: {rows[0]}")
     trans, rew = stage2.identified(run)
     solution = solvers.policy_iteration(trans, rew, GAMMA)
-    walker = WalkerSim(body=stage2.BODY, seed=0)
-    start = int(np.argmax(solution.value))
-    walked = trials.walk(walker, solution.policy, args.steps, start)
+    start = table.encode([table.Pose.DOWN_BACK] * 6)  # all six feet down
+    gait = solvers.gait_cycle(solution.policy, trans, start, rew)
+    moves = [table.classify(s, int(solution.policy[s]), 6).value for s in gait.cycle]
     print(
-        f"gait of the measured 4096-state table from state {start}: {walked.agree}/{walked.steps} "
-        f"agree, {walked.falls} falls, {walked.distance:.2f} m at {walked.speed:.4f} m/s"
+        f"gait solved from the probes (policy iteration, gamma {GAMMA}), from all feet down: "
+        f"{len(gait.cycle)} actions a cycle ({', '.join(moves)}), "
+        f"{gait.reward_per_step:.4f} m per action on the probes"
     )
+    walks = {}
+    for name, body, policy, begin in (
+        ("4096-state gait", stage2.BODY, solution.policy, start),
+        ("tripod gait", "hexapod", trials.table_walk_policy(), 1),
+    ):
+        walker = WalkerSim(body=body, seed=0)
+        walked = trials.walk(walker, policy, args.steps, begin)
+        walks[name] = walked
+        print(
+            f"{name}, {walked.steps} actions in physics: {walked.agree}/{walked.steps} agree, "
+            f"{walked.falls} falls, {walked.distance:.2f} m at {walked.speed:.4f} m/s, "
+            f"{walked.flight_fraction:.1%} in the air, tilt at most {walked.tilt_max:.3f} rad"
+        )
     return 0
 
 
@@ -98,6 +118,9 @@ def main(argv: list[str] | None = None) -> int:
     report = commands.add_parser("report")
     report.add_argument("run")
     report.add_argument("--steps", type=int, default=160)
+    report.add_argument(
+        "--margins", type=float, nargs="*", default=[0.0, 0.01, 0.03], help="m, to compare"
+    )
     scaling = commands.add_parser("scaling")
     scaling.add_argument("--pairs", type=int, default=480)
     args = parser.parse_args(argv)
