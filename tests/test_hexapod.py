@@ -274,3 +274,31 @@ def test_scripts_check_the_model_and_draw_the_pictures(tmp_path):
     )
     for name in ("biped.png", "hexapod.png", "hexapod_walk.png"):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
+
+
+def test_a_video_of_the_hexapod_from_its_3d_camera(tmp_path):
+    from mjwalker import render
+    from mjwalker.settings import BODY_CAMERAS, SimSettings
+
+    recorded = render.record_walk(
+        trials.table_walk_policy(),
+        tmp_path / "hexapod.gif",
+        seconds=1.6,
+        width=64,
+        height=48,
+        camera=BODY_CAMERAS["hexapod"],
+        settings=SimSettings(body="hexapod"),
+    )
+    assert recorded["frames"] == 48 and (tmp_path / "hexapod.gif").stat().st_size > 0
+
+
+def test_walks_take_a_policy_of_the_bodys_own_table():
+    walker = WalkerSim(body="hexapod_legs", seed=0)
+    assert (walker.n_states, walker.n_actions) == (4096, 12)
+    standing = table.encode([table.Pose.DOWN_BACK] * 6)
+    policy = np.zeros(4096, dtype=int)
+    policy[standing] = 0  # lift the front left leg: five feet still down
+    walked = trials.walk(walker, policy, 1, standing)
+    assert walked.agree == 1 and walked.falls == 0
+    with pytest.raises(InvalidArgumentError, match="4096 actions"):
+        trials.walk(walker, [0] * 16, 1, standing)
