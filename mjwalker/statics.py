@@ -27,10 +27,10 @@ import numpy as np
 from mjwalker import hexapod, poses, table
 from mjwalker.body import HEXAPOD_LEGS, Body, Layout, slide_of
 
-# m, how far inside the support polygon the centre of mass must stay for the body to stand. The
-# servos' sag and a lifted foot's unloading move the body a few millimetres; measured against the
-# probes (README: Beyond the rail).
-MARGIN = 0.02
+# m, how far inside the support polygon the centre of mass must stay for the body to stand, set
+# against the 49,152 probes (README: Beyond the rail): 0 or 10 mm agree on 99.4% of them, 20 mm
+# on 98.4% and 30 mm on 98.1%, as supports 10 to 30 mm wide hold the body up in physics.
+MARGIN = 0.01
 SAMPLES = 9  # points along an action at which the centre of mass is checked
 
 

@@ -119,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     report.add_argument("run")
     report.add_argument("--steps", type=int, default=160)
     report.add_argument(
-        "--margins", type=float, nargs="*", default=[0.0, 0.01, 0.03], help="m, to compare"
+        "--margins", type=float, nargs="*", default=[0.0, 0.02, 0.03], help="m, to compare"
     )
     scaling = commands.add_parser("scaling")
     scaling.add_argument("--pairs", type=int, default=480)
