@@ -49,7 +49,7 @@ FALL_HEIGHT = 0.42
 # rad, the torso's tilt (its up axis from the vertical) past which a free body is down. The
 # hexapod's tripod walk tilts it at most 0.035 rad, a crouch on its bent legs under 0.01 rad;
 # one leg at a time, a body whose centre of mass leaves its support tips until a raised foot or
-# knee catches it, at 0.1 to 0.7 rad (README: Beyond the rail). The biped's rail holds it level.
+# knee catches it, at 0.1 rad or more (README: Beyond the rail). The biped's rail holds it level.
 FALL_TILT = 0.1
 # An action eases its targets in over EASE_FRACTION of action_time, moving them every
 # CONTROL_PERIOD, then holds them. At 0.8 s a push (the hip's 0.36 m stroke) peaks at about 0.6 g
