@@ -245,7 +245,8 @@ def load_model(
     ]
     if missing:
         raise InvalidModelError(
-            f"{path}: not the {plan.name} walker model, it lacks {', '.join(missing)}"
+            f"{path}: not the {'' if plan is BIPED else plan.name + ' '}walker model, it lacks "
+            f"{', '.join(missing)}"
         )
     return model
 
