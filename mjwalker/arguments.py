@@ -121,8 +121,16 @@ def settings_of(args: argparse.Namespace, family: type[F]) -> F:
 
 
 def sim_settings(args: argparse.Namespace) -> SimSettings:
-    """The :class:`mjwalker.settings.SimSettings` the options give."""
-    return settings_of(args, SimSettings)
+    """The :class:`mjwalker.settings.SimSettings` the options give. The commands act on the
+    lab's 16 states, so ``--body hexapod_legs`` (4096 states) is for the API and
+    ``scripts/hexapod_stage2.py``."""
+    chosen = settings_of(args, SimSettings)
+    if chosen.body not in settings.CLI_BODIES:
+        raise validate.InvalidArgumentError(
+            f"--body {chosen.body} has {4**6} states: the commands take the lab's 16, so use "
+            f"{' or '.join(settings.CLI_BODIES)} (stage 2 is python scripts/hexapod_stage2.py)"
+        )
+    return chosen
 
 
 def q_settings(args: argparse.Namespace, env: str) -> QSettings:
@@ -361,6 +369,14 @@ def _fidelity(commands: Commands) -> None:
         type=_number(int, lambda n: validate.integer(n, "variations", 0, 1000)),
         default=20,
         help="random physics variations to walk (default: 20; 100 for the robustness target)",
+    )
+    fidelity.add_argument(
+        "--body",
+        type=lambda text: _checked(
+            lambda value: validate.choice(value, "body", settings.CLI_BODIES), text
+        ),
+        default=SimSettings().body,
+        help=f"the body to measure: {' or '.join(settings.CLI_BODIES)} (default: biped)",
     )
     _add_threads(fidelity)
     _add_out_dir(fidelity, "fidelity-out")

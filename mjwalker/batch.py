@@ -120,7 +120,8 @@ class WalkerBatch:
             )
         self.seeds = body_seeds(seed, self.n) if seeds is None else list(seeds)
         first = WalkerSim(state, model_path=model_path, settings=SimSettings.of(None, **settings))
-        self._nominal = load_model(model_path, textures=False)  # 25 kB a body, not 5 MB
+        # 25 kB a body, not 5 MB
+        self._nominal = load_model(model_path, textures=False, body=first.layout.name)
         nominal = self._nominal
         self._scratch = threading.local()  # a data for each thread to lend
         self._family: dict = {}  # one model and its rest states for the bodies of each settings
@@ -173,7 +174,11 @@ class WalkerBatch:
         """Take one action on every body (``actions``: one per body); returns the states read
         and the rewards. An error names the first body that failed; the others have acted."""
         actions = self._per_body(actions, "actions", single=False)
-        checked = [self._checked(validate.action, a, i) for i, a in enumerate(actions)]
+        n_actions = self.sims[0].n_actions  # 4, or 12 for the hexapod one leg at a time
+        checked = [
+            self._checked(lambda a: validate.action(a, n_actions), a, i)
+            for i, a in enumerate(actions)
+        ]
         self._each(lambda i: self._lent(i, lambda sim: sim.go(checked[i])))
         self.last = BatchTransitions.of([walker.last for walker in self.sims])
         return self.last.next_state.copy(), self.last.reward.copy()

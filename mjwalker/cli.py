@@ -35,6 +35,7 @@ from mjwalker import (
 from mjwalker.arguments import EXIT_USAGE
 from mjwalker.errors import MjwalkerError
 from mjwalker.settings import (
+    BODY_CAMERAS,
     EVALUATION_STEPS,
     GAMMA,
     SIM_Q_SETTINGS,
@@ -354,13 +355,19 @@ def cmd_check(args: argparse.Namespace) -> int:
             "state  action  move           expected  sim      dx  fell     J  in air  peak m/s^2",
         ]
         for row in rows:
-            mark = "" if row.next_state == row.expected else "  <- differs"
+            mark = "" if row.agrees else "  <- differs"
             lines.append(
                 f"{row.state:>5}  {row.action:>6}  {row.move.value:<13}  {row.expected:>8}  "
                 f"{row.next_state:>3}  {row.dx:+.3f}  {'yes' if row.fell else 'no':>4}  "
                 f"{row.energy:4.1f}  {row.flight:6.1%}  {row.peak_accel:10.1f}{mark}"
             )
         lines.append(f"{agree}/{len(rows)} transitions agree with the table")
+        if walker.layout.free:
+            lines.append(
+                f"free body: tilt at most {max(row.tilt for row in rows):.3f} rad after an "
+                f"action, sideways at most {max(abs(row.torso_y) for row in rows) * 1e3:.1f} mm, "
+                f"yaw at most {max(abs(row.yaw) for row in rows):.4f} rad"
+            )
         return "\n".join(lines)
 
     _emit(args, payload, report)
@@ -402,10 +409,21 @@ def cmd_walk(args: argparse.Namespace) -> int:
             f"{walked.speed:.3f} m/s, {walked.distance_per_push:.3f} m per forward push\n"
             f"cost of transport {walked.cost_of_transport:.2f} ({sum(walked.energy):.1f} J), "
             f"{walked.flight_fraction:.1%} of the time in the air, peak torso acceleration "
-            f"{walked.peak:.1f} m/s^2"
+            f"{walked.peak:.1f} m/s^2" + _free_body_line(walker, walked)
         ),
     )
     return 0
+
+
+def _free_body_line(walker: Any, walked: Any) -> str:
+    """The free body's figures of a walk (nothing for the biped on its rail)."""
+    if not walker.layout.free:
+        return ""
+    return (
+        f"\nfree body: {walked.sideways * 1e3:+.1f} mm sideways "
+        f"({abs(walked.sideways) / max(walked.distance, 1e-9):.2%} of the distance), yaw "
+        f"{walked.yaw:+.4f} rad, tilt at most {walked.tilt_max:.3f} rad after an action"
+    )
 
 
 def _refuse_learn_only(args: argparse.Namespace) -> None:
@@ -425,7 +443,10 @@ def _wrote(recorded: dict, what: str) -> str:
 
 def _frames(args: argparse.Namespace) -> dict[str, Any]:
     """The video options that say how each frame is made."""
-    return {name: getattr(args, name) for name in ("width", "height", "fps", "camera")}
+    frames = {name: getattr(args, name) for name in ("width", "height", "fps", "camera")}
+    if frames["camera"] == VideoSettings().camera:  # the default: the body's own
+        frames["camera"] = BODY_CAMERAS[args.body]
+    return frames
 
 
 def _video_learning(args: argparse.Namespace) -> int:
@@ -528,7 +549,7 @@ def cmd_fidelity(args: argparse.Namespace) -> int:
 
     out_dir = files.make_folder(args.out_dir)
     files.check_output(out_dir / "fidelity.json")
-    report = fidelity.full(variations=args.variations, nthread=args.threads)
+    report = fidelity.full(variations=args.variations, nthread=args.threads, body=args.body)
     payload = report.summary()
     json_path = out_dir / "fidelity.json"
     files.write_json(json_path, payload)
@@ -646,6 +667,33 @@ def _demo_films(out_dir: Path, table_policy: Any, model: Any) -> tuple[Path, Pat
     return video_path, learnt_path, lapse_path
 
 
+def _demo_hexapod(out_dir: Path, policy: Any) -> Path:
+    """Step 8: beyond the rail, the table's gait walked and filmed on the free hexapod."""
+    from mjwalker import render, trials
+    from mjwalker.settings import SimSettings
+    from mjwalker.sim import WalkerSim
+
+    walker = WalkerSim(body="hexapod")
+    walked = trials.walk_cycles(walker, policy, DEMO_CYCLES, WALK_START)
+    print(
+        "\n8. Beyond the rail: the free hexapod, its tripods the table's two legs, walks the "
+        f"policy-iteration gait for {walked.steps} actions: "
+        + _walk_report(walked)
+        + _free_body_line(walker, walked)
+    )
+    film, path = DEMO_FILM, out_dir / "hexapod.mp4"
+    render.record_walk(
+        policy,
+        path,
+        seconds=film.seconds,
+        width=film.width,
+        height=film.height,
+        camera=BODY_CAMERAS["hexapod"],
+        settings=SimSettings(body="hexapod"),
+    )
+    return path
+
+
 def _demo_pictures(out_dir: Path, policy: Any, on_table: Any) -> tuple[Path, Path, Path]:
     """The gait's cartoon strip, the policy grid and Q-learning's curve and Q table."""
     rew = table.REWARDS[table.DEFAULT_REWARD]
@@ -678,6 +726,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     files.write_policy(sim_policy_path, in_sim.policy, in_sim.Q, env="sim", steps=in_sim.steps)
     video_path, learnt_path, lapse_path = _demo_films(out_dir, policy, model)
     strip_path, grid_path, learning_path = _demo_pictures(out_dir, policy, on_table)
+    hexapod_path = _demo_hexapod(out_dir, policy)
     print(f"\nwrote {policy_path} (learned policy and Q table)")
     print(f"wrote {strip_path} (cartoon strip of the gait)")
     print(f"wrote {grid_path} (the 16 states with the policy's actions and values, gait marked)")
@@ -686,6 +735,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     print(f"wrote {video_path} (video of the table's gait walking in MuJoCo)")
     print(f"wrote {learnt_path} (video of the gait learnt in physics walking in MuJoCo)")
     print(f"wrote {lapse_path} (time-lapse of Q-learning in MuJoCo, as view --learn shows it)")
+    print(f"wrote {hexapod_path} (video of the hexapod walking the table's gait, in 3D)")
     return 0
 
 

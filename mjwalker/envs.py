@@ -162,7 +162,12 @@ def step_info(moved: Transition) -> dict[str, Any]:
         "energy": moved.energy,
         "flight": moved.flight,
         "peak_accel": moved.peak_accel,
-        "slip": np.array(moved.slip),
+        "slip": moved.slip,
+        "torso_y": moved.torso_y,
+        "roll": moved.roll,
+        "pitch": moved.pitch,
+        "yaw": moved.yaw,
+        "tilt": moved.tilt,
         "reward_forward": moved.reward_forward,
         "reward_fall": moved.reward_fall,
         "reward_energy": moved.reward_energy,
@@ -264,8 +269,8 @@ class WalkerSimEnv(gym.Env):
         **sim_settings: Any,
     ):
         self.render_mode = _check_render_mode(render_mode, self.metadata["render_modes"])
-        self.start_state = sim.check_start(start_state)
         self.sim = sim.WalkerSim(**sim_settings)
+        self.start_state = sim.check_start(start_state, self.sim.layout.n_legs)
         self.settings = self.sim.settings  # what randomise varies from
         self.randomise = bool(randomise)
         self.terminate_on_fall = bool(terminate_on_fall)
@@ -273,8 +278,8 @@ class WalkerSimEnv(gym.Env):
         self.width = validate.integer(width, "width", 1, model.vis.global_.offwidth)
         self.height = validate.integer(height, "height", 1, model.vis.global_.offheight)
         self.camera = render.check_camera(model, camera)
-        self.observation_space = spaces.Discrete(table.N_STATES)
-        self.action_space = spaces.Discrete(table.N_ACTIONS)
+        self.observation_space = spaces.Discrete(self.sim.n_states)
+        self.action_space = spaces.Discrete(self.sim.n_actions)
         # made on the first render(), so that building the env makes no GL context
         self._renderer = (
             render.ThreadRenderer(model, self.width, self.height, self.camera)
@@ -292,7 +297,7 @@ class WalkerSimEnv(gym.Env):
             info["variation"] = settings.draw_variation(self.np_random)
             self.sim.configure(self.settings, **info["variation"])
         spec = (options or {}).get("state", self.start_state)
-        state = self.sim.reset(sim.pick_start(spec, self.np_random))
+        state = self.sim.reset(sim.pick_start(spec, self.np_random, self.sim.layout.n_legs))
         body = self.sim.body
         return state, {"torso_x": body.torso_x(), "torso_z": body.torso_z(), **info}
 
@@ -369,8 +374,9 @@ class WalkerSimVectorEnv(gym.vector.VectorEnv):
         self.height = validate.integer(height, "height", 1, model.vis.global_.offheight)
         self.camera = render.check_camera(model, camera)
         self._model_path = sim_settings.get("model_path")
-        self.single_observation_space = spaces.Discrete(table.N_STATES)
-        self.single_action_space = spaces.Discrete(table.N_ACTIONS)
+        first = self.batch.sims[0]
+        self.single_observation_space = spaces.Discrete(first.n_states)
+        self.single_action_space = spaces.Discrete(first.n_actions)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._randoms: list[np.random.Generator | None] = [None] * self.num_envs
@@ -431,7 +437,7 @@ class WalkerSimVectorEnv(gym.vector.VectorEnv):
             )
             return None
         if self._renderer is None:  # the textured scene: the bodies' twins have none
-            textured = load_model(self._model_path)
+            textured = load_model(self._model_path, body=self.settings.body)
             self._renderer = render.ThreadRenderer(textured, self.width, self.height, self.camera)
         return tuple(self._renderer.render(body.data) for body in self.batch.sims)
 

@@ -39,7 +39,8 @@ def stroke(model: mujoco.MjModel) -> float:
     """
     data = mujoco.MjData(model)
     body = Body(model, data)
-    hip, foot = model.body("right_thigh").id, model.geom("right_foot").id
+    leg = body.layout.legs[0]  # the biped's right leg, the hexapod's front left
+    hip, foot = model.body(f"{leg}_thigh").id, model.geom(f"{leg}_foot").id
     offsets, shin_angles = [], []
     for pose in (table.Pose.DOWN_FORWARD, table.Pose.DOWN_BACK):
         targets = poses.pose_targets(pose)
@@ -64,6 +65,7 @@ class StepLog:
         self.slip_speed: list[tuple[float, float]] = []  # m/s, signed, 0 for a foot in the air
         self.penetration: list[float] = []  # m, deepest foot below the floor surface (>= 0)
         self.torso_z: list[float] = []
+        self.tilt: list[float] = []  # rad, the torso's up axis from the vertical (free bodies)
 
     def __call__(self) -> None:
         model, data, body = self.walker.model, self.walker.data, self.walker.body
@@ -82,10 +84,12 @@ class StepLog:
                 slip.append(float(self._velocity[3] - radius * self._velocity[1]))
             else:
                 slip.append(0.0)
-        self.on_floor.append((on_floor[0], on_floor[1]))
-        self.slip_speed.append((slip[0], slip[1]))
+        self.on_floor.append(tuple(on_floor))
+        self.slip_speed.append(tuple(slip))
         self.penetration.append(depth)
         self.torso_z.append(body.torso_z())
+        if body.layout.free:
+            self.tilt.append(body.orientation()[3])
 
     def __len__(self) -> int:
         return len(self.on_floor)
@@ -119,6 +123,10 @@ class TrialFigures:
     torso_z_min: float | None  # m (walks only)
     pushes: PushFigures
     moves: list[MoveFigures] = field(default_factory=list)  # the check's, move by move
+    # The free body's (0 on the biped's rail)
+    tilt_max: float = 0.0  # rad, the torso's largest tilt at any physics step
+    sideways: float = 0.0  # m, the walk's sideways drift, + left (walks only)
+    yaw: float = 0.0  # rad, the walk's heading at its end, + left (walks only)
 
 
 def _watched(walker: WalkerSim, run) -> tuple[object, StepLog]:
@@ -146,8 +154,12 @@ def _push_figures(walker: WalkerSim, log: StepLog, pushes: list[Push]) -> PushFi
     """Every action takes ``walker.n_substeps`` physics steps, and resets take none."""
     dt, length, n = walker.model.opt.timestep, stroke(walker.model), walker.n_substeps
     slip = np.array(log.slip_speed)
+    groups = walker.body.layout.groups  # the feet of each table leg: the biped's one, a tripod's
     nets = [
-        abs(float(slip[push.index * n : (push.index + 1) * n, push.leg].sum() * dt))
+        max(
+            abs(float(slip[push.index * n : (push.index + 1) * n, foot].sum() * dt))
+            for foot in groups[push.leg]
+        )
         for push in pushes
     ]
     paths, peaks = [push.slip for push in pushes], [push.peak_accel for push in pushes]
@@ -264,7 +276,7 @@ def check_trial(walker: WalkerSim) -> TrialFigures:
     Flight is not counted here: a fall lifts both feet by design."""
     rows, log = _watched(walker, lambda: trials.check(walker))
     pushes = [
-        _push(i, row.state, row.action, row.dx, row.peak_accel, row.slip)
+        _push(walker, i, row.state, row.action, row.dx, row.peak_accel, row.slip)
         for i, row in enumerate(rows)
         if row.move is table.Move.FORWARD_PUSH
     ]
@@ -281,14 +293,23 @@ def check_trial(walker: WalkerSim) -> TrialFigures:
         torso_z_min=None,
         pushes=_push_figures(walker, log, pushes),
         moves=move_figures(walker, rows),
+        tilt_max=max(log.tilt, default=0.0),
     )
 
 
 def _push(
-    index: int, state: int, action: int, dx: float, peak: float, slip: tuple[float, float]
+    walker: WalkerSim,
+    index: int,
+    state: int,
+    action: int,
+    dx: float,
+    peak: float,
+    slip: tuple[float, ...],
 ) -> Push:
+    """The push of ``(state, action)``, its slip the most any foot of the pushing leg slid."""
     leg = table.LEG_MOVES[state][action][0]
-    return Push(index, leg, dx, peak, slip[leg])
+    feet = walker.body.layout.groups[leg]
+    return Push(index, leg, dx, peak, max(slip[foot] for foot in feet))
 
 
 def walk_trial(
@@ -301,7 +322,7 @@ def walk_trial(
         walked.states, walked.actions, walked.dx, walked.peak_accel, walked.slip, strict=False
     )
     pushes = [
-        _push(i, *action)
+        _push(walker, i, *action)
         for i, action in enumerate(actions)
         if table.MOVES[action[0]][action[1]] is table.Move.FORWARD_PUSH
     ]
@@ -317,6 +338,9 @@ def walk_trial(
         penetration_max=max(log.penetration),
         torso_z_min=min(log.torso_z),
         pushes=_push_figures(walker, log, pushes),
+        tilt_max=max(log.tilt, default=0.0),
+        sideways=walked.sideways,
+        yaw=walked.yaw,
     )
 
 
@@ -398,13 +422,13 @@ class GaitRun:
     seed: int | None = None
 
 
-def gait_runs(runs: list[GaitRun], nthread: int | None = None) -> list[dict]:
+def gait_runs(runs: list[GaitRun], nthread: int | None = None, body: str = "biped") -> list[dict]:
     """:func:`gait_figures` of every run, all bodies in one :class:`mjwalker.batch.WalkerBatch`
     on ``nthread`` threads (default: the machine's cores): bit-identical to one at a time."""
     if not runs:
         return []
     variations = [run.settings for run in runs]
-    with WalkerBatch(len(runs), nthread=nthread, variations=variations) as bodies:
+    with WalkerBatch(len(runs), nthread=nthread, variations=variations, body=body) as bodies:
         return bodies.each(lambda i, walker: _gait(walker, runs[i].steps, runs[i].seed))
 
 
@@ -490,13 +514,15 @@ def _random_table(runs: list[GaitRun], results: list[dict]) -> dict:
     }
 
 
-def full(variations: int = 20, seed: int = 0, nthread: int | None = None) -> Fidelity:
+def full(
+    variations: int = 20, seed: int = 0, nthread: int | None = None, body: str = "biped"
+) -> Fidelity:
     """Everything: the default body's figures, the timestep convergence, one-setting sweeps and
     ``variations`` seeded random variations, all of them but the first in one batch of bodies
-    on ``nthread`` threads."""
-    report = measure()
+    on ``nthread`` threads; of the biped or the hexapod (``body``)."""
+    report = measure(body=body)
     parts = [convergence_runs(), sweep_runs(), random_runs(variations, seed)]
-    results = iter(gait_runs([run for part in parts for run in part], nthread))
+    results = iter(gait_runs([run for part in parts for run in part], nthread, body))
     converged, swept, drawn = ([next(results) for _ in part] for part in parts)
     return replace(
         report,
@@ -529,6 +555,13 @@ def summary_lines(report: Fidelity) -> list[str]:
         f"margins: the walk's lowest torso is {report.walk_margin * mm:.0f} mm above the fall "
         f"line ({report.fall_height} m), the crouch rests {report.crouch_margin * mm:.0f} mm below",
     ]
+    if walk.tilt_max or check.tilt_max:  # the free body
+        lines.append(
+            f"free body: the walk tilts at most {walk.tilt_max:.3f} rad (the check "
+            f"{check.tilt_max:.3f}), drifts {walk.sideways * mm:+.1f} mm sideways "
+            f"({abs(walk.sideways) / walk.distance:.2%} of the distance) and turns "
+            f"{walk.yaw:+.4f} rad ({abs(walk.yaw) / walk.distance * 10:.4f} rad per 10 m)"
+        )
     lines.append(
         f"every move from rest, at its worst (sound: at most {FLIGHT_LIMIT:.0%} in the air, "
         f"peaks of at most {PEAK_LIMIT:g} x friction x g; falls and the crouch excepted):"
