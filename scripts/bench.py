@@ -251,13 +251,28 @@ def fidelity_against_old(variations: int, nthread: int) -> None:
             new_s, new_out = _timed_cli(root, [*argv, f"{folder}/new", "--threads", str(nthread)])
         finally:
             subprocess.run([*git, "worktree", "remove", "--force", str(old)], check=True)
-    same = _without_times(json.loads(old_out)) == _without_times(json.loads(new_out))
+    before, now = (_without_times(json.loads(out)) for out in (old_out, new_out))
+    # The same work: every variation's, sweep's and halved timestep's figures as before (the
+    # default body's own figures grew and changed with issue 19's slides and soundness).
+    same = all(_kept(before[part], now[part]) for part in ("random", "sweeps", "convergence"))
     report(
         f"fidelity --variations {variations}: now vs before issue 18",
         old_s / new_s,
         1.7,
-        f"{new_s:.0f} s on {nthread} threads vs {old_s:.0f} s; the same JSON: {same}",
+        f"{new_s:.0f} s on {nthread} threads vs {old_s:.0f} s; the variations' figures as "
+        f"before: {same}",
     )
+
+
+def _kept(before: object, now: object) -> bool:
+    """Whether ``now`` holds every figure of ``before`` unchanged (and maybe more)."""
+    if isinstance(before, dict):
+        return isinstance(now, dict) and all(
+            key in now and _kept(value, now[key]) for key, value in before.items()
+        )
+    if isinstance(before, list):
+        return isinstance(now, list) and len(before) == len(now) and all(map(_kept, before, now))
+    return before == now
 
 
 def _timed_cli(checkout: Path, argv: list[str]) -> tuple[float, str]:
