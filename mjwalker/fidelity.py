@@ -211,6 +211,11 @@ def sound(flight: float, peak_accel: float, walker: WalkerSim) -> bool:
     return flight <= FLIGHT_LIMIT and peak_accel <= PEAK_LIMIT * friction_g(walker)
 
 
+def walk_is_sound(walked: trials.WalkReport, walker: WalkerSim) -> bool:
+    """Whether a gait walked on ``walker`` meets the soundness targets and never fell."""
+    return sound(walked.flight_fraction, walked.peak, walker) and not walked.falls
+
+
 def move_figures(walker: WalkerSim, rows: list[trials.CheckRow]) -> list[MoveFigures]:
     """Each move's figures over the check's pairs from standing states, and the crouch's."""
     groups: dict[str, list[trials.CheckRow]] = {}
@@ -265,7 +270,7 @@ def gait_soundness(walker: WalkerSim, steps: int = EVALUATION_STEPS) -> list[Gai
                 flight=walked.flight_fraction,
                 peak_accel=walked.peak,
                 falls=walked.falls,
-                sound=sound(walked.flight_fraction, walked.peak, walker) and not walked.falls,
+                sound=walk_is_sound(walked, walker),
             )
         )
     return judged

@@ -51,7 +51,8 @@ def _known_gaits() -> dict[frozenset[tuple[int, int]], str]:
 
 
 KNOWN_GAITS = _known_gaits()
-TABLE_GAIT = _pairs(_solved("walk", WALK_START).cycle, _solved("walk", WALK_START).actions)
+_WALK = _solved("walk", WALK_START)
+TABLE_GAIT = _pairs(_WALK.cycle, _WALK.actions)
 
 
 def gait_name(gait: solvers.Gait) -> str:

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import collections
 import csv
+import functools
 import itertools
 import os
 import time
@@ -22,9 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-from mjwalker import files, gaits, learning, solvers, table, trials
+from mjwalker import fidelity, files, gaits, learning, solvers, table, trials
 from mjwalker.batch import WalkerBatch
 from mjwalker.settings import EVALUATION_STEPS, SIM_Q_SETTINGS, QSettings, SimSettings
+from mjwalker.sim import WalkerSim
 
 
 def walk_speed(policy, cache: trials.GaitCache | None = None) -> tuple[float, int]:
@@ -283,14 +285,14 @@ def faster_gait_search(out: Path, reference: float) -> list[str]:
     ]
 
 
+@functools.cache
+def default_body() -> WalkerSim:
+    """The body whose floor soundness is judged on (friction x g)."""
+    return WalkerSim()
+
+
 ENERGY_WEIGHTS = [0.0, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05]  # reward per J of actuator work
 FLIGHT_WEIGHTS = [0.0, 0.1, 0.3, 1.0]  # reward per action spent wholly in the air
-
-
-def sound(walked: trials.WalkReport) -> bool:
-    """The soundness targets on a walked gait: at most 1% in the air, torso peaks of at most
-    1.5 x friction x g, no fall."""
-    return walked.flight_fraction <= 0.01 and walked.peak <= 1.5 * 9.81 and walked.falls == 0
 
 
 def learnt_row(name: str, weight: float, learner: str, seed, learnt) -> list:
@@ -307,7 +309,7 @@ def learnt_row(name: str, weight: float, learner: str, seed, learnt) -> list:
         round(walked.flight_fraction, 4),
         round(walked.peak, 3),
         walked.falls,
-        sound(walked),
+        fidelity.walk_is_sound(walked, default_body()),
     ]
 
 
