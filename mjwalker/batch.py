@@ -224,10 +224,20 @@ class WalkerBatch:
     def _each(self, call: Callable[[int], T]) -> list[T]:
         """``call(i)`` for every body, on the pool; every call completes, then the first error
         is raised, naming its body."""
+        outcomes: list = [None] * self.n
+        bodies = iter(range(self.n))  # shared: each worker takes the next body left
+
+        def work() -> None:
+            for i in bodies:
+                outcomes[i] = _outcome(call, i)
+
         if self._pool is None:
-            outcomes = [_outcome(call, i) for i in range(self.n)]
+            work()
         else:
-            outcomes = list(self._pool.map(lambda i: _outcome(call, i), range(self.n)))
+            # One task per thread, not per body: a future per body wakes this thread (and
+            # takes Python's lock) once per body, which costs the threads 3-5% of their time.
+            for worker in [self._pool.submit(work) for _ in range(self.nthread)]:
+                worker.result()
         for i, (error, _) in enumerate(outcomes):
             if error is not None:
                 raise type(error)(f"body {i}: {error}") from None
