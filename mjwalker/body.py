@@ -101,6 +101,7 @@ class Layout:
     groups: tuple[tuple[int, ...], ...]  # the physical legs (indices into legs) of each table leg
     free: bool  # a free joint "root" (the hexapod), else the planar rail rootx, rootz
     sensors: tuple[str, ...]
+    leg_names: tuple[str, ...]  # the table legs', in order: "right", "left"; "tripod_a", ...
 
     @property
     def n_legs(self) -> int:
@@ -171,7 +172,7 @@ def _tables(n_legs: int) -> tuple:
     return _TABLES[n_legs]
 
 
-BIPED = Layout("biped", "scene.xml", LEGS, ((0,), (1,)), False, tuple(SENSORS))
+BIPED = Layout("biped", "scene.xml", LEGS, ((0,), (1,)), False, tuple(SENSORS), table.LEG_NAMES)
 HEXAPOD = Layout(
     "hexapod",
     "hexapod_scene.xml",
@@ -179,6 +180,7 @@ HEXAPOD = Layout(
     tuple(tuple(hexapod.LEGS.index(leg) for leg in tripod) for tripod in hexapod.TRIPODS),
     True,
     tuple(hexapod.sensor_names()),
+    hexapod.TRIPOD_NAMES,
 )
 # Stage 2: the hexapod with each leg its own leg of the table (4096 states, 12 actions).
 HEXAPOD_LEGS = Layout(
@@ -188,6 +190,7 @@ HEXAPOD_LEGS = Layout(
     tuple((leg,) for leg in range(len(hexapod.LEGS))),
     True,
     HEXAPOD.sensors,
+    hexapod.LEGS,
 )
 LAYOUTS = {layout.name: layout for layout in (BIPED, HEXAPOD, HEXAPOD_LEGS)}
 

@@ -51,16 +51,21 @@ def _emit(args: argparse.Namespace, payload: dict[str, Any], report: Callable[[]
     print(json.dumps(payload, indent=2) if args.json else report())
 
 
-def _policy_table(policy: Sequence[int], value: Sequence[float] | None = None) -> str:
-    lines = [
-        "state  right          left           action  move"
-        + ("           value" if value is not None else "")
-    ]
+def _policy_table(
+    policy: Sequence[int],
+    value: Sequence[float] | None = None,
+    leg_names: Sequence[str] = table.LEG_NAMES,
+) -> str:
+    """One line per state: each table leg's pose (columns named by the body's ``leg_names``:
+    the biped's legs, the hexapod's tripods), the action, its move and the state's value."""
+    legs = "".join(f"{name:<15}" for name in leg_names)
+    lines = [f"state  {legs}action  move" + ("           value" if value is not None else "")]
+    n_legs = len(leg_names)
     for state, action in enumerate(policy):
-        right, left = table.decode(state)
+        cells = "".join(f"{pose.label:<13}  " for pose in table.decode(state, n_legs))
         line = (
-            f"{state:>5}  {right.label:<13}  {left.label:<13}  {action:>6}  "
-            f"{table.classify(state, action).value:<13}"
+            f"{state:>5}  {cells}{action:>6}  "
+            f"{table.classify(state, action, n_legs).value:<13}"
         )
         if value is not None:
             line += f"  {value[state]:>6.3f}"
@@ -237,6 +242,7 @@ def _learn_table(args: argparse.Namespace, q: QSettings) -> int:
 
 def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
     from mjwalker import learning
+    from mjwalker.body import layout
 
     with _progress(q.steps, "Q-learning in the sim", args.method == "q") as bar:
         learnt = learning.learn_in_sim(
@@ -275,7 +281,7 @@ def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
         bodies = f" of {learnt.bodies} bodies" if learnt.bodies > 1 else ""
         lines = [
             f"{how} in the sim: {learnt.steps} sim transitions{bodies} in {learnt.wall_s:.2f} s",
-            _policy_table(learnt.policy),
+            _policy_table(learnt.policy, leg_names=layout(args.body).leg_names),
             "",
             _gait_report(learnt.gait),
             "",

@@ -204,11 +204,17 @@ def compare(run: ProbeRun, derived: StaticsTable) -> dict:
 
 
 def identified(run: ProbeRun) -> tuple[np.ndarray, np.ndarray]:
-    """The (4096, 12) next states and rewards the probes measured (every pair probed)."""
+    """The (4096, 12) next states and rewards the probes measured (every pair probed).
+
+    A state the body cannot stand in is where a walk ends, as a Gymnasium episode ends on a fall:
+    it is absorbing, with no reward. Its probes measure nothing of walking: the body is still
+    tipping over from the settling when the action starts, and the hips that the tumble carries
+    0.18 m along would make lying on one's side the fastest gait."""
     n_states, n_actions = HEXAPOD_LEGS.n_states, HEXAPOD_LEGS.n_actions
-    trans = np.zeros((n_states, n_actions), dtype=int)
+    trans = np.tile(np.arange(n_states)[:, None], (1, n_actions))
     rew = np.zeros((n_states, n_actions))
     for p in run.probes:
-        trans[p.state, p.action] = p.next_state
-        rew[p.state, p.action] = p.reward
+        if p.stood:
+            trans[p.state, p.action] = p.next_state
+            rew[p.state, p.action] = p.reward
     return trans, rew

@@ -144,12 +144,16 @@ def test_body_reads_orientation_from_the_free_root():
 # -- the check and the walk ------------------------------------------------------------------------
 
 
-def test_check_agrees_64_of_64_and_falls_exactly_at_the_tables_fall_pairs(checked):
+def test_check_agrees_64_of_64_and_falls_exactly_at_the_tables_fall_pairs(walker, checked):
     assert trials.agreement(checked) == table.N_STATES * table.N_ACTIONS
     assert trials.falls_as_table(checked)
     assert not any(row.split for row in checked)
-    # every standing move of the check is sound: no flight
+    # every standing move of the check is sound (no flight, no jolt: falls and the crouch are
+    # excepted, as on the biped), the backward pushes too
     assert max(row.flight for row in checked if row.move is not table.Move.FALL) == 0.0
+    moves = fidelity.move_figures(walker, checked)
+    assert all(move.sound for move in moves if move.sound is not None)
+    assert {move.move for move in moves if move.sound} >= {"forward push", "backward push"}
 
 
 def test_the_tripod_walk_holds_its_targets(walker, walked):
@@ -302,3 +306,14 @@ def test_walks_take_a_policy_of_the_bodys_own_table():
     assert walked.agree == 1 and walked.falls == 0
     with pytest.raises(InvalidArgumentError, match="4096 actions"):
         trials.walk(walker, [0] * 16, 1, standing)
+
+
+def test_learning_in_the_sim_names_the_tripods_and_walks_the_hexapod(capsys):
+    code = cli.main(["learn", "--env", "sim", "--method", "model", "--body", "hexapod"])
+    out = capsys.readouterr().out
+    assert code == 0
+    header = next(line for line in out.splitlines() if line.startswith("state "))
+    assert header.split()[:3] == ["state", "tripod_a", "tripod_b"]
+    assert "right" not in header and "left" not in header
+    learnt = next(line for line in out.splitlines() if line.startswith("learnt: "))
+    assert " 0 falls" in learnt and "0.0% in the air" in learnt

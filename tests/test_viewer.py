@@ -67,9 +67,11 @@ def screenshot(display):
     return np.asarray(ImageGrab.grab(xdisplay=display).convert("RGB"))
 
 
-def leg_mask(image, geom):
-    """Pixels of the colour of ``geom`` (its hue, saturated) as models/walker.xml gives it."""
-    hue, saturation, _ = colorsys.rgb_to_hsv(*body.load_model().geom(geom).rgba[:3])
+def leg_mask(image, geom, of="biped"):
+    """Pixels of the colour of ``geom`` (its hue, saturated) as the model of body ``of`` gives
+    it."""
+    rgba = body.load_model(body=of, textures=False).geom(geom).rgba
+    hue, saturation, _ = colorsys.rgb_to_hsv(*rgba[:3])
     hsv = np.asarray(Image.fromarray(image).convert("HSV"), dtype=float) / 255
     distance = np.abs(hsv[..., 0] - hue)
     distance = np.minimum(distance, 1 - distance)  # hue is an angle
@@ -90,6 +92,28 @@ def test_view_shows_the_robot_walking(display):
         assert leg_mask(shot, "left_thigh").sum() > 200  # the left leg, blue
     # the legs moved between the two screenshots (not only the overlay's numbers)
     assert (leg_mask(first, "right_thigh") != leg_mask(second, "right_thigh")).sum() > 100
+    actions, falls, distance = re.search(
+        r"(\d+) actions in [\d.]+ s, (\d+) falls, ([+-][\d.]+) m walked", out
+    ).groups()
+    assert int(actions) > 0 and int(falls) == 0 and float(distance) > 0
+
+
+@needs_x
+def test_view_shows_the_hexapod_walking_from_its_3d_camera(display):
+    viewer = start_view(display, "--body", "hexapod", "--seconds", "3")
+    time.sleep(0.7)
+    first = screenshot(display)
+    time.sleep(1.0)
+    second = screenshot(display)
+    out, err = viewer.communicate(timeout=60)
+    assert viewer.returncode == 0, err
+    # The camera tracks the body from behind, right and above: both tripods in view, tripod A
+    # red and tripod B blue (the sky and the torso are blue too, but paler).
+    for shot in (first, second):
+        assert leg_mask(shot, "front_left_thigh", "hexapod").sum() > 200  # tripod A
+        assert leg_mask(shot, "front_right_thigh", "hexapod").sum() > 200  # tripod B
+    mask = leg_mask(first, "front_left_thigh", "hexapod")
+    assert (mask != leg_mask(second, "front_left_thigh", "hexapod")).sum() > 100
     actions, falls, distance = re.search(
         r"(\d+) actions in [\d.]+ s, (\d+) falls, ([+-][\d.]+) m walked", out
     ).groups()
