@@ -37,19 +37,79 @@ def stroke(model: mujoco.MjModel) -> float:
     offset from the foot centre is read off the model's kinematics; a sphere foot also rolls, which
     carries the hip a further ``radius x`` the shin's rotation.
     """
+    forward, back = (poses.pose_targets(p) for p in (table.Pose.DOWN_FORWARD, table.Pose.DOWN_BACK))
+    return leg_travel(model, 0, forward, back)  # the biped's right leg, the hexapod's front left
+
+
+def leg_travel(model: mujoco.MjModel, leg: int, before: np.ndarray, after: np.ndarray) -> float:
+    """How far forward (m) physical leg ``leg``'s ``(hip, knee)`` angles going from ``before`` to
+    ``after`` carry its hip over a foot that rolls without slipping (:func:`stroke`'s kinematics,
+    for any two joint readings)."""
     data = mujoco.MjData(model)
     body = Body(model, data)
-    leg = body.layout.legs[0]  # the biped's right leg, the hexapod's front left
-    hip, foot = model.body(f"{leg}_thigh").id, model.geom(f"{leg}_foot").id
+    name = body.layout.legs[leg]
+    hip, foot = model.body(f"{name}_thigh").id, model.geom(f"{name}_foot").id
     offsets, shin_angles = [], []
-    for pose in (table.Pose.DOWN_FORWARD, table.Pose.DOWN_BACK):
-        targets = poses.pose_targets(pose)
-        data.qpos[body.leg_qpos[:2]] = targets
+    for angles in (before, after):
+        data.qpos[body.leg_qpos[2 * leg : 2 * leg + 2]] = angles
         mujoco.mj_kinematics(model, data)
         offsets.append(data.xpos[hip, 0] - data.geom_xpos[foot, 0])
-        shin_angles.append(sum(targets))  # the shin's pitch: hip angle plus knee angle
+        shin_angles.append(sum(angles))  # the shin's pitch: hip angle plus knee angle
     radius = model.geom_size[foot, 0]
     return float(offsets[1] - offsets[0] + radius * (shin_angles[0] - shin_angles[1]))
+
+
+@dataclass(frozen=True)
+class PushAccount:
+    """Where a forward push from rest took the hips, against what the pushing legs measured: the
+    hips' travel over each foot from its joint readings before and after (:func:`leg_travel`) and
+    each foot's slip. Whatever of ``dx`` these leave unexplained (``residual``) is flight, the
+    torso's tilt or sliding the readings missed."""
+
+    state: int
+    action: int
+    dx: float  # m, the torso's displacement
+    travel: float  # m, the pushing legs' mean leg_travel from their measured joint angles
+    slip: float  # m, their feet's mean net contact-point displacement, + forward
+    tilt: float  # rad, the torso's after the push
+
+    @property
+    def residual(self) -> float:
+        """m: ``dx`` less the legs' travel and their feet's slip."""
+        return self.dx - self.travel - self.slip
+
+
+def push_account(walker: WalkerSim, state: int, action: int) -> PushAccount:
+    """Take the push ``(state, action)`` from rest and account for its displacement."""
+    body, model = walker.body, walker.model
+    legs = body.layout.groups[table.LEG_MOVES[state][action][0]]
+    walker.reset(state)
+    before, x0 = body.joint_angles(), body.torso_x()
+    feet0 = walker.data.geom_xpos[body.feet[list(legs)], 0].copy()
+    walker.go(action)
+    after = body.joint_angles()
+    feet1 = walker.data.geom_xpos[body.feet[list(legs)], 0]
+    travel, slip = [], []
+    for leg, start, end in zip(legs, feet0, feet1, strict=True):
+        angles = slice(2 * leg, 2 * leg + 2)
+        travel.append(leg_travel(model, leg, before[angles], after[angles]))
+        # the foot centre's own roll is radius x the shin's rotation; the rest is slip
+        rolled = poses.FOOT_RADIUS * (before[angles].sum() - after[angles].sum())
+        slip.append(end - start - rolled)
+    tilt = body.orientation()[3]
+    return PushAccount(
+        state, action, body.torso_x() - x0, float(np.mean(travel)), float(np.mean(slip)), tilt
+    )
+
+
+def push_accounts(walker: WalkerSim) -> list[PushAccount]:
+    """Every forward push of the table from rest, accounted for (:func:`push_account`)."""
+    return [
+        push_account(walker, state, action)
+        for state in range(table.N_STATES)
+        for action in range(table.N_ACTIONS)
+        if table.MOVES[state][action] is table.Move.FORWARD_PUSH
+    ]
 
 
 class StepLog:
@@ -369,6 +429,7 @@ class Fidelity:
     walk_margin: float  # m, lowest torso height of the walk above the fall line
     crouch_margin: float  # m, crouch rest height below the fall line
     gaits: list[GaitSoundness] = field(default_factory=list)
+    push_accounts: list[PushAccount] = field(default_factory=list)  # the check's pushes
     convergence: list[dict] = field(default_factory=list)
     sweeps: dict[str, list[dict]] = field(default_factory=dict)
     random: dict = field(default_factory=dict)
@@ -395,6 +456,7 @@ def measure(**settings: object) -> Fidelity:
         walk_margin=walked.torso_z_min - FALL_HEIGHT,
         crouch_margin=FALL_HEIGHT - crouch,
         gaits=gait_soundness(walker),
+        push_accounts=push_accounts(walker),
     )
 
 
@@ -537,6 +599,20 @@ def full(
     )
 
 
+def _account_lines(report: Fidelity) -> list[str]:
+    """The check's push from rest that its legs' readings explain least."""
+    if not report.push_accounts:
+        return []
+    push = max(report.push_accounts, key=lambda account: abs(account.residual))
+    mm = 1000.0
+    return [
+        f"  its worst accounted ({push.state}, {push.action}): {push.dx * mm:.1f} mm = the legs' "
+        f"measured travel {push.travel * mm:.1f} mm ({push.travel / report.stroke:.3f} x the "
+        f"stroke) {push.slip * mm:+.1f} mm of foot slip {push.residual * mm:+.1f} mm unexplained "
+        f"(tilt {push.tilt:.4f} rad)"
+    ]
+
+
 def summary_lines(report: Fidelity) -> list[str]:
     """The figures as a human report."""
     check, walk = report.check, report.walk
@@ -547,6 +623,7 @@ def summary_lines(report: Fidelity) -> list[str]:
         f"check from rest: {check.agree}/{check.steps} agree, falls "
         f"{'exactly the table' if check.falls_as_table else 'NOT the table'}'s "
         f"{check.falls}, a push moves {check.pushes.stroke_ratio_mean:.3f} x the stroke",
+        *_account_lines(report),
         f"walk: {walk.agree}/{walk.steps} agree, {walk.falls} falls, "
         f"{walk.speed:.4f} m/s, {walk.distance / walk.pushes.count / report.stroke:.3f} x the "
         f"stroke per push ({walk.pushes.stroke_ratio_mean:.3f} x during the pushes)",

@@ -26,6 +26,24 @@ def test_stroke_is_the_hip_travel_over_a_fixed_rolling_foot():
     assert fidelity.stroke(body.load_model()) == pytest.approx(expected, rel=1e-9)
 
 
+@pytest.mark.parametrize("name", ["biped", "hexapod"])
+def test_every_push_from_rest_goes_as_far_as_its_legs_readings_say(name):
+    walker = sim.WalkerSim(body=name)
+    length = fidelity.stroke(walker.model)
+    forward, back = (poses.pose_targets(p) for p in (table.Pose.DOWN_FORWARD, table.Pose.DOWN_BACK))
+    for leg in range(len(walker.body.layout.legs)):  # every leg's targets travel one stroke
+        assert fidelity.leg_travel(walker.model, leg, forward, back) == pytest.approx(length)
+    accounts = fidelity.push_accounts(walker)
+    assert [(push.state, push.action) for push in accounts] == [(7, 1), (11, 1), (13, 3), (14, 3)]
+    for push in accounts:
+        # The servos carry the joints past their targets' difference (up to 2.5%); the hips go
+        # where the joints took them over feet that barely slip, the tilt (hexapod) aside.
+        assert 0.98 * length <= push.travel <= 1.025 * length
+        assert abs(push.slip) <= 0.005 * length
+        assert abs(push.residual) <= 0.25 * MM + 0.5 * push.tilt  # m: hips 0.49 m up
+        assert push.dx <= 1.025 * length
+
+
 def test_pushes_move_the_body_as_far_as_the_leg_carries_it(measured):
     walk, check = measured.walk, measured.check
     assert check.pushes.count == 4 and walk.pushes.count == 40
