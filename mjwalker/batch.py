@@ -20,7 +20,7 @@ from __future__ import annotations
 import os
 import threading
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, TypeVar
@@ -236,7 +236,9 @@ class WalkerBatch:
         else:
             # One task per thread, not per body: a future per body wakes this thread (and
             # takes Python's lock) once per body, which costs the threads 3-5% of their time.
-            for worker in [self._pool.submit(work) for _ in range(self.nthread)]:
+            workers = [self._pool.submit(work) for _ in range(self.nthread)]
+            wait(workers)  # every body is done before anything is raised
+            for worker in workers:
                 worker.result()
         for i, (error, _) in enumerate(outcomes):
             if error is not None:

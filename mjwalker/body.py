@@ -47,7 +47,7 @@ from mjwalker.settings import SimSettings
 # torso's underside is at its origin, so a torso touching the floor is always below this too.
 FALL_HEIGHT = 0.42
 # rad, the torso's tilt (its up axis from the vertical) past which a free body is down. The
-# hexapod's tripod walk tilts it at most 0.035 rad, a crouch on its bent legs under 0.01 rad;
+# hexapod's tripod walk tilts it at most 0.005 rad, a crouch on its bent legs under 0.01 rad;
 # one leg at a time, a body whose centre of mass leaves its support tips until a raised foot or
 # knee catches it, at 0.1 rad or more (README: Beyond the rail). The biped's rail holds it level.
 FALL_TILT = 0.1
