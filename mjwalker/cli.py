@@ -74,8 +74,10 @@ def _policy_table(
 
 
 def _gait_report(gait: solvers.Gait) -> str:
+    # A gait learnt in the sim has no reward matrix to rate it by (nan): its walk says how it does.
+    rate = f", {gait.reward_per_step:.3f} reward/step" if np.isfinite(gait.reward_per_step) else ""
     return (
-        f"gait cycle ({len(gait.cycle)} steps, {gait.reward_per_step:.3f} reward/step): "
+        f"gait cycle ({len(gait.cycle)} steps{rate}): "
         + " -> ".join(map(str, gait.cycle))
         + "\n"
         + cartoon.strip(gait.cycle + gait.cycle[:1], gait.actions)
