@@ -14,6 +14,7 @@ physics (friction, masses, servo stiffness, slope, sensor noise) and see what st
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -586,10 +587,14 @@ def full(
 ) -> Fidelity:
     """Everything: the default body's figures, the timestep convergence, one-setting sweeps and
     ``variations`` seeded random variations, all of them but the first in one batch of bodies
-    on ``nthread`` threads; of the biped or the hexapod (``body``)."""
-    report = measure(body=body)
+    on ``nthread`` threads; of the biped or the hexapod (``body``). The default body is
+    measured on a thread of its own meanwhile: watched step by step, it is mostly Python, which
+    would otherwise leave the other cores idle for its few seconds."""
     parts = [convergence_runs(), sweep_runs(), random_runs(variations, seed)]
-    results = iter(gait_runs([run for part in parts for run in part], nthread, body))
+    with ThreadPoolExecutor(1) as aside:
+        measured = aside.submit(measure, body=body)
+        results = iter(gait_runs([run for part in parts for run in part], nthread, body))
+        report = measured.result()
     converged, swept, drawn = ([next(results) for _ in part] for part in parts)
     return replace(
         report,
