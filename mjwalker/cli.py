@@ -63,10 +63,7 @@ def _policy_table(
     n_legs = len(leg_names)
     for state, action in enumerate(policy):
         cells = "".join(f"{pose.label:<13}  " for pose in table.decode(state, n_legs))
-        line = (
-            f"{state:>5}  {cells}{action:>6}  "
-            f"{table.classify(state, action, n_legs).value:<13}"
-        )
+        line = f"{state:>5}  {cells}{action:>6}  {table.classify(state, action, n_legs).value:<13}"
         if value is not None:
             line += f"  {value[state]:>6.3f}"
         lines.append(line)

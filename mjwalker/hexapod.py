@@ -142,12 +142,13 @@ _HEADER = """\
 
   A torso on a free joint (nothing holds it up but its feet) and six copies of the biped's leg
   (models/walker.xml): hips at x = {front:g}, {middle:g}, {rear:g} m and y = +-{front_y:g} (front),
-  +-{middle_y:g} (middle, on a cross bar), +-{rear_y:g} m (rear), so that a tripod does not tip as a push ends and
-  no two feet lie point-symmetrically about the centre of mass (mjwalker.hexapod says why),
-  each leg a hip pitch hinge and a knee hinge driven by position actuators, its plane splayed
-  {splay:g} rad outward. Lengths in metres, masses in kg, angles in radians. Hinge axes point
-  along the leg frame's -y, so a positive hip angle swings the leg forward (+x, the way the robot
-  faces) and a negative knee angle folds the shin back, as on the biped.
+  +-{middle_y:g} (middle, on a cross bar), +-{rear_y:g} m (rear), so that a tripod does not tip
+  as a push ends and no two feet lie point-symmetrically about the centre of mass
+  (mjwalker.hexapod says why), each leg a hip pitch hinge and a knee hinge driven by position
+  actuators, its plane splayed {splay:g} rad outward. Lengths in metres, masses in kg, angles in
+  radians. Hinge axes point along the leg frame's -y, so a positive hip angle swings the leg
+  forward (+x, the way the robot faces) and a negative knee angle folds the shin back, as on the
+  biped.
 
   The legs move in two tripods, A ({tripod_a}) and B ({tripod_b}): each tripod is one leg of
   the lab's table (mjwalker.hexapod). Contact, servos and timestep are the biped's, chosen by

@@ -3,12 +3,13 @@
 
   A torso on a free joint (nothing holds it up but its feet) and six copies of the biped's leg
   (models/walker.xml): hips at x = 0.6, 0, -0.6 m and y = +-0.1 (front),
-  +-0.3 (middle, on a cross bar), +-0.2 m (rear), so that a tripod does not tip as a push ends and
-  no two feet lie point-symmetrically about the centre of mass (mjwalker.hexapod says why),
-  each leg a hip pitch hinge and a knee hinge driven by position actuators, its plane splayed
-  0.15 rad outward. Lengths in metres, masses in kg, angles in radians. Hinge axes point
-  along the leg frame's -y, so a positive hip angle swings the leg forward (+x, the way the robot
-  faces) and a negative knee angle folds the shin back, as on the biped.
+  +-0.3 (middle, on a cross bar), +-0.2 m (rear), so that a tripod does not tip
+  as a push ends and no two feet lie point-symmetrically about the centre of mass
+  (mjwalker.hexapod says why), each leg a hip pitch hinge and a knee hinge driven by position
+  actuators, its plane splayed 0.15 rad outward. Lengths in metres, masses in kg, angles in
+  radians. Hinge axes point along the leg frame's -y, so a positive hip angle swings the leg
+  forward (+x, the way the robot faces) and a negative knee angle folds the shin back, as on the
+  biped.
 
   The legs move in two tripods, A (front_left, middle_right, rear_left) and B (front_right, middle_left, rear_right): each tripod is one leg of
   the lab's table (mjwalker.hexapod). Contact, servos and timestep are the biped's, chosen by

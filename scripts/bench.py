@@ -184,6 +184,7 @@ def many_bodies(actions: int, repeats: int, bodies: int = 64) -> None:
         1.8,
         f"{actions * bodies / two_time:.0f} vs {actions * bodies / one_time:.0f} actions/s",
     )
+    rollout_ceiling(repeats, bodies)
     per_sim = resident_growth("[sim.WalkerSim() for _ in range(20)]") / 20
     batch_mb = resident_growth("WalkerBatch(1000, nthread=2, seed=0).go([1] * 1000)")
     report(
@@ -192,6 +193,43 @@ def many_bodies(actions: int, repeats: int, bodies: int = 64) -> None:
         1.0,
         f"1000 bodies in {batch_mb:.0f} MB ({batch_mb:.0f} kB each, {per_sim:.1f} MB a sim: "
         f"{per_sim * 1000 / batch_mb:.0f}x less), resident, in a fresh process",
+    )
+
+
+def rollout_ceiling(repeats: int, bodies: int) -> None:
+    """What MuJoCo alone gets from a second thread on such actions: one ``mujoco.rollout`` call
+    stepping ``bodies`` pushes and swings from rest (their controls and sensors as the batch's),
+    on 2 threads against 1; the batch's own ratio is measured against this."""
+    import mujoco
+    from mujoco import rollout
+
+    from mjwalker.body import Body, action_controls, load_model
+
+    model = load_model(textures=False)
+    body = Body(model, mujoco.MjData(model))
+    walker = sim.WalkerSim()
+    walker.reset(1)
+    full = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    start = np.empty(mujoco.mj_stateSize(model, full))
+    mujoco.mj_getState(model, walker.data, start, full)
+    starts = np.tile(start, (bodies, 1))
+    body.data.ctrl[:] = walker.data.ctrl
+    controls = np.stack([action_controls(body, 1, i % 4, walker.steps) for i in range(bodies)])
+    log = np.empty((bodies, walker.steps.total, model.nsensordata))
+    runners = {n: rollout.Rollout(nthread=n) for n in (1, 2)}
+
+    def run(n: int) -> Callable[[], None]:
+        datas = [mujoco.MjData(model) for _ in range(n)]
+        return lambda: runners[n].rollout(
+            [model] * bodies, datas, starts, controls, nstep=walker.steps.total, sensordata=log
+        )
+
+    one, two = median_times(run(1), run(2), repeats, time.perf_counter)
+    report(
+        f"mujoco.rollout of {bodies} such actions: 2 threads vs 1",
+        one / two,
+        None,
+        f"{bodies / two:.0f} vs {bodies / one:.0f} actions/s: MuJoCo's own thread scaling here",
     )
 
 
