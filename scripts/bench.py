@@ -4,12 +4,13 @@
   mj_step on the same model and data for the same physics steps and controls, with no Python
   work between control updates;
 - batched probing with mujoco.rollout on 2 threads against 1;
-- many bodies: a WalkerBatch of 64 on 2 threads against 1, the memory of 1000 bodies against
+- many bodies: a WalkerBatch of 64 on 2 threads against 1 (and one mujoco.rollout call of the
+  same actions on 2 threads against 1, MuJoCo's own scaling), the memory of 1000 bodies against
   WalkerSims', fidelity's random variations in one batch on 2 threads against 1, and the native
   vector env against Gymnasium's SyncVectorEnv and AsyncVectorEnv over WalkerSim-v0, and
   ``fidelity --variations 100`` against the code before issue 18 (commit PRE_BATCH, checked out
-  in a temporary git worktree: only in a git checkout, and only without --quick), its JSON
-  checked equal;
+  in a temporary git worktree: only in a git checkout, and only without --quick; three rounds
+  in turns), its JSON checked equal;
 - policy iteration and Q-learning on the table against pymdptoolbox and the lab's pure-Python way;
 - offscreen rendering against MuJoCo's default Renderer settings;
 - how cost grows: 1, 2 and 4 sims stepped together, and the solvers on random MDPs of 256 and
@@ -269,8 +270,10 @@ PRE_BATCH = "5046b4b"  # main just before issue 18 (native stepping, WalkerBatch
 WALL_KEYS = {"wall_s", "seconds_wall", "elapsed_s"}  # wall-clock figures (as snapshot.py)
 
 
-def fidelity_against_old(variations: int, nthread: int) -> None:
-    """``mjwalker fidelity --variations N --json`` here and at PRE_BATCH, timed in turns."""
+def fidelity_against_old(variations: int, nthread: int, rounds: int = 3) -> None:
+    """``mjwalker fidelity --variations N --json`` here and at PRE_BATCH, timed in turns
+    ``rounds`` times (medians): the code before is one thread, which a second job on the
+    machine barely slows, the code now is two."""
     root = Path(__file__).resolve().parent.parent
     if not (root / ".git").exists():
         print("fidelity vs the code before issue 18: skipped (not a git checkout)")
@@ -285,10 +288,18 @@ def fidelity_against_old(variations: int, nthread: int) -> None:
         )
         try:
             argv = ["fidelity", "--variations", str(variations), "--json", "--out-dir"]
-            old_s, old_out = _timed_cli(old, [*argv, f"{folder}/old"])
-            new_s, new_out = _timed_cli(root, [*argv, f"{folder}/new", "--threads", str(nthread)])
+            runs = [  # in turns, so that both meet the same machine load
+                (
+                    _timed_cli(old, [*argv, f"{folder}/old"]),
+                    _timed_cli(root, [*argv, f"{folder}/new", "--threads", str(nthread)]),
+                )
+                for _ in range(rounds)
+            ]
         finally:
             subprocess.run([*git, "worktree", "remove", "--force", str(old)], check=True)
+    old_s = statistics.median(old_run[0] for old_run, _ in runs)
+    new_s = statistics.median(new_run[0] for _, new_run in runs)
+    (_, old_out), (_, new_out) = runs[0]
     before, now = (_without_times(json.loads(out)) for out in (old_out, new_out))
     # The same work: every variation's, sweep's and halved timestep's figures as before (the
     # default body's own figures grew and changed with issue 19's slides and soundness).
@@ -297,8 +308,8 @@ def fidelity_against_old(variations: int, nthread: int) -> None:
         f"fidelity --variations {variations}: now vs before issue 18",
         old_s / new_s,
         1.7,
-        f"{new_s:.0f} s on {nthread} threads vs {old_s:.0f} s; the variations' figures as "
-        f"before: {same}",
+        f"{new_s:.0f} s on {nthread} threads vs {old_s:.0f} s (medians of {rounds} in turns); the "
+        f"variations' figures as before: {same}",
     )
 
 
