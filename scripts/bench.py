@@ -252,12 +252,16 @@ def resident_growth(statement: str) -> float:
     return float(done.stdout.split()[-1])
 
 
-def fidelity_batch(variations: int) -> None:
+def fidelity_batch(variations: int, rounds: int) -> None:
     from mjwalker import fidelity
 
     runs = fidelity.random_runs(variations)
-    one = median_time(lambda: fidelity.gait_runs(runs, nthread=1), 1, time.perf_counter)
-    two = median_time(lambda: fidelity.gait_runs(runs, nthread=2), 1, time.perf_counter)
+    one, two = median_times(
+        lambda: fidelity.gait_runs(runs, nthread=1),
+        lambda: fidelity.gait_runs(runs, nthread=2),
+        rounds,
+        time.perf_counter,
+    )
     report(
         f"fidelity: {variations} variations, 2 threads vs 1",
         one / two,
@@ -535,7 +539,7 @@ def main() -> None:
     sim_loop(transitions, repeats)
     batched_probing(repeats)
     many_bodies(max(2, transitions // 60), repeats)
-    fidelity_batch(4 if args.quick else 20)
+    fidelity_batch(*((4, 1) if args.quick else (20, 3)))
     vector_env(max(2, transitions // 20), repeats)
     if not args.quick:
         fidelity_against_old(100, args.threads)
