@@ -28,8 +28,8 @@ from mjwalker import hexapod, poses, table
 from mjwalker.body import HEXAPOD_LEGS, Body, Layout, slide_of
 
 # m, how far inside the support polygon the centre of mass must stay for the body to stand, set
-# against the 49,152 probes (README: Beyond the rail): 0 or 10 mm agree on 99.4% of them, 20 mm
-# on 98.4% and 30 mm on 98.1%, as supports 10 to 30 mm wide hold the body up in physics.
+# against the 49,152 probes (README: Beyond the rail): 0, 10 or 20 mm agree on 99.6% of them (no
+# support edge lies within 20 mm of the centre of mass) and 30 mm on 97.1%.
 MARGIN = 0.01
 SAMPLES = 9  # points along an action at which the centre of mass is checked
 
