@@ -204,18 +204,18 @@ def rollout_ceiling(repeats: int, bodies: int) -> None:
     import mujoco
     from mujoco import rollout
 
-    from mjwalker.body import Body, action_controls, load_model
+    from mjwalker.body import action_controls
 
-    model = load_model(textures=False)
-    body = Body(model, mujoco.MjData(model))
     walker = sim.WalkerSim()
     walker.reset(1)
+    model = walker.model
     full = mujoco.mjtState.mjSTATE_FULLPHYSICS
     start = np.empty(mujoco.mj_stateSize(model, full))
     mujoco.mj_getState(model, walker.data, start, full)
     starts = np.tile(start, (bodies, 1))
-    body.data.ctrl[:] = walker.data.ctrl
-    controls = np.stack([action_controls(body, 1, i % 4, walker.steps) for i in range(bodies)])
+    controls = np.stack(
+        [action_controls(walker.body, 1, i % 4, walker.steps) for i in range(bodies)]
+    )
     log = np.empty((bodies, walker.steps.total, model.nsensordata))
     runners = {n: rollout.Rollout(nthread=n) for n in (1, 2)}
 

@@ -78,35 +78,36 @@ def leg_mask(image, geom, of="biped"):
     return (distance < 0.04) & (hsv[..., 1] > 0.8 * saturation) & (hsv[..., 2] > 0.25)
 
 
-@needs_x
-def test_view_shows_the_robot_walking(display):
-    viewer = start_view(display, "--seconds", "3")
+def watch_a_walk(display, *argv):
+    """Two screenshots of ``mjwalker view *argv`` walking for 3 s, 1 s apart, and what it
+    printed; it walked forward without a fall."""
+    viewer = start_view(display, *argv, "--seconds", "3")
     time.sleep(0.7)
     first = screenshot(display)
     time.sleep(1.0)
     second = screenshot(display)
     out, err = viewer.communicate(timeout=60)
     assert viewer.returncode == 0, err
+    actions, falls, distance = re.search(
+        r"(\d+) actions in [\d.]+ s, (\d+) falls, ([+-][\d.]+) m walked", out
+    ).groups()
+    assert int(actions) > 0 and int(falls) == 0 and float(distance) > 0
+    return first, second
+
+
+@needs_x
+def test_view_shows_the_robot_walking(display):
+    first, second = watch_a_walk(display)
     for shot in (first, second):
         assert leg_mask(shot, "right_thigh").sum() > 200  # the right leg, red
         assert leg_mask(shot, "left_thigh").sum() > 200  # the left leg, blue
     # the legs moved between the two screenshots (not only the overlay's numbers)
     assert (leg_mask(first, "right_thigh") != leg_mask(second, "right_thigh")).sum() > 100
-    actions, falls, distance = re.search(
-        r"(\d+) actions in [\d.]+ s, (\d+) falls, ([+-][\d.]+) m walked", out
-    ).groups()
-    assert int(actions) > 0 and int(falls) == 0 and float(distance) > 0
 
 
 @needs_x
 def test_view_shows_the_hexapod_walking_from_its_3d_camera(display):
-    viewer = start_view(display, "--body", "hexapod", "--seconds", "3")
-    time.sleep(0.7)
-    first = screenshot(display)
-    time.sleep(1.0)
-    second = screenshot(display)
-    out, err = viewer.communicate(timeout=60)
-    assert viewer.returncode == 0, err
+    first, second = watch_a_walk(display, "--body", "hexapod")
     # The camera tracks the body from behind, right and above: both tripods in view, tripod A
     # red and tripod B blue (the sky and the torso are blue too, but paler).
     for shot in (first, second):
@@ -114,10 +115,6 @@ def test_view_shows_the_hexapod_walking_from_its_3d_camera(display):
         assert leg_mask(shot, "front_right_thigh", "hexapod").sum() > 200  # tripod B
     mask = leg_mask(first, "front_left_thigh", "hexapod")
     assert (mask != leg_mask(second, "front_left_thigh", "hexapod")).sum() > 100
-    actions, falls, distance = re.search(
-        r"(\d+) actions in [\d.]+ s, (\d+) falls, ([+-][\d.]+) m walked", out
-    ).groups()
-    assert int(actions) > 0 and int(falls) == 0 and float(distance) > 0
 
 
 @needs_x
