@@ -5,7 +5,8 @@
     python scripts/snapshot.py --compare before.json after.json [--renamed OLD=NEW ...]
 
 It records the JSON of ``check``, ``walk``, ``learn`` (table, sim, model), ``solve`` and
-``fidelity --variations 5``, seeded steps of ``WalkerSim-v0`` and of the dm_env environment,
+``fidelity --variations 5``, the hexapod's ``check``, ``walk``, ``learn --method model`` and
+``fidelity --variations 2``, seeded steps of ``WalkerSim-v0`` and of the dm_env environment,
 ``demo``'s report and the files it writes (by SHA-256), each with wall-clock times left out. The
 compare goes key by key and names every key that differs, is missing or is new; a key renamed on
 purpose is given as ``--renamed OLD=NEW`` (a dotted path's last part), and the compare then matches
@@ -36,6 +37,9 @@ CLI = {
     "check varied": ["check", "--friction", "0.7", "--slope", "3", "--seed", "1", "--json"],
     "walk": ["walk", "--cycles", "5", "--json"],
     "walk noisy": ["walk", "--cycles", "3", "--joint-noise", "0.05", "--seed", "2", "--json"],
+    "hexapod check": ["check", "--body", "hexapod", "--json"],
+    "hexapod walk": ["walk", "--body", "hexapod", "--cycles", "3", "--json"],
+    "hexapod learn model": ["learn", "--env", "sim", "--body", "hexapod", "--method", "model", "--json"],
 }
 
 
@@ -114,15 +118,16 @@ def demo() -> dict:
     return {"report": TIMES.sub("<time>", report).splitlines(), "files": written}
 
 
-def fidelity() -> dict:
+def fidelity(*options: str) -> dict:
     with tempfile.TemporaryDirectory() as folder:
-        mjwalker("fidelity", "--variations", "5", "--out-dir", folder, "--json")
+        mjwalker("fidelity", *options, "--out-dir", folder, "--json")
         return json.loads((Path(folder) / "fidelity.json").read_text())
 
 
 def record(path: Path) -> None:
     snapshot = {name: json.loads(mjwalker(*argv)) for name, argv in CLI.items()}
-    snapshot["fidelity"] = fidelity()
+    snapshot["fidelity"] = fidelity("--variations", "5")
+    snapshot["hexapod fidelity"] = fidelity("--body", "hexapod", "--variations", "2")
     snapshot["gymnasium"] = gymnasium_steps()
     snapshot["dm_env"] = dm_steps()
     snapshot["demo"] = demo()
