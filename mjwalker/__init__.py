@@ -1,10 +1,10 @@
 """mjwalker: teach a two-legged robot to walk with tabular reinforcement learning, in MuJoCo."""
 
-from mjwalker.errors import MjwalkerError
-from mjwalker.registration import register_envs
-from mjwalker.render import use_egl_by_default
-from mjwalker.solvers import gait_cycle, policy_iteration, q_learning, rollout
-from mjwalker.table import MOVES, REWARDS, TRANS, Environment, Move, Pose
+from mjwalker.clients.registration import register_envs
+from mjwalker.clients.render import use_egl_by_default
+from mjwalker.core.errors import MjwalkerError
+from mjwalker.lab.solvers import gait_cycle, policy_iteration, q_learning, rollout
+from mjwalker.lab.table import MOVES, REWARDS, TRANS, Environment, Move, Pose
 
 __all__ = [
     "MOVES",

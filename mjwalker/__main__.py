@@ -1,5 +1,5 @@
 import sys
 
-from mjwalker.cli import main
+from mjwalker.app.cli import main
 
 sys.exit(main())

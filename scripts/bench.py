@@ -42,7 +42,10 @@ from pathlib import Path
 import numpy as np
 
 # Importing mjwalker picks Mesa's EGL on a headless machine; mujoco must load after it.
-from mjwalker import files, identify, poses, render, sim, solvers, table
+from mjwalker.clients import render
+from mjwalker.core import files
+from mjwalker.lab import poses, solvers, table
+from mjwalker.physics import identify, sim
 
 RESULTS: dict = {}
 
@@ -167,7 +170,7 @@ def batched_probing(repeats: int) -> None:
 
 
 def many_bodies(actions: int, repeats: int, bodies: int = 64) -> None:
-    from mjwalker.batch import WalkerBatch
+    from mjwalker.physics.batch import WalkerBatch
 
     plan = np.random.default_rng(1).integers(4, size=(actions, bodies))
     with (
@@ -204,7 +207,7 @@ def rollout_ceiling(repeats: int, bodies: int) -> None:
     import mujoco
     from mujoco import rollout
 
-    from mjwalker.body import action_controls
+    from mjwalker.physics.body import action_controls
 
     walker = sim.WalkerSim()
     walker.reset(1)
@@ -239,7 +242,7 @@ def resident_growth(statement: str) -> float:
     code = (
         "import os\n"
         "from mjwalker import sim\n"
-        "from mjwalker.batch import WalkerBatch\n"
+        "from mjwalker.physics.batch import WalkerBatch\n"
         "def mb():\n"
         "    with open('/proc/self/statm') as statm:\n"
         "        return int(statm.read().split()[1]) * os.sysconf('SC_PAGE_SIZE') / 2**20\n"
@@ -253,7 +256,7 @@ def resident_growth(statement: str) -> float:
 
 
 def fidelity_batch(variations: int, rounds: int) -> None:
-    from mjwalker import fidelity
+    from mjwalker.physics import fidelity
 
     runs = fidelity.random_runs(variations)
     one, two = median_times(

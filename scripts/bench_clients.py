@@ -19,7 +19,7 @@ import gymnasium as gym
 import numpy as np
 
 import mjwalker  # noqa: F401  (registers the ids; EGL on a machine without a display)
-from mjwalker import files
+from mjwalker.core import files
 
 NOTEBOOK = Path(__file__).resolve().parent.parent / "notebooks" / "lab.ipynb"
 START_METHODS = ("fork", "spawn", "forkserver")

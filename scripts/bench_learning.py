@@ -19,8 +19,11 @@ import dataclasses
 import os
 import statistics
 
-from mjwalker import files, gaits, learning, trials
-from mjwalker.settings import SIM_Q_SETTINGS
+from mjwalker.app import learning
+from mjwalker.core import files
+from mjwalker.lab import gaits
+from mjwalker.lab.settings import SIM_Q_SETTINGS
+from mjwalker.physics import trials
 
 
 def q_learning_runs(

@@ -23,10 +23,13 @@ from pathlib import Path
 
 import numpy as np
 
-from mjwalker import fidelity, files, gaits, learning, solvers, table, trials
-from mjwalker.batch import WalkerBatch
-from mjwalker.settings import EVALUATION_STEPS, SIM_Q_SETTINGS, QSettings, SimSettings
-from mjwalker.sim import WalkerSim
+from mjwalker.app import learning
+from mjwalker.core import files
+from mjwalker.lab import gaits, solvers, table
+from mjwalker.lab.settings import EVALUATION_STEPS, SIM_Q_SETTINGS, QSettings, SimSettings
+from mjwalker.physics import fidelity, trials
+from mjwalker.physics.batch import WalkerBatch
+from mjwalker.physics.sim import WalkerSim
 
 
 def walk_speed(policy, cache: trials.GaitCache | None = None) -> tuple[float, int]:

@@ -4,10 +4,10 @@
     python scripts/hexapod_stage2.py report stage2.json       # agreement, failures, the gait
     python scripts/hexapod_stage2.py scaling --pairs 480      # steps/s on 1, 2, ... threads
 
-``probe`` takes every (state, action) from rest through the batch (:mod:`mjwalker.stage2`) and
-writes each probe's figures; ``report`` sets them against the statics-derived table
-(:mod:`mjwalker.statics`), says which rule fails where, solves the table the probes measured and
-walks its gait in physics against the tripod gait.
+``probe`` takes every (state, action) from rest through the batch (:mod:`mjwalker.physics.stage2`)
+and writes each probe's figures; ``report`` sets them against the statics-derived table
+(:mod:`mjwalker.physics.statics`), says which rule fails where, solves the table the probes measured
+and walks its gait in physics against the tripod gait.
 """
 
 from __future__ import annotations
@@ -20,10 +20,11 @@ from dataclasses import asdict, fields
 
 import numpy as np
 
-from mjwalker import solvers, stage2, statics, table, trials
-from mjwalker.body import load_model
-from mjwalker.settings import GAMMA
-from mjwalker.sim import WalkerSim
+from mjwalker.lab import solvers, table
+from mjwalker.lab.settings import GAMMA
+from mjwalker.physics import stage2, statics, trials
+from mjwalker.physics.body import load_model
+from mjwalker.physics.sim import WalkerSim
 
 
 def _probe(args: argparse.Namespace) -> int:

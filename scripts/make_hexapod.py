@@ -1,4 +1,4 @@
-"""Write the hexapod's MJCF files from :mod:`mjwalker.hexapod`.
+"""Write the hexapod's MJCF files from :mod:`mjwalker.bodies.hexapod`.
 
     python scripts/make_hexapod.py          # writes models/hexapod.xml and models/hexapod_scene.xml
     python scripts/make_hexapod.py --check  # exit 1 if the committed files differ from the script's
@@ -12,7 +12,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from mjwalker import hexapod
+from mjwalker.bodies import hexapod
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
 FILES = {"hexapod.xml": hexapod.model_xml, "hexapod_scene.xml": hexapod.scene_xml}

@@ -20,9 +20,11 @@ import numpy as np
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from mjwalker import figures, render, trials
-from mjwalker.settings import BODY_CAMERAS, WALK_START
-from mjwalker.sim import WalkerSim
+from mjwalker.clients import render
+from mjwalker.core import figures
+from mjwalker.lab.settings import BODY_CAMERAS, WALK_START
+from mjwalker.physics import trials
+from mjwalker.physics.sim import WalkerSim
 
 DOCS = Path(__file__).resolve().parent.parent / "docs"
 SIZE = (640, 400)  # px

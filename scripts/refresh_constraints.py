@@ -17,7 +17,7 @@ import tempfile
 import venv
 from pathlib import Path
 
-from mjwalker import files
+from mjwalker.core import files
 
 ROOT = Path(__file__).resolve().parent.parent
 CONSTRAINTS = ROOT / "constraints.txt"

@@ -1,8 +1,8 @@
 """The slide designs measured side by side: every move from rest, and what learners then find.
 
-A slide is a down leg sweeping while the other leg is down too (mjwalker.table.Move.SLIDE).
-For each design of mjwalker.poses.SLIDE_DESIGNS this walks the 64 pairs from rest and prints
-each move's worst flight, peak torso acceleration and displacement (mjwalker.fidelity's move
+A slide is a down leg sweeping while the other leg is down too (mjwalker.lab.table.Move.SLIDE).
+For each design of mjwalker.lab.poses.SLIDE_DESIGNS this walks the 64 pairs from rest and prints
+each move's worst flight, peak torso acceleration and displacement (mjwalker.physics.fidelity's move
 table), then learns by model identification with the mission's reward and with an energy cost,
 and walks each learnt gait.
 
@@ -13,9 +13,11 @@ from __future__ import annotations
 
 import argparse
 
-from mjwalker import fidelity, learning, poses, table, trials
-from mjwalker.settings import SimSettings
-from mjwalker.sim import WalkerSim
+from mjwalker.app import learning
+from mjwalker.lab import poses, table
+from mjwalker.lab.settings import SimSettings
+from mjwalker.physics import fidelity, trials
+from mjwalker.physics.sim import WalkerSim
 
 
 def main() -> None:

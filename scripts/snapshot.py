@@ -39,7 +39,16 @@ CLI = {
     "walk noisy": ["walk", "--cycles", "3", "--joint-noise", "0.05", "--seed", "2", "--json"],
     "hexapod check": ["check", "--body", "hexapod", "--json"],
     "hexapod walk": ["walk", "--body", "hexapod", "--cycles", "3", "--json"],
-    "hexapod learn model": ["learn", "--env", "sim", "--body", "hexapod", "--method", "model", "--json"],
+    "hexapod learn model": [
+        "learn",
+        "--env",
+        "sim",
+        "--body",
+        "hexapod",
+        "--method",
+        "model",
+        "--json",
+    ],
 }
 
 
@@ -95,9 +104,9 @@ def gymnasium_steps() -> dict:
 
 
 def dm_steps() -> list:
-    import mjwalker.dm
+    import mjwalker.clients.dm
 
-    env = mjwalker.dm.load(seed=4)
+    env = mjwalker.clients.dm.load(seed=4)
     timestep = env.reset()
     steps = [plain(timestep._asdict())]
     for action in [1, 3, 0, 1, 0, 2, 3, 2, 0, 2]:

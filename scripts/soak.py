@@ -16,9 +16,9 @@ import time
 
 import numpy as np
 
-from mjwalker import table
-from mjwalker.errors import PhysicsError
-from mjwalker.sim import WalkerSim
+from mjwalker.core.errors import PhysicsError
+from mjwalker.lab import table
+from mjwalker.physics.sim import WalkerSim
 
 
 def soak(steps: int, seed: int, walker: WalkerSim | None = None) -> dict:
@@ -77,7 +77,7 @@ def main() -> int:
     for key, value in report.items():
         print(f"{key:>22}: {value}")
     if args.json:
-        from mjwalker.files import write_json
+        from mjwalker.core.files import write_json
 
         write_json(args.json, report)
     return 0 if report["faults"] == 0 else 1

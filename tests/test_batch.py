@@ -1,11 +1,12 @@
-"""WalkerBatch (mjwalker.batch): many bodies, each bit-identical to its own WalkerSim."""
+"""WalkerBatch (mjwalker.physics.batch): many bodies, each bit-identical to its own WalkerSim."""
 
 import numpy as np
 import pytest
 
-from mjwalker import settings, sim
-from mjwalker.batch import WalkerBatch
-from mjwalker.errors import InvalidArgumentError, PhysicsError
+from mjwalker.core.errors import InvalidArgumentError, PhysicsError
+from mjwalker.lab import settings
+from mjwalker.physics import sim
+from mjwalker.physics.batch import WalkerBatch
 
 VARIATIONS = [
     {},

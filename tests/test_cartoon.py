@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from mjwalker import cartoon, table
+from mjwalker.lab import cartoon, table
 
 
 def foot_cells(state):

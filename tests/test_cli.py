@@ -1,4 +1,4 @@
-"""The command line (mjwalker.cli): options, JSON, one-line errors, files written."""
+"""The command line (mjwalker.app.cli): options, JSON, one-line errors, files written."""
 
 import json
 import subprocess
@@ -7,8 +7,10 @@ from dataclasses import asdict
 
 import pytest
 
-from mjwalker import cli, files, table
-from mjwalker.settings import SimSettings
+from mjwalker.app import cli
+from mjwalker.core import files
+from mjwalker.lab import table
+from mjwalker.lab.settings import SimSettings
 
 
 def run(capsys, *argv):
@@ -199,7 +201,8 @@ def test_interrupted_learning_saves_what_was_learnt(capsys, tmp_path, monkeypatc
 
 
 def test_help_loads_no_physics():
-    # the parser is built from mjwalker.settings, which imports no MuJoCo: --help answers at once
+    # the parser is built from mjwalker.lab.settings, which imports no MuJoCo: --help answers at
+    # once
     code = (
         "import sys\n"
         "from mjwalker import cli\n"

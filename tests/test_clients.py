@@ -12,18 +12,18 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import mjwalker.dm
-import mjwalker.envs
-import mjwalker.settings
-import mjwalker.sim
-from mjwalker import solvers, table
+import mjwalker.clients.dm
+import mjwalker.clients.envs
+import mjwalker.lab.settings
+import mjwalker.physics.sim
+from mjwalker.lab import solvers, table
 
 WALK = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
 ACTIONS = [1, 3, 0, 1, 0, 2, 3, 2]
 
 
 def rendering_env():
-    return gym.make(mjwalker.envs.SIM_ID, render_mode="rgb_array", width=96, height=72)
+    return gym.make(mjwalker.clients.envs.SIM_ID, render_mode="rgb_array", width=96, height=72)
 
 
 def test_the_renderer_is_made_on_the_first_render():
@@ -112,13 +112,13 @@ def test_async_vector_envs_step_and_render_with_every_start_method(tmp_path, sta
 def test_the_dm_env_works_under_shimmys_dm_control_wrapper():
     from shimmy.dm_control_compatibility import DmControlCompatibilityV0
 
-    env = DmControlCompatibilityV0(mjwalker.dm.load(seed=0, time_limit=12))
+    env = DmControlCompatibilityV0(mjwalker.clients.dm.load(seed=0, time_limit=12))
     # What the wrapper does, not how it spells it (Shimmy 2.1 made the space Discrete(4, int32)):
     # four actions, 0..3, each of which it takes.
     space = env.action_space
     assert isinstance(space, gym.spaces.Discrete) and (space.n, space.start) == (4, 0)
     assert [action for action in range(-2, 7) if space.contains(action)] == [0, 1, 2, 3]
-    assert env.dt == pytest.approx(mjwalker.settings.DEFAULT_ACTION_TIME)
+    assert env.dt == pytest.approx(mjwalker.lab.settings.DEFAULT_ACTION_TIME)
     observation, _ = env.reset(seed=0)
     rewards = []
     terminated = truncated = False
@@ -129,14 +129,14 @@ def test_the_dm_env_works_under_shimmys_dm_control_wrapper():
         rewards.append(reward)
     env.close()
     assert (len(rewards), terminated, truncated) == (12, False, True)
-    walker = mjwalker.sim.WalkerSim()
+    walker = mjwalker.physics.sim.WalkerSim()
     assert rewards == [walker.go(WALK[walker.state])[1] for _ in rewards]
 
 
 def test_a_fall_terminates_under_shimmys_wrapper():
     from shimmy.dm_control_compatibility import DmControlCompatibilityV0
 
-    env = DmControlCompatibilityV0(mjwalker.dm.load(start_state=4))
+    env = DmControlCompatibilityV0(mjwalker.clients.dm.load(start_state=4))
     env.reset(seed=0)
     observation, reward, terminated, truncated, _ = env.step(0)
     assert terminated and not truncated and int(observation["state"]) == 5 and reward < 0

@@ -1,4 +1,4 @@
-"""The body measured as an instrument (mjwalker.fidelity): pushes within the legs' reach, no
+"""The body measured as an instrument (mjwalker.physics.fidelity): pushes within the legs' reach, no
 flight, feet on and not in the floor, margins, a converged timestep, and physics variations."""
 
 import json
@@ -7,8 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from mjwalker import body, cli, fidelity, poses, settings, sim, table, trials
-from mjwalker.errors import InvalidArgumentError
+from mjwalker.app import cli
+from mjwalker.core.errors import InvalidArgumentError
+from mjwalker.lab import poses, settings, table
+from mjwalker.physics import body, fidelity, sim, trials
 
 MM = 1e-3
 
@@ -173,9 +175,9 @@ def test_gymnasium_env_randomises_physics_at_each_reset():
 
 
 def test_dm_env_steps_the_varied_physics():
-    import mjwalker.dm
+    import mjwalker.clients.dm
 
-    env = mjwalker.dm.load(seed=0, friction=0.8, slope=-3.0)
+    env = mjwalker.clients.dm.load(seed=0, friction=0.8, slope=-3.0)
     model = env.physics.model
     assert model.geom_friction[model.name2id("floor", "geom"), 0] == 0.8
     assert model.opt.gravity[0] > 0  # downhill: gravity leans forward

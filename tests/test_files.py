@@ -3,8 +3,9 @@ import json
 import numpy as np
 import pytest
 
-from mjwalker import files, table
-from mjwalker.errors import InvalidFileError
+from mjwalker.core import files
+from mjwalker.core.errors import InvalidFileError
+from mjwalker.lab import table
 
 
 def test_reward_json_and_csv_round_trip(tmp_path):

@@ -1,4 +1,5 @@
-"""The six-legged body (mjwalker.hexapod): its generated model, its tripods, its walk in 3D, and
+"""The six-legged body (mjwalker.bodies.hexapod): its generated model, its tripods, its walk in 3D,
+and
 the statics of stage 2 (one leg at a time)."""
 
 import json
@@ -11,9 +12,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjwalker import body, cli, fidelity, hexapod, poses, statics, table, trials
-from mjwalker.errors import InvalidArgumentError
-from mjwalker.sim import WalkerSim
+from mjwalker.app import cli
+from mjwalker.bodies import hexapod
+from mjwalker.core.errors import InvalidArgumentError
+from mjwalker.lab import poses, table
+from mjwalker.physics import body, fidelity, statics, trials
+from mjwalker.physics.sim import WalkerSim
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
 SCRIPTS = Path(__file__).resolve().parent.parent / "scripts"
@@ -190,8 +194,8 @@ def test_bad_body_is_one_line_and_exit_code_2(capsys):
 def test_gym_dm_and_batch_take_the_body():
     import gymnasium as gym
 
-    from mjwalker import dm
-    from mjwalker.batch import WalkerBatch
+    from mjwalker.clients import dm
+    from mjwalker.physics.batch import WalkerBatch
 
     env = gym.make("mjwalker/WalkerSim-v0", body="hexapod")
     state, _ = env.reset(seed=0, options={"state": 1})
@@ -253,7 +257,7 @@ def test_statics_derived_table_of_six_legs(derived):
 
 
 def test_stage_2_probes_follow_the_statics_on_a_sample(derived):
-    from mjwalker import stage2
+    from mjwalker.physics import stage2
 
     pairs = [
         (table.encode([0] * 6), 0),  # lift a leg from six down: stands
@@ -281,8 +285,8 @@ def test_scripts_check_the_model_and_draw_the_pictures(tmp_path):
 
 
 def test_a_video_of_the_hexapod_from_its_3d_camera(tmp_path):
-    from mjwalker import render
-    from mjwalker.settings import BODY_CAMERAS, SimSettings
+    from mjwalker.clients import render
+    from mjwalker.lab.settings import BODY_CAMERAS, SimSettings
 
     recorded = render.record_walk(
         trials.table_walk_policy(),

@@ -23,8 +23,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjwalker import body, cli, files, render, sim, solvers, table, validate
-from mjwalker.errors import (
+from mjwalker.app import cli
+from mjwalker.clients import render
+from mjwalker.core import files, validate
+from mjwalker.core.errors import (
     ConcurrentUseError,
     InvalidArgumentError,
     InvalidFileError,
@@ -33,6 +35,8 @@ from mjwalker.errors import (
     OutputError,
     PhysicsError,
 )
+from mjwalker.lab import solvers, table
+from mjwalker.physics import body, sim
 
 LONG = "a" * 300  # longer than any file system allows a name
 ROW = "[0, 0, 0, 0]"
@@ -315,9 +319,9 @@ MODELS = Path(__file__).resolve().parent.parent / "models"
 
 
 def dm_step(**task_kwargs) -> None:
-    import mjwalker.dm
+    import mjwalker.clients.dm
 
-    env = mjwalker.dm.load(**task_kwargs)
+    env = mjwalker.clients.dm.load(**task_kwargs)
     env.reset()
     env.step(1)
 
@@ -952,7 +956,7 @@ def test_walking_far_is_not_blamed_on_the_timestep():
 def test_the_longest_walk_allowed_stays_inside_the_arena():
     walker = sim.WalkerSim()
     policy = solvers.policy_iteration(table.TRANS, WALK, 0.9).policy
-    from mjwalker import trials
+    from mjwalker.physics import trials
 
     walked = trials.walk(walker, policy, 80, 1)
     per_action = max(abs(dx) for dx in walked.dx)

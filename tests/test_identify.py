@@ -1,9 +1,10 @@
-"""Model identification (mjwalker.identify): batched probes and the identified tables."""
+"""Model identification (mjwalker.physics.identify): batched probes and the identified tables."""
 
 import numpy as np
 import pytest
 
-from mjwalker import body, identify, sim, table, trials
+from mjwalker.lab import table
+from mjwalker.physics import body, identify, sim, trials
 
 
 @pytest.fixture(scope="module")

@@ -1,12 +1,14 @@
-"""Learning and its figures (mjwalker.learning): on the table and in the sim."""
+"""Learning and its figures (mjwalker.app.learning): on the table and in the sim."""
 
 import numpy as np
 import pytest
 
-from mjwalker import gaits, learning, solvers, table, trials
-from mjwalker.errors import InvalidArgumentError
-from mjwalker.settings import LAB_Q_SETTINGS, QSettings, SimSettings, q_settings
-from mjwalker.sim import WalkerSim
+from mjwalker.app import learning
+from mjwalker.core.errors import InvalidArgumentError
+from mjwalker.lab import gaits, solvers, table
+from mjwalker.lab.settings import LAB_Q_SETTINGS, QSettings, SimSettings, q_settings
+from mjwalker.physics import trials
+from mjwalker.physics.sim import WalkerSim
 
 
 def test_q_settings_fill_defaults_per_env():
@@ -83,7 +85,7 @@ def test_q_learning_charged_for_energy_learns_the_table_walk(reference):
 
 
 def test_interrupted_learning_in_the_sim_is_not_measured(monkeypatch):
-    from mjwalker.sim import WalkerSim
+    from mjwalker.physics.sim import WalkerSim
 
     original = WalkerSim.go
     calls = {"n": 0}
@@ -109,8 +111,8 @@ SIM_Q = {"eta": 0.3, "epsilon": 0.2, "epsilon_final": 0.0, "q0": 1.0}
 
 
 def test_one_body_of_a_batch_learns_exactly_as_q_learning_does():
-    from mjwalker.batch import WalkerBatch
-    from mjwalker.sim import WalkerSim
+    from mjwalker.physics.batch import WalkerBatch
+    from mjwalker.physics.sim import WalkerSim
 
     with WalkerBatch(1, nthread=1, seed=7, state=3) as batch:
         batched = solvers.q_learning_batch(batch, 150, seed=11, **SIM_Q)
@@ -120,7 +122,7 @@ def test_one_body_of_a_batch_learns_exactly_as_q_learning_does():
 
 
 def test_bodies_explore_into_one_table_in_body_order_whatever_the_threads():
-    from mjwalker.batch import WalkerBatch
+    from mjwalker.physics.batch import WalkerBatch
 
     runs = []
     for nthread in (1, 2):

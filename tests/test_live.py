@@ -1,11 +1,15 @@
-"""Q-learning a step at a time (mjwalker.live): the same rule as q_learning, and its keys."""
+"""Q-learning a step at a time (mjwalker.clients.live): the same rule as q_learning, and its
+keys."""
 
 import numpy as np
 import pytest
 
-from mjwalker import live, solvers, table, trials, validate
-from mjwalker.errors import InvalidArgumentError
-from mjwalker.settings import SIM_Q_SETTINGS
+from mjwalker.clients import live
+from mjwalker.core import validate
+from mjwalker.core.errors import InvalidArgumentError
+from mjwalker.lab import solvers, table
+from mjwalker.lab.settings import SIM_Q_SETTINGS
+from mjwalker.physics import trials
 
 
 def learner(**options):

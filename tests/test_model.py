@@ -9,8 +9,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjwalker import body, poses
-from mjwalker.errors import ModelNotFoundError
+from mjwalker.core.errors import ModelNotFoundError
+from mjwalker.lab import poses
+from mjwalker.physics import body
 
 
 @pytest.fixture

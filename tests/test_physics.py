@@ -1,4 +1,5 @@
-"""Every action's physics figures (mjwalker.body.ActionPhysics), the reward's terms and the slides.
+"""Every action's physics figures (mjwalker.physics.body.ActionPhysics), the reward's terms and the
+slides.
 
 The figures come from the model's sensors, recorded at every physics step; here they are checked
 against independent sums over the same steps (MjData's own fields, stepped in Python), against
@@ -12,8 +13,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjwalker import body, poses, sim, table, trials
-from mjwalker.settings import SimSettings
+from mjwalker.lab import poses, table
+from mjwalker.lab.settings import SimSettings
+from mjwalker.physics import body, sim, trials
 
 FRICTION_G = 1.0 * 9.81  # m/s^2: friction 1 times gravity
 STANDING_MOVES = [

@@ -3,8 +3,11 @@ import pytest
 from matplotlib.colors import to_rgba
 from PIL import Image
 
-from mjwalker import cli, figures, plots, solvers, table
-from mjwalker.errors import InvalidArgumentError
+from mjwalker.app import cli
+from mjwalker.clients import plots
+from mjwalker.core import figures
+from mjwalker.core.errors import InvalidArgumentError
+from mjwalker.lab import solvers, table
 
 
 def gait_cells(figure):

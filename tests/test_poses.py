@@ -1,11 +1,11 @@
-"""The pose geometry (mjwalker.poses): no MuJoCo here."""
+"""The pose geometry (mjwalker.lab.poses): no MuJoCo here."""
 
 import sys
 
 import numpy as np
 import pytest
 
-from mjwalker import poses, table
+from mjwalker.lab import poses, table
 
 
 @pytest.mark.parametrize("state", range(16))
@@ -47,7 +47,7 @@ def test_easing_starts_near_one_pose_and_ends_on_the_next():
 def test_poses_need_no_mujoco():
     import subprocess
 
-    probe = "import sys, mjwalker.poses, mjwalker.cartoon; print('mujoco' in sys.modules)"
+    probe = "import sys, mjwalker.lab.poses, mjwalker.lab.cartoon; print('mujoco' in sys.modules)"
     result = subprocess.run(
         [sys.executable, "-c", probe], capture_output=True, text=True, check=True
     )

@@ -1,4 +1,4 @@
-"""Offscreen rendering and video (mjwalker.render)."""
+"""Offscreen rendering and video (mjwalker.clients.render)."""
 
 import os
 import subprocess
@@ -9,9 +9,11 @@ import imageio_ffmpeg
 import numpy as np
 import pytest
 
-from mjwalker import render, sim, solvers, table
-from mjwalker.errors import InvalidArgumentError, InvalidFileError
-from mjwalker.settings import QSettings
+from mjwalker.clients import render
+from mjwalker.core.errors import InvalidArgumentError, InvalidFileError
+from mjwalker.lab import solvers, table
+from mjwalker.lab.settings import QSettings
+from mjwalker.physics import sim
 
 WALK_POLICY = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
 

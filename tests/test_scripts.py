@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mjwalker.sim import WalkerSim
+from mjwalker.physics.sim import WalkerSim
 
 SCRIPTS = Path(__file__).resolve().parent.parent / "scripts"
 

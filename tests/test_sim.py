@@ -1,4 +1,5 @@
-"""WalkerSim and its rules (mjwalker.sim): settings, rest, one action, falls, reward, faults."""
+"""WalkerSim and its rules (mjwalker.physics.sim): settings, rest, one action, falls, reward,
+faults."""
 
 import subprocess
 import sys
@@ -9,8 +10,9 @@ from hypothesis import HealthCheck, given
 from hypothesis import settings as hypothesis_settings
 from hypothesis import strategies as st
 
-from mjwalker import body, settings, sim, table
-from mjwalker.errors import InvalidArgumentError, PhysicsError
+from mjwalker.core.errors import InvalidArgumentError, PhysicsError
+from mjwalker.lab import settings, table
+from mjwalker.physics import body, sim
 
 CROUCH_STATES = {5, 6, 9, 10}  # both legs up: the body rests on its bent legs
 
@@ -160,7 +162,8 @@ def test_a_reset_restores_the_same_rest_state(walker):
 
 FINGERPRINT = """
 import hashlib, numpy as np
-from mjwalker import sim, solvers, table, trials
+from mjwalker.lab import solvers, table
+from mjwalker.physics import sim, trials
 walker = sim.WalkerSim()
 parts = [
     solvers.q_learning(table.Environment(), 3000, seed=7).Q.tobytes(),
@@ -232,7 +235,7 @@ def test_native_steps_are_bit_identical_to_the_loop_on_all_64_pairs():
 
 
 def test_native_steps_are_bit_identical_to_the_loop_on_a_160_action_walk():
-    from mjwalker import trials
+    from mjwalker.physics import trials
 
     policy = trials.table_walk_policy()
     walker = sim.WalkerSim()

@@ -3,8 +3,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mjwalker import solvers, table
-from mjwalker.errors import InvalidArgumentError
+from mjwalker.core.errors import InvalidArgumentError
+from mjwalker.lab import solvers, table
 
 WALK, MINIMAL = table.REWARDS["walk"], table.REWARDS["minimal"]
 WALK_CYCLE = [1, 2, 3, 7, 4, 8, 12, 13]

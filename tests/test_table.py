@@ -3,9 +3,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from mjwalker import table
-from mjwalker.errors import InvalidArgumentError
-from mjwalker.table import Move, Pose
+from mjwalker.core.errors import InvalidArgumentError
+from mjwalker.lab import table
+from mjwalker.lab.table import Move, Pose
 
 # The lab's literal table, with row 6 as it should read: text extraction garbled it in the seed.
 LAB_TRANS = (

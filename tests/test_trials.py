@@ -1,9 +1,10 @@
-"""The body against the table (mjwalker.trials): the 64-pair check and continuous walks."""
+"""The body against the table (mjwalker.physics.trials): the 64-pair check and continuous walks."""
 
 import pytest
 
-from mjwalker import sim, table, trials
-from mjwalker.table import Move
+from mjwalker.lab import table
+from mjwalker.lab.table import Move
+from mjwalker.physics import sim, trials
 
 CROUCH_STATES = {5, 6, 9, 10}
 

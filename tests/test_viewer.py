@@ -13,9 +13,11 @@ import numpy as np
 import pytest
 from PIL import Image, ImageGrab
 
-from mjwalker import body, sim, solvers, table, validate
-from mjwalker.errors import InvalidArgumentError, PhysicsError
-from mjwalker.settings import QSettings
+from mjwalker.core import validate
+from mjwalker.core.errors import InvalidArgumentError, PhysicsError
+from mjwalker.lab import solvers, table
+from mjwalker.lab.settings import QSettings
+from mjwalker.physics import body, sim
 
 XVFB, XDOTOOL = shutil.which("Xvfb"), shutil.which("xdotool")
 # CI installs both (.ci/run); elsewhere the window tests need them installed
@@ -213,7 +215,7 @@ def fake_window(monkeypatch):
 @pytest.mark.parametrize("seconds", [12.0, 3600.0, validate.MAX_VIEW_SECONDS])
 def test_the_viewer_takes_every_duration_the_cli_takes(fake_window, seconds):
     # `view --seconds 12` once printed "seconds must be in (0, 10]" with the window open
-    from mjwalker.viewer import Viewer
+    from mjwalker.clients.viewer import Viewer
 
     walker = sim.WalkerSim(1)
     shown = Viewer(walker, WALK, speed=validate.MAX_SPEED, report=lambda line: None).run(seconds)
@@ -235,7 +237,7 @@ def failing_after(walker, moves, monkeypatch):
 
 
 def test_a_failure_after_the_window_opens_closes_it(fake_window, monkeypatch):
-    from mjwalker.viewer import Viewer
+    from mjwalker.clients.viewer import Viewer
 
     walker = sim.WalkerSim(1)
     moves = failing_after(walker, 3, monkeypatch)
@@ -257,7 +259,7 @@ def test_a_failure_after_the_window_opens_closes_it(fake_window, monkeypatch):
 def test_bad_viewer_arguments_are_refused_before_any_window(monkeypatch, arguments, message):
     import mujoco.viewer
 
-    from mjwalker import viewer
+    from mjwalker.clients import viewer
 
     def no_window(*args, **kwargs):
         raise AssertionError("a window was opened")
@@ -270,8 +272,9 @@ def test_bad_viewer_arguments_are_refused_before_any_window(monkeypatch, argumen
 
 FAILING_VIEW = """
 import sys
-from mjwalker import cli, sim
-from mjwalker.errors import PhysicsError
+from mjwalker.app import cli
+from mjwalker.physics import sim
+from mjwalker.core.errors import PhysicsError
 
 go, moves = sim.WalkerSim.go, []
 def failing_go(self, action):
@@ -415,8 +418,8 @@ def test_view_learn_seeded_with_speed_and_skips_ends_with_a_named_gait(display):
 
 
 def test_a_failure_while_learning_in_the_window_closes_it(fake_window, monkeypatch):
-    from mjwalker import live
-    from mjwalker.viewer import LearningViewer
+    from mjwalker.clients import live
+    from mjwalker.clients.viewer import LearningViewer
 
     walker = sim.WalkerSim(0)
     failing_after(walker, 3, monkeypatch)
@@ -429,7 +432,7 @@ def test_a_failure_while_learning_in_the_window_closes_it(fake_window, monkeypat
 def test_bad_learning_arguments_are_refused_before_any_window(monkeypatch):
     import mujoco.viewer
 
-    from mjwalker import viewer
+    from mjwalker.clients import viewer
 
     def no_window(*args, **kwargs):
         raise AssertionError("a window was opened")

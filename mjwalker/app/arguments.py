@@ -1,0 +1,405 @@
+"""The ``mjwalker`` command line's argument parser: every command's options, checked by the
+package's own checks (:mod:`mjwalker.core.validate`, :mod:`mjwalker.lab.settings`), with one-line
+errors (exit code 2). The commands themselves are in :mod:`mjwalker.app.cli`.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from dataclasses import Field, fields
+from typing import Any, TypeVar
+
+from mjwalker.core import validate
+from mjwalker.core.errors import MjwalkerError
+from mjwalker.lab import settings, table
+from mjwalker.lab.settings import (
+    GAMMA,
+    WALK_START,
+    QSettings,
+    Settings,
+    SimSettings,
+    VideoSettings,
+    ViewSettings,
+)
+
+EXIT_USAGE = 2
+MAX_LEARNING_BODIES = 1000  # learn --bodies
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line (usage stays available through --help)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _checked(check: Callable[[Any], Any], value: Any) -> Any:
+    """``check(value)``, its error an argparse one (a one-line usage error, exit code 2)."""
+    try:
+        return check(value)
+    except MjwalkerError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def _number(kind: Callable[[str], Any], check: Callable[[Any], Any]) -> Callable[[str], Any]:
+    """An argparse type that parses with ``kind`` and validates with the shared validation layer."""
+
+    def parse(text: str) -> Any:
+        try:
+            value = kind(text)
+        except ValueError:
+            what = "an integer" if kind is int else "a number"
+            raise argparse.ArgumentTypeError(f"not {what}: {validate._describe(text)}") from None
+        return _checked(check, value)
+
+    return parse
+
+
+def _output(what: str = "file") -> Callable[[str], str]:
+    """An argparse type for an output's name: ``--out ''`` is refused, not skipped."""
+    return lambda text: _checked(lambda name: validate.output_name(name, "the name", what), text)
+
+
+def _parse(item: Field) -> Callable[[str], Any]:
+    """The argparse type of a settings field: parsed as its ``kind``, checked by its ``check``."""
+    kind, check = item.metadata["kind"], item.metadata["check"]
+    if kind is str:
+        return lambda text: _checked(check, text)
+    return _number(kind, check)
+
+
+def _option(name: str) -> str:
+    return f"--{name.replace('_', '-')}"
+
+
+def _shown(value: Any) -> str:
+    return (
+        "the model" if value is None else f"{value:g}" if isinstance(value, float) else str(value)
+    )
+
+
+def _add_settings(
+    parser: argparse.ArgumentParser,
+    family: type[Settings],
+    *,
+    defaults: dict[str, Any] | None = None,
+    helps: dict[str, str] | None = None,
+) -> None:
+    """One option per field of a settings family (``--action-time``, ...), each checked by its
+    field's check; ``defaults`` and ``helps`` replace a field's own."""
+    for item in fields(family):  # type: ignore[arg-type]
+        default = (defaults or {}).get(item.name, item.default)
+        what = (helps or {}).get(item.name, item.metadata["help"])
+        parser.add_argument(
+            _option(item.name),
+            type=_parse(item),
+            default=default,
+            help=what if "(default" in what else f"{what} (default: {_shown(default)})",
+        )
+
+
+def _add_q_settings(parser: argparse.ArgumentParser, steps_help: str | None = None) -> None:
+    """Q-learning's options: unset (None) unless given, the preset of the env filling them in."""
+
+    def shown(value: Any) -> str:
+        return "constant" if value is None else f"{value:g}"
+
+    helps = {}
+    for item in fields(QSettings):
+        what = steps_help if item.name == "steps" and steps_help else item.metadata["help"]
+        on_table, in_sim = (shown(getattr(q, item.name)) for q in settings.Q_PRESETS.values())
+        helps[item.name] = f"{what} (default: {on_table} on the table, {in_sim} in the sim)"
+    _add_settings(parser, QSettings, defaults=dict.fromkeys(helps), helps=helps)
+
+
+F = TypeVar("F", bound=Settings)
+
+
+def settings_of(args: argparse.Namespace, family: type[F]) -> F:
+    """The settings of ``family`` the options give."""
+    return family(**{item.name: getattr(args, item.name) for item in fields(family)})
+
+
+def sim_settings(args: argparse.Namespace) -> SimSettings:
+    """The :class:`mjwalker.lab.settings.SimSettings` the options give. The commands act on the
+    lab's 16 states, so ``--body hexapod_legs`` (4096 states) is for the API and
+    ``scripts/hexapod_stage2.py``."""
+    chosen = settings_of(args, SimSettings)
+    if chosen.body not in settings.CLI_BODIES:
+        raise validate.InvalidArgumentError(
+            f"--body {chosen.body} has {4**6} states: the commands take the lab's 16, so use "
+            f"{' or '.join(settings.CLI_BODIES)} (stage 2 is python scripts/hexapod_stage2.py)"
+        )
+    return chosen
+
+
+def q_settings(args: argparse.Namespace, env: str) -> QSettings:
+    """The Q-learning settings the options give, on ``env``'s preset ("table" or "sim"); in the
+    sim, at most ``validate.MAX_SIM_STEPS`` steps."""
+    given = {item.name: getattr(args, item.name) for item in fields(QSettings)}
+    q = settings.q_settings(env, **given)
+    if env == "sim":
+        validate.steps(q.steps, validate.MAX_SIM_STEPS)
+    return q
+
+
+def q_options_given(args: argparse.Namespace) -> list[str]:
+    """The Q-learning options (and --gamma) given on the command line."""
+    names = ["gamma", *(item.name for item in fields(QSettings))]
+    return [_option(name) for name in names if getattr(args, name) is not None]
+
+
+def _add_reward(
+    parser: argparse.ArgumentParser, default: str | None = table.DEFAULT_REWARD
+) -> None:
+    parser.add_argument(
+        "--reward",
+        default=default,
+        metavar="PRESET|FILE",
+        help=f"reward preset ({', '.join(table.REWARDS)}) or a .json/.csv file of 16 rows of 4 "
+        f"numbers (default: {table.DEFAULT_REWARD})",
+    )
+
+
+def _add_gamma(parser: argparse.ArgumentParser, default: float | None = GAMMA) -> None:
+    parser.add_argument(
+        "--gamma",
+        type=_number(float, validate.gamma),
+        default=default,
+        help=f"discount factor in (0, 1) (default: {GAMMA})",
+    )
+
+
+def _add_start(parser: argparse.ArgumentParser, default: int | None, what: str) -> None:
+    parser.add_argument(
+        "--start", type=_number(int, validate.state), default=default, help=f"{what}"
+    )
+
+
+def _add_policy_source(parser: argparse.ArgumentParser, verb: str, learn: str = "") -> None:
+    """Where the policy comes from: --reward (solved), --policy (a file) or, where ``learn``
+    says what it does, --learn (learnt while filming or watching), one at most."""
+    source = parser.add_mutually_exclusive_group()
+    source.add_argument(
+        "--reward",
+        default=table.DEFAULT_REWARD,
+        metavar="PRESET|FILE",
+        help=f"solve this reward on the table and {verb} its policy (default: walk)",
+    )
+    source.add_argument("--policy", metavar="FILE", help="a policy JSON (from learn --out)")
+    if learn:
+        source.add_argument("--learn", action="store_true", help=learn)
+
+
+def _add_plot(parser: argparse.ArgumentParser, what: str) -> None:
+    parser.add_argument(
+        "--plot", type=_output(), metavar="FILE.png", help=f"draw {what} into a PNG"
+    )
+
+
+def _add_seed(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--seed",
+        type=_number(int, validate.seed),
+        default=None,
+        help="random seed: exploration, and the sim's --joint-noise (default: fresh entropy)",
+    )
+
+
+def _add_json(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="print JSON instead of a report")
+
+
+def _add_sim(parser: argparse.ArgumentParser, json: bool = True) -> None:
+    """The sim's settings, the seed of its reading noise, and --json for commands that have it."""
+    _add_settings(parser, SimSettings)
+    _add_seed(parser)
+    if json:
+        _add_json(parser)
+
+
+def _add_threads(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--threads",
+        type=_number(int, lambda n: validate.integer(n, "threads", 1, 256)),
+        default=None,
+        help="threads stepping the bodies (default: the machine's cores); results do not "
+        "depend on it",
+    )
+
+
+def _add_out_dir(parser: argparse.ArgumentParser, default: str) -> None:
+    parser.add_argument(
+        "--out-dir",
+        type=_output("folder"),
+        default=default,
+        help=f"where to write (default: {default})",
+    )
+
+
+Commands = Any  # argparse's subparsers action
+
+
+def _solve(commands: Commands) -> None:
+    solve = commands.add_parser("solve", help="policy iteration on the abstract table")
+    _add_reward(solve)
+    _add_gamma(solve)
+    _add_start(solve, 0, "start state of the shown gait (default: 0)")
+    _add_plot(solve, "the 16 states with the policy's actions and values")
+    _add_json(solve)
+
+
+def _learn(commands: Commands) -> None:
+    learn = commands.add_parser("learn", help="Q-learning through the lab's go() interface")
+    learn.add_argument(
+        "--env",
+        choices=list(settings.Q_PRESETS),
+        default="table",
+        help="learn against the abstract table or the MuJoCo sim (default: table)",
+    )
+    learn.add_argument(
+        "--method",
+        choices=["q", "model"],
+        default="q",
+        help="q: Q-learning; model: identify the sim's tables and solve them "
+        "(sim only) (default: q)",
+    )
+    _add_reward(learn, None)  # the table's: the sim's reward is its own (cli.cmd_learn)
+    _add_gamma(learn)
+    _add_q_settings(learn)
+    _add_seed(learn)
+    _add_start(learn, 0, "start state (default: 0)")
+    learn.add_argument(
+        "--out", type=_output(), metavar="FILE", help="save the policy and Q table as JSON"
+    )
+    learn.add_argument(
+        "--bodies",
+        type=_number(int, lambda n: validate.integer(n, "bodies", 1, MAX_LEARNING_BODIES)),
+        default=1,
+        help="sim bodies exploring into the one Q table, --steps transitions in all, each "
+        "round's in body order (--env sim, Q-learning) (default: 1)",
+    )
+    _add_threads(learn)
+    _add_settings(learn, SimSettings)
+    _add_plot(learn, "the learning curve and the Q table")
+    _add_json(learn)
+
+
+def _check(commands: Commands) -> None:
+    check = commands.add_parser("check", help="every (state, action) in the sim vs the table")
+    _add_sim(check)
+
+
+def _walk(commands: Commands) -> None:
+    walk = commands.add_parser("walk", help="run a policy in the sim, continuously")
+    _add_policy_source(walk, "walk")
+    walk.add_argument(
+        "--cycles",
+        type=_number(int, validate.positive_int_arg("cycles", validate.MAX_CYCLES)),
+        default=20,
+        help=f"gait cycles to walk, at most {validate.MAX_CYCLES} (default: 20)",
+    )
+    _add_start(walk, WALK_START, f"start state (default: {WALK_START})")
+    _add_sim(walk)
+
+
+def _video(commands: Commands) -> None:
+    video = commands.add_parser("video", help="render a gait offscreen to MP4 or GIF")
+    _add_policy_source(
+        video,
+        "film",
+        learn="a time-lapse of Q-learning in the sim (as learn --env sim learns): the first "
+        "actions at 1x, then every 2nd, 4th, ... action, then the learnt gait walking at 1x",
+    )
+    video.add_argument(
+        "--out",
+        type=_output(),
+        default="walk.mp4",
+        help="output file, .mp4 or .gif, or a device or FIFO (MP4) (default: walk.mp4)",
+    )
+    seconds = fields(VideoSettings)[0]
+    _add_settings(
+        video,
+        VideoSettings,
+        defaults={"seconds": None},
+        helps={
+            "seconds": f"{seconds.metadata['help']} (default: {seconds.default:g}; with "
+            "--learn: of the learnt gait walking at the end, default 6.4)"
+        },
+    )
+    _add_gamma(video, None)
+    _add_q_settings(video, steps_help="with --learn: actions to learn (epsilon falls over them)")
+    _add_sim(video)
+
+
+def _view(commands: Commands) -> None:
+    view = commands.add_parser("view", help="watch or drive the robot in MuJoCo's viewer")
+    _add_policy_source(
+        view,
+        "walk",
+        learn="watch Q-learning in the sim, live, as learn --env sim learns (its reward: metres "
+        "walked minus --fall-penalty); keys change epsilon, alpha, gamma and the speed, skip "
+        "ahead, pause and reset (see the README)",
+    )
+    view.add_argument(
+        "--manual",
+        action="store_true",
+        help="drive it yourself: arrow keys Right/Down/Left/Up take actions 0/1/2/3, "
+        "Enter resets; each transition is printed",
+    )
+    _add_settings(view, ViewSettings)
+    _add_start(
+        view, None, f"start state (default: {WALK_START} for a policy, 0 with --manual or --learn)"
+    )
+    _add_gamma(view, None)
+    _add_q_settings(
+        view,
+        steps_help="with --learn: actions over which epsilon falls to --epsilon-final (learning "
+        "goes on until the window closes)",
+    )
+    _add_sim(view, json=False)
+
+
+def _fidelity(commands: Commands) -> None:
+    fidelity = commands.add_parser(
+        "fidelity", help="measure the body as a physicist would: stroke, flight, slip, margins"
+    )
+    fidelity.add_argument(
+        "--variations",
+        type=_number(int, lambda n: validate.integer(n, "variations", 0, 1000)),
+        default=20,
+        help="random physics variations to walk (default: 20; 100 for the robustness target)",
+    )
+    fidelity.add_argument(
+        "--body",
+        type=lambda text: _checked(
+            lambda value: validate.choice(value, "body", settings.CLI_BODIES), text
+        ),
+        default=SimSettings().body,
+        help=f"the body to measure: {' or '.join(settings.CLI_BODIES)} (default: biped)",
+    )
+    _add_threads(fidelity)
+    _add_out_dir(fidelity, "fidelity-out")
+    _add_json(fidelity)
+
+
+def _demo(commands: Commands) -> None:
+    demo = commands.add_parser("demo", help="the whole story in under a minute")
+    _add_out_dir(demo, "mjwalker-out")
+
+
+COMMANDS = (_solve, _learn, _check, _walk, _video, _view, _fidelity, _demo)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of every command; it imports no physics, so --help answers at once."""
+    parser = _Parser(
+        prog="mjwalker", description="Teach a two-legged robot to walk with tabular RL."
+    )
+    commands = parser.add_subparsers(
+        dest="command", required=True, metavar="COMMAND", parser_class=_Parser
+    )
+    for add in COMMANDS:
+        add(commands)
+    return parser

@@ -1,0 +1,502 @@
+"""Gymnasium environments of the biped: the abstract table and the MuJoCo body under it.
+
+``WalkerTableEnv`` is a toy-text environment (like FrozenLake) built on :mod:`mjwalker.lab.table`;
+``WalkerSimEnv`` wraps :class:`mjwalker.physics.sim.WalkerSim`. Both have ``Discrete(16)``
+observations and
+``Discrete(4)`` actions, so tabular agents run on either. ``register_envs()`` registers them as
+``mjwalker/WalkerTable-v0`` and ``mjwalker/WalkerSim-v0``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode
+from gymnasium.vector.utils import batch_space, iterate
+
+from mjwalker.clients import render
+from mjwalker.clients.registration import SIM_ID, TABLE_ID, register_envs  # noqa: F401
+from mjwalker.core import validate
+from mjwalker.core.errors import InvalidArgumentError, PhysicsError
+from mjwalker.lab import cartoon, settings, table
+from mjwalker.physics import sim
+from mjwalker.physics.batch import WalkerBatch
+from mjwalker.physics.body import Transition, load_model
+
+
+def _check_render_mode(render_mode: str | None, modes: list[str]) -> str | None:
+    if render_mode is not None and render_mode not in modes:
+        raise InvalidArgumentError(
+            f"render_mode must be None or one of {', '.join(modes)}, got {render_mode!r}"
+        )
+    return render_mode
+
+
+def _warn_no_render_mode(env: gym.Env) -> None:
+    env_id = env.spec.id if env.spec is not None else "..."
+    gym.logger.warn(
+        "render() needs a render mode: pass one at creation, "
+        f'e.g. gym.make("{env_id}", render_mode="rgb_array")'
+    )
+
+
+# -- the abstract table ------------------------------------------------------------------------
+
+
+class WalkerTableEnv(gym.Env):
+    """The lab's abstract walking robot as a deterministic toy-text environment.
+
+    ## Description
+    A two-legged robot whose legs are each in one of four poses (down&back, up&back, up&forward,
+    down&forward). An action changes one leg's pose; the transition table
+    ``mjwalker.lab.table.TRANS``
+    says where each action leads and a reward matrix (``mjwalker.lab.table.REWARDS``) what it earns.
+    The robot walks by pushing the only down leg back and swinging the other one forward.
+
+    ## Action Space
+    ``Discrete(4)``:
+
+    - 0: right leg up/down
+    - 1: right leg back/forward
+    - 2: left leg up/down
+    - 3: left leg back/forward
+
+    ## Observation Space
+    ``Discrete(16)``: the state ``right + 4 * left`` of the two leg poses, each coded
+    0 down&back, 1 up&back, 2 up&forward, 3 down&forward.
+
+    ## Starting State
+    ``start_state`` (default 0: both legs down and back), or ``options={"state": s}`` in
+    ``reset()``.
+
+    ## Rewards
+    The reward matrix's entry for the state and action. The default ``"walk"`` preset gives
+    +1 for a forward push, -1 for a fall, a backward push or a foot slide, and 0 otherwise;
+    ``"minimal"`` leaves slides unpunished.
+
+    ## Episode End
+    - Termination: never (the table has no terminal state).
+    - Truncation (the TimeLimit wrapper of the registration): 100 steps.
+
+    ## Information
+    ``step()`` returns ``{"move": m, "prob": 1.0}``, with ``m`` the action's
+    ``mjwalker.lab.table.Move`` value ("forward push", "fall", ...); ``reset()`` returns
+    ``{"prob": 1.0}``. ``P[s][a] == [(1.0, next_state, reward, False)]`` as in toy-text
+    environments.
+
+    ## Arguments
+    ```python
+    gym.make("mjwalker/WalkerTable-v0", render_mode=None, rew="walk", start_state=0)
+    ```
+    - ``render_mode``: None, "ansi" (the text stick figure and a caption) or "rgb_array" (the
+      stick figure as an ``(H, W, 3)`` uint8 image).
+    - ``rew``: a reward preset name ("walk", "minimal"), a JSON/CSV reward file, or a 16x4 matrix.
+    - ``start_state``: the state ``reset()`` starts in, 0..15.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["ansi", "rgb_array"], "render_fps": 4}
+
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        rew: str | Path | object = table.DEFAULT_REWARD,
+        start_state: int = 0,
+    ):
+        self.render_mode = _check_render_mode(render_mode, self.metadata["render_modes"])
+        self.start_state = validate.state(start_state)
+        rewards = table.rewards(rew)
+        self.P = {
+            s: {
+                a: [(1.0, table.TRANS[s][a], float(rewards[s, a]), False)]
+                for a in range(table.N_ACTIONS)
+            }
+            for s in range(table.N_STATES)
+        }
+        self.observation_space = spaces.Discrete(table.N_STATES)
+        self.action_space = spaces.Discrete(table.N_ACTIONS)
+        self.s = self.start_state
+        self.last_action: int | None = None
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[int, dict[str, Any]]:
+        super().reset(seed=seed)
+        self.s = validate.state((options or {}).get("state", self.start_state))
+        self.last_action = None
+        return self.s, {"prob": 1.0}
+
+    def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
+        action = validate.action(action)
+        prob, next_state, reward, terminated = self.P[self.s][action][0]
+        move = table.classify(self.s, action).value
+        self.s, self.last_action = next_state, action
+        return next_state, reward, terminated, False, {"move": move, "prob": prob}
+
+    def render(self) -> str | np.ndarray | None:
+        if self.render_mode == "ansi":
+            return self._render_text()
+        if self.render_mode == "rgb_array":
+            return cartoon.image(self.s)
+        _warn_no_render_mode(self)
+        return None
+
+    def _render_text(self) -> str:
+        caption = cartoon.describe(self.s)
+        if self.last_action is not None:
+            caption += f" (after action {self.last_action})"
+        return "\n".join([*cartoon.figure(self.s), caption]) + "\n"
+
+
+# -- the MuJoCo body ---------------------------------------------------------------------------
+
+
+def step_info(moved: Transition) -> dict[str, Any]:
+    """``step()``'s info of a transition (WalkerSimEnv's "Information")."""
+    return {
+        "torso_x": moved.torso_x,
+        "dx": moved.dx,
+        "torso_z": moved.torso_z,
+        "fell": moved.fell,
+        "fallen": moved.fallen,
+        "expected": moved.expected,
+        "energy": moved.energy,
+        "flight": moved.flight,
+        "peak_accel": moved.peak_accel,
+        "slip": moved.slip,
+        "torso_y": moved.torso_y,
+        "roll": moved.roll,
+        "pitch": moved.pitch,
+        "yaw": moved.yaw,
+        "tilt": moved.tilt,
+        "reward_forward": moved.reward_forward,
+        "reward_fall": moved.reward_fall,
+        "reward_energy": moved.reward_energy,
+        "reward_flight": moved.reward_flight,
+    }
+
+
+class WalkerSimEnv(gym.Env):
+    """The MuJoCo biped driven by the abstract robot's actions
+    (:class:`mjwalker.physics.sim.WalkerSim`).
+
+    ## Description
+    A planar two-legged body (torso on a slide-x/slide-z root, hip and knee hinges on each leg)
+    on a long floor. Each action moves one leg to its next pose, easing the joint targets in
+    over ``action_time`` seconds of simulation; the body then walks, slides or falls as physics
+    has it.
+
+    ## Action Space
+    ``Discrete(4)``, as in ``mjwalker/WalkerTable-v0``: 0 right up/down, 1 right back/forward,
+    2 left up/down, 3 left back/forward.
+
+    ## Observation Space
+    ``Discrete(16)``: the joint angles after the action read back as a table state
+    (``mjwalker.lab.poses.discretise``): ``right + 4 * left``, poses coded 0 down&back, 1 up&back,
+    2 up&forward, 3 down&forward.
+
+    ## Starting State
+    The body at rest on the floor at x = 0 in ``start_state`` (default 0), or in
+    ``options={"state": s}`` of ``reset()``. ``"random"`` (either way) draws a standing state
+    (a leg down: not 5, 6, 9 or 10) with the environment's ``np_random``. With ``randomise``,
+    every ``reset()`` also draws a new physics variation (domain randomisation) uniformly from
+    ``mjwalker.lab.settings.VARIATION_RANGES``: friction 0.6-1.5, torso and leg mass x0.7-1.3, servo
+    stiffness x0.7-1.3, slope -5..+5 degrees, joint-reading noise std 0.02 rad.
+
+    ## Rewards
+    As Gymnasium's MuJoCo envs weigh theirs (:func:`mjwalker.physics.body.reward_terms`):
+    ``forward_reward_weight`` x the torso's forward displacement in metres during the action,
+    minus ``fall_penalty`` when the action takes the body from standing to down (torso low or
+    touching the floor), minus ``energy_cost_weight`` x the action's positive actuator work (J),
+    minus ``flight_cost_weight`` x the fraction of the action with nothing touching the floor.
+    The defaults (1, 1, 0, 0) give the mission's reward: displacement minus the fall penalty.
+
+    ## Episode End
+    - Termination: the body falls (when ``terminate_on_fall``), or the physics faults (MuJoCo
+      warnings, NaN, the torso out of its arena): then the reward is 0.0, the observation the
+      last good state, and ``info["fault"]`` says what happened.
+    - Truncation (the TimeLimit wrapper of the registration): 200 steps.
+
+    ## Information
+    ``step()`` returns ``torso_x`` (the hips' forward position, m), ``dx`` (m), ``torso_z`` (hip
+    height, m), ``fell`` (the body went down during this action), ``fallen`` (it is down now),
+    ``expected`` (the table's next state), the action's physics figures from its sensors at
+    every physics step, ``energy`` (J of positive actuator work), ``flight`` (the fraction of
+    its physics steps in the air), ``peak_accel`` (the torso's largest acceleration, m/s^2) and
+    ``slip`` (the path each foot's contact point slid over the floor, right and left, m), and the
+    reward's terms ``reward_forward``, ``reward_fall``, ``reward_energy`` and ``reward_flight``,
+    which add up to the reward. ``reset()`` returns ``torso_x``, ``torso_z`` and, with
+    ``randomise``, ``variation`` (the drawn settings).
+
+    ## Arguments
+    ```python
+    gym.make("mjwalker/WalkerSim-v0", render_mode=None, action_time=0.8, fall_penalty=1.0,
+             forward_reward_weight=1.0, energy_cost_weight=0.0, flight_cost_weight=0.0,
+             slide="skim", terminate_on_fall=True, start_state=0, randomise=False, width=640,
+             height=480, camera="side", friction=None, slope=0.0, ...)
+    ```
+    - ``render_mode``: None or "rgb_array" (an ``(height, width, 3)`` uint8 frame; needs an
+      OpenGL context, e.g. ``MUJOCO_GL=egl``). The renderer is made on the first ``render()``
+      and works from any thread that calls it; the env pickles and deep-copies (a copy makes its
+      own renderer), so vector envs work with every start method.
+    - ``action_time``, the reward's weights, ``slide`` (how a slide moves the sweeping leg:
+      "skim", "press" or the plain "sweep"; README: the slides) and the physics variations
+      ``timestep``, ``friction``,
+      ``torso_mass_scale``, ``leg_mass_scale``, ``kp_scale``, ``slope`` (degrees, + uphill) and
+      ``joint_noise`` (rad): the fields of ``mjwalker.lab.settings.SimSettings``, passed to
+      ``WalkerSim``.
+      The joint-reading noise is drawn from the environment's ``np_random``.
+    - ``randomise``: draw a new physics variation at every ``reset()``.
+    - ``terminate_on_fall``: end the episode when the body falls.
+    - ``start_state``: 0..15 or "random".
+    - ``width``, ``height``: frame size in pixels, at most the model's offscreen size (1280x720).
+    - ``camera``: a camera of the model: "side" tracks the torso, "overview" is fixed.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["rgb_array"],
+        "render_fps": round(1 / settings.DEFAULT_ACTION_TIME),
+    }
+
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        *,
+        terminate_on_fall: bool = True,
+        start_state: int | str = 0,
+        width: int = render.VIDEO.width,
+        height: int = render.VIDEO.height,
+        camera: str = render.VIDEO.camera,
+        randomise: bool = False,
+        **sim_settings: Any,
+    ):
+        self.render_mode = _check_render_mode(render_mode, self.metadata["render_modes"])
+        self.sim = sim.WalkerSim(**sim_settings)
+        self.start_state = sim.check_start(start_state, self.sim.layout.n_legs)
+        self.settings = self.sim.settings  # what randomise varies from
+        self.randomise = bool(randomise)
+        self.terminate_on_fall = bool(terminate_on_fall)
+        model = self.sim.model
+        self.width = validate.integer(width, "width", 1, model.vis.global_.offwidth)
+        self.height = validate.integer(height, "height", 1, model.vis.global_.offheight)
+        self.camera = render.check_camera(model, camera)
+        self.observation_space = spaces.Discrete(self.sim.n_states)
+        self.action_space = spaces.Discrete(self.sim.n_actions)
+        # made on the first render(), so that building the env makes no GL context
+        self._renderer = (
+            render.ThreadRenderer(model, self.width, self.height, self.camera)
+            if render_mode == "rgb_array"
+            else None
+        )
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[int, dict[str, Any]]:
+        super().reset(seed=seed)
+        self.sim.np_random = self.np_random  # the sim's reading noise follows the env's seed
+        info: dict[str, Any] = {}
+        if self.randomise:
+            info["variation"] = settings.draw_variation(self.np_random)
+            self.sim.configure(self.settings, **info["variation"])
+        spec = (options or {}).get("state", self.start_state)
+        state = self.sim.reset(sim.pick_start(spec, self.np_random, self.sim.layout.n_legs))
+        body = self.sim.body
+        return state, {"torso_x": body.torso_x(), "torso_z": body.torso_z(), **info}
+
+    def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
+        try:
+            state, reward = self.sim.go(action)
+        except PhysicsError as fault:  # end the episode, keeping Gymnasium's contract
+            return self.sim.state, 0.0, True, False, {"fault": str(fault)}
+        moved = self.sim.last
+        return state, reward, self.terminate_on_fall and moved.fell, False, step_info(moved)
+
+    def render(self) -> np.ndarray | None:
+        if self._renderer is None:
+            _warn_no_render_mode(self)
+            return None
+        return self._renderer.render(self.sim.data)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+# -- many bodies at once ---------------------------------------------------------------------
+
+
+class WalkerSimVectorEnv(gym.vector.VectorEnv):
+    """``num_envs`` bodies of ``mjwalker/WalkerSim-v0`` as one Gymnasium vector environment:
+    ``gym.make_vec("mjwalker/WalkerSim-v0", num_envs=N, vectorization_mode="vector_entry_point")``.
+
+    The bodies are those of one :class:`mjwalker.physics.batch.WalkerBatch`, stepped natively on
+    ``nthread`` threads (default: the machine's cores; results do not depend on it). Body ``i``
+    is ``WalkerSim-v0``'s env ``i`` under its time limit, with the same keywords
+    (``randomise=True`` draws a variation per body at each of its resets, from the body's own
+    ``np_random``): for the same seeds, the observations, rewards, terminations, truncations and
+    infos are ``SyncVectorEnv``'s over ``WalkerSim-v0``, with the same autoreset
+    (``AutoresetMode.NEXT_STEP``, in ``metadata``) and ``render()`` (a tuple of frames, one per
+    body). Built on Gymnasium's public ``VectorEnv`` API only.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        **WalkerSimEnv.metadata,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        render_mode: str | None = None,
+        max_episode_steps: int | None = 200,
+        nthread: int | None = None,
+        terminate_on_fall: bool = True,
+        start_state: int | str = 0,
+        width: int = render.VIDEO.width,
+        height: int = render.VIDEO.height,
+        camera: str = render.VIDEO.camera,
+        randomise: bool = False,
+        **sim_settings: Any,
+    ):
+        self.num_envs = validate.integer(num_envs, "num_envs", 1, 100_000)
+        self.render_mode = _check_render_mode(render_mode, self.metadata["render_modes"])
+        self.start_state = sim.check_start(start_state)
+        self.max_episode_steps = (
+            None
+            if max_episode_steps is None
+            else validate.positive_int(max_episode_steps, "max_episode_steps")
+        )
+        self.batch = WalkerBatch(self.num_envs, nthread=nthread, **sim_settings)
+        self.settings = self.batch.sims[0].settings  # what randomise varies from
+        self.randomise, self.terminate_on_fall = bool(randomise), bool(terminate_on_fall)
+        model = self.batch.sims[0].model
+        self.width = validate.integer(width, "width", 1, model.vis.global_.offwidth)
+        self.height = validate.integer(height, "height", 1, model.vis.global_.offheight)
+        self.camera = render.check_camera(model, camera)
+        self._model_path = sim_settings.get("model_path")
+        first = self.batch.sims[0]
+        self.single_observation_space = spaces.Discrete(first.n_states)
+        self.single_action_space = spaces.Discrete(first.n_actions)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._randoms: list[np.random.Generator | None] = [None] * self.num_envs
+        self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
+        self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
+        self._started = False
+        self._renderer: render.ThreadRenderer | None = None
+
+    def reset(
+        self,
+        *,
+        seed: int | list[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset every body, seeding body ``i`` with ``seed + i`` (or ``seed[i]``), as
+        ``SyncVectorEnv`` does."""
+        seeds = self._seeds(seed)
+        for i, single in enumerate(seeds):
+            if single is not None or self._randoms[i] is None:
+                self._randoms[i], _ = seeding.np_random(single)
+        outcomes = self.batch.lent_each(lambda i, body: self._reset_one(i, body, options))
+        self._autoreset[:] = False
+        self._started = True
+        infos: dict[str, Any] = {}
+        for i, (_, info) in enumerate(outcomes):
+            infos = self._add_info(infos, info, i)
+        return self._observations(state for state, _ in outcomes), infos
+
+    def step(
+        self, actions: Any
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Step every body, or reset those whose episode ended last step (NEXT_STEP)."""
+        if not self._started:
+            raise gym.error.ResetNeeded("Cannot call env.step() before calling env.reset()")
+        actions = list(iterate(self.action_space, actions))
+        outcomes = self.batch.lent_each(lambda i, body: self._step_one(i, body, actions[i]))
+        infos: dict[str, Any] = {}
+        for i, outcome in enumerate(outcomes):
+            infos = self._add_info(infos, outcome[4], i)
+        terminated = np.array([outcome[2] for outcome in outcomes], dtype=np.bool_)
+        truncated = np.array([outcome[3] for outcome in outcomes], dtype=np.bool_)
+        self._autoreset = terminated | truncated
+        return (
+            self._observations(outcome[0] for outcome in outcomes),
+            np.array([outcome[1] for outcome in outcomes], dtype=np.float64),
+            terminated,
+            truncated,
+            infos,
+        )
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """One frame of each body, as ``SyncVectorEnv.render()`` gives them."""
+        if self.render_mode is None:
+            gym.logger.warn(
+                "render() needs a render mode: pass one at creation, e.g. gym.make_vec("
+                f'"{SIM_ID}", num_envs=2, vectorization_mode="vector_entry_point", '
+                'render_mode="rgb_array")'
+            )
+            return None
+        if self._renderer is None:  # the textured scene: the bodies' twins have none
+            textured = load_model(self._model_path, body=self.settings.body)
+            self._renderer = render.ThreadRenderer(textured, self.width, self.height, self.camera)
+        return tuple(self._renderer.render(body.data) for body in self.batch.sims)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        self.batch.close()
+
+    def _seeds(self, seed: int | list[int | None] | None) -> list[int | None]:
+        if seed is None:
+            return [None] * self.num_envs
+        if isinstance(seed, int):
+            return [seed + i for i in range(self.num_envs)]
+        if len(seed) != self.num_envs:
+            raise InvalidArgumentError(
+                f"seed has {len(seed)} entries for {self.num_envs} envs: give one per env"
+            )
+        return list(seed)
+
+    def _observations(self, states: Any) -> np.ndarray:
+        return np.array(list(states), dtype=self.single_observation_space.dtype)
+
+    def _reset_one(
+        self, i: int, body: sim.WalkerSim, options: dict[str, Any] | None
+    ) -> tuple[int, dict[str, Any]]:
+        """Body ``i`` reset as ``WalkerSimEnv.reset`` resets its sim."""
+        rng = self._randoms[i]
+        body.np_random = rng
+        info: dict[str, Any] = {}
+        if self.randomise:
+            info["variation"] = settings.draw_variation(rng)
+            body.configure(self.settings, **info["variation"])
+        spec = (options or {}).get("state", self.start_state)
+        state = body.reset(sim.pick_start(spec, rng))
+        self._elapsed[i] = 0
+        return state, {"torso_x": body.body.torso_x(), "torso_z": body.body.torso_z(), **info}
+
+    def _step_one(
+        self, i: int, body: sim.WalkerSim, action: Any
+    ) -> tuple[int, float, bool, bool, dict[str, Any]]:
+        """Body ``i``'s step as ``WalkerSimEnv.step`` under ``TimeLimit``, or its reset."""
+        if self._autoreset[i]:
+            state, info = self._reset_one(i, body, None)
+            return state, 0.0, False, False, info
+        try:
+            state, reward = body.go(action)
+        except PhysicsError as fault:
+            state, reward, terminated, info = body.state, 0.0, True, {"fault": str(fault)}
+        else:
+            moved = body.last
+            terminated = self.terminate_on_fall and moved.fell
+            info = step_info(moved)
+        self._elapsed[i] += 1
+        limit = self.max_episode_steps
+        return state, reward, terminated, limit is not None and self._elapsed[i] >= limit, info

@@ -1,0 +1,732 @@
+"""The sim as a measuring instrument: does the body walk by physics, and do its numbers hold?
+
+A down leg at angle ``+-th`` can carry the hip at most its *kinematic stroke* over a foot that stays
+put (:func:`stroke`); a push that goes further is flight or sliding. So every physics step of a
+trial is watched (:class:`StepLog`): whether a foot touches the floor, how deep a foot sinks into
+it, how fast each touching foot slides; and every action's own figures (its flight, peak torso
+acceleration, slip and energy: :class:`mjwalker.physics.body.ActionPhysics`) judge each move and
+each
+known gait (:func:`move_figures`, :func:`gait_soundness`). :func:`measure` reports those figures
+for the ``check`` and the continuous walk of the default body; :func:`convergence` walks again
+with the timestep halved and halved again; :func:`sweep` and :func:`random_variations` vary the
+physics (friction, masses, servo stiffness, slope, sensor noise) and see what still walks.
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from mjwalker.core import figures
+from mjwalker.lab import gaits, poses, table
+from mjwalker.lab.settings import EVALUATION_STEPS, WALK_START, draw_variation
+from mjwalker.physics import trials
+from mjwalker.physics.batch import WalkerBatch
+from mjwalker.physics.body import FALL_HEIGHT, Body, gravity, load_model
+from mjwalker.physics.sim import WalkerSim
+
+WALK_STEPS = 160  # 20 cycles of the table's 8-action walk
+PAIRS = table.N_STATES * table.N_ACTIONS  # the check's (state, action) pairs
+
+
+def stroke(model: mujoco.MjModel) -> float:
+    """The hip's travel over one forward push with a fixed foot, from the model's geometry (m).
+
+    The leg joints are put at the down&forward and the down&back targets and the hip's horizontal
+    offset from the foot centre is read off the model's kinematics; a sphere foot also rolls, which
+    carries the hip a further ``radius x`` the shin's rotation.
+    """
+    forward, back = (poses.pose_targets(p) for p in (table.Pose.DOWN_FORWARD, table.Pose.DOWN_BACK))
+    return leg_travel(model, 0, forward, back)  # the biped's right leg, the hexapod's front left
+
+
+def leg_travel(model: mujoco.MjModel, leg: int, before: np.ndarray, after: np.ndarray) -> float:
+    """How far forward (m) physical leg ``leg``'s ``(hip, knee)`` angles going from ``before`` to
+    ``after`` carry its hip over a foot that rolls without slipping (:func:`stroke`'s kinematics,
+    for any two joint readings)."""
+    data = mujoco.MjData(model)
+    body = Body(model, data)
+    name = body.layout.legs[leg]
+    hip, foot = model.body(f"{name}_thigh").id, model.geom(f"{name}_foot").id
+    offsets, shin_angles = [], []
+    for angles in (before, after):
+        data.qpos[body.leg_qpos[2 * leg : 2 * leg + 2]] = angles
+        mujoco.mj_kinematics(model, data)
+        offsets.append(data.xpos[hip, 0] - data.geom_xpos[foot, 0])
+        shin_angles.append(sum(angles))  # the shin's pitch: hip angle plus knee angle
+    radius = model.geom_size[foot, 0]
+    return float(offsets[1] - offsets[0] + radius * (shin_angles[0] - shin_angles[1]))
+
+
+@dataclass(frozen=True)
+class PushAccount:
+    """Where a forward push from rest took the hips, against what the pushing legs measured: the
+    hips' travel over each foot from its joint readings before and after (:func:`leg_travel`) and
+    each foot's slip. Whatever of ``dx`` these leave unexplained (``residual``) is flight, the
+    torso's tilt or sliding the readings missed."""
+
+    state: int
+    action: int
+    dx: float  # m, the torso's displacement
+    travel: float  # m, the pushing legs' mean leg_travel from their measured joint angles
+    slip: float  # m, their feet's mean net contact-point displacement, + forward
+    tilt: float  # rad, the torso's after the push
+
+    @property
+    def residual(self) -> float:
+        """m: ``dx`` less the legs' travel and their feet's slip."""
+        return self.dx - self.travel - self.slip
+
+
+def push_account(walker: WalkerSim, state: int, action: int) -> PushAccount:
+    """Take the push ``(state, action)`` from rest and account for its displacement."""
+    body, model = walker.body, walker.model
+    legs = body.layout.groups[table.LEG_MOVES[state][action][0]]
+    walker.reset(state)
+    before, x0 = body.joint_angles(), body.torso_x()
+    feet0 = walker.data.geom_xpos[body.feet[list(legs)], 0].copy()
+    walker.go(action)
+    after = body.joint_angles()
+    feet1 = walker.data.geom_xpos[body.feet[list(legs)], 0]
+    travel, slip = [], []
+    for leg, start, end in zip(legs, feet0, feet1, strict=True):
+        angles = slice(2 * leg, 2 * leg + 2)
+        travel.append(leg_travel(model, leg, before[angles], after[angles]))
+        # the foot centre's own roll is radius x the shin's rotation; the rest is slip
+        rolled = poses.FOOT_RADIUS * (before[angles].sum() - after[angles].sum())
+        slip.append(end - start - rolled)
+    tilt = body.orientation()[3]
+    return PushAccount(
+        state, action, body.torso_x() - x0, float(np.mean(travel)), float(np.mean(slip)), tilt
+    )
+
+
+def push_accounts(walker: WalkerSim) -> list[PushAccount]:
+    """Every forward push of the table from rest, accounted for (:func:`push_account`)."""
+    return [
+        push_account(walker, state, action)
+        for state in range(table.N_STATES)
+        for action in range(table.N_ACTIONS)
+        if table.MOVES[state][action] is table.Move.FORWARD_PUSH
+    ]
+
+
+class StepLog:
+    """An observer for :meth:`WalkerSim.watch` that records every physics step: feet on the floor,
+    the deepest foot penetration, each foot's sliding speed at its contact point and the torso's
+    height."""
+
+    def __init__(self, walker: WalkerSim):
+        self.walker = walker
+        self._radius = walker.model.geom_size[walker.body.feet, 0]
+        self._velocity = np.zeros(6)
+        self.on_floor: list[tuple[bool, bool]] = []
+        self.slip_speed: list[tuple[float, float]] = []  # m/s, signed, 0 for a foot in the air
+        self.penetration: list[float] = []  # m, deepest foot below the floor surface (>= 0)
+        self.torso_z: list[float] = []
+        self.tilt: list[float] = []  # rad, the torso's up axis from the vertical (free bodies)
+
+    def __call__(self) -> None:
+        model, data, body = self.walker.model, self.walker.data, self.walker.body
+        pairs = data.contact.geom[: data.ncon]
+        with_floor = (pairs == body.floor).any(axis=1)
+        on_floor, slip, depth = [], [], 0.0
+        for foot, radius in zip(body.feet.tolist(), self._radius, strict=True):
+            touching = with_floor & (pairs == foot).any(axis=1)
+            on_floor.append(bool(touching.any()))
+            if touching.any():
+                depth = max(depth, -float(data.contact.dist[: data.ncon][touching].min()))
+                # the foot's velocity at its lowest point: centre velocity + omega x (0, 0, -r)
+                mujoco.mj_objectVelocity(
+                    model, data, mujoco.mjtObj.mjOBJ_GEOM, foot, self._velocity, 0
+                )
+                slip.append(float(self._velocity[3] - radius * self._velocity[1]))
+            else:
+                slip.append(0.0)
+        self.on_floor.append(tuple(on_floor))
+        self.slip_speed.append(tuple(slip))
+        self.penetration.append(depth)
+        self.torso_z.append(body.torso_z())
+        if body.layout.free:
+            self.tilt.append(body.orientation()[3])
+
+    def __len__(self) -> int:
+        return len(self.on_floor)
+
+
+@dataclass(frozen=True)
+class PushFigures:
+    """What the forward pushes of a trial did, against the kinematic stroke."""
+
+    count: int  # the figures below are None when there was no push
+    stroke_ratio_mean: float | None  # torso displacement per push / stroke
+    stroke_ratio_min: float | None
+    stroke_ratio_max: float | None
+    slip_max: float | None  # m, worst push: path length the stance foot slid at its contact point
+    slip_net_max: float | None  # m, worst push: the stance foot contact point's net displacement
+    peak_acceleration: float | None  # m/s^2, the torso's, over all pushes
+    friction_use: float | None  # peak_acceleration / (friction g cos slope): < 1 or a foot slides
+
+
+@dataclass(frozen=True)
+class TrialFigures:
+    steps: int  # actions
+    agree: int
+    falls: int
+    falls_as_table: bool  # exactly the table's fall pairs fell (check) / no fall (walk)
+    distance: float | None  # m (walks only)
+    speed: float | None  # m/s (walks only)
+    flight_steps: int  # physics steps with no foot on the floor (walks only)
+    physics_steps: int
+    penetration_max: float  # m, deepest foot below the floor surface
+    torso_z_min: float | None  # m (walks only)
+    pushes: PushFigures
+    moves: list[MoveFigures] = field(default_factory=list)  # the check's, move by move
+    # The free body's (0 on the biped's rail)
+    tilt_max: float = 0.0  # rad, the torso's largest tilt at any physics step
+    sideways: float = 0.0  # m, the walk's sideways drift, + left (walks only)
+    yaw: float = 0.0  # rad, the walk's heading at its end, + left (walks only)
+
+
+def _watched(walker: WalkerSim, run) -> tuple[object, StepLog]:
+    """``run()`` with every physics step logged."""
+    log = StepLog(walker)
+    walker.watch(log, walker.model.opt.timestep)
+    try:
+        return run(), log
+    finally:
+        walker.watch(None)
+
+
+@dataclass(frozen=True)
+class Push:
+    """A forward push of a trial: its action's index, the leg that pushed and what it did."""
+
+    index: int
+    leg: int
+    dx: float  # m
+    peak_accel: float  # m/s^2, the action's (ActionPhysics)
+    slip: float  # m, the pushing foot's contact-point path (ActionPhysics)
+
+
+def _push_figures(walker: WalkerSim, log: StepLog, pushes: list[Push]) -> PushFigures:
+    """Every action takes ``walker.n_substeps`` physics steps, and resets take none."""
+    dt, length, n = walker.model.opt.timestep, stroke(walker.model), walker.n_substeps
+    slip = np.array(log.slip_speed)
+    groups = walker.body.layout.groups  # the feet of each table leg: the biped's one, a tripod's
+    nets = [
+        max(
+            abs(float(slip[push.index * n : (push.index + 1) * n, foot].sum() * dt))
+            for foot in groups[push.leg]
+        )
+        for push in pushes
+    ]
+    paths, peaks = [push.slip for push in pushes], [push.peak_accel for push in pushes]
+    if not pushes:
+        return PushFigures(0, *[None] * 7)
+    ratios = [push.dx / length for push in pushes]
+    normal = friction_g(walker)
+    return PushFigures(
+        count=len(pushes),
+        stroke_ratio_mean=float(np.mean(ratios)),
+        stroke_ratio_min=min(ratios),
+        stroke_ratio_max=max(ratios),
+        slip_max=max(paths),
+        slip_net_max=max(nets),
+        peak_acceleration=max(peaks),
+        friction_use=max(peaks) / normal,
+    )
+
+
+# The soundness targets of a move or a gait: at most this fraction of its physics steps in the
+# air, and torso peaks of at most this many times friction x g.
+FLIGHT_LIMIT = 0.01
+PEAK_LIMIT = 1.5
+
+
+@dataclass(frozen=True)
+class MoveFigures:
+    """One of the table's moves over its pairs from rest: its physics at its worst."""
+
+    move: str  # the table's move, or "crouch" for every move out of a both-up state
+    pairs: int
+    flight_max: float  # fraction of an action's physics steps in the air
+    peak_accel_max: float  # m/s^2
+    slip_max: float  # m, a foot's contact-point path in one action
+    energy_mean: float  # J per action
+    dx_min: float  # m
+    dx_max: float  # m
+    sound: bool | None  # the targets hold (None for falls and the crouch, which are excepted)
+
+
+def friction_g(walker: WalkerSim) -> float:
+    """m/s^2: friction x g on the walker's floor (the acceleration friction can give a foot)."""
+    slope = math.cos(math.radians(walker.settings.slope))
+    return float(walker.model.geom("floor").friction[0]) * gravity(walker.model) * slope
+
+
+def sound(flight: float, peak_accel: float, walker: WalkerSim) -> bool:
+    """Whether a move or gait meets the soundness targets on ``walker``'s floor."""
+    return flight <= FLIGHT_LIMIT and peak_accel <= PEAK_LIMIT * friction_g(walker)
+
+
+def walk_is_sound(walked: trials.WalkReport, walker: WalkerSim) -> bool:
+    """Whether a gait walked on ``walker`` meets the soundness targets and never fell."""
+    return sound(walked.flight_fraction, walked.peak, walker) and not walked.falls
+
+
+def move_figures(walker: WalkerSim, rows: list[trials.CheckRow]) -> list[MoveFigures]:
+    """Each move's figures over the check's pairs from standing states, and the crouch's."""
+    groups: dict[str, list[trials.CheckRow]] = {}
+    for row in rows:
+        name = "crouch" if row.state in table.CROUCH_STATES else row.move.value
+        groups.setdefault(name, []).append(row)
+    figures_of = []
+    for name, group in groups.items():
+        flight = max(row.flight for row in group)
+        peak = max(row.peak_accel for row in group)
+        excepted = name in ("crouch", table.Move.FALL.value)
+        figures_of.append(
+            MoveFigures(
+                move=name,
+                pairs=len(group),
+                flight_max=flight,
+                peak_accel_max=peak,
+                slip_max=max(max(row.slip) for row in group),
+                energy_mean=float(np.mean([row.energy for row in group])),
+                dx_min=min(row.dx for row in group),
+                dx_max=max(row.dx for row in group),
+                sound=None if excepted else sound(flight, peak, walker),
+            )
+        )
+    return figures_of
+
+
+@dataclass(frozen=True)
+class GaitSoundness:
+    """A named gait walked in the sim, judged as a physicist would."""
+
+    gait: str  # in the table's moves (mjwalker.lab.gaits.story)
+    speed: float  # m/s
+    cost_of_transport: float
+    flight: float  # fraction of the walk's physics steps in the air
+    peak_accel: float  # m/s^2
+    falls: int
+    sound: bool
+
+
+def gait_soundness(walker: WalkerSim, steps: int = EVALUATION_STEPS) -> list[GaitSoundness]:
+    """The gaits the table and its learners know (mjwalker.lab.gaits), each walked ``steps``
+    actions from a state on its cycle."""
+    judged = []
+    for gait in gaits.KNOWN_POLICIES:
+        walked = trials.walk(walker, gait.policy, steps, gait.start)
+        judged.append(
+            GaitSoundness(
+                gait=gait.story,
+                speed=walked.speed,
+                cost_of_transport=walked.cost_of_transport,
+                flight=walked.flight_fraction,
+                peak_accel=walked.peak,
+                falls=walked.falls,
+                sound=walk_is_sound(walked, walker),
+            )
+        )
+    return judged
+
+
+def check_trial(walker: WalkerSim) -> TrialFigures:
+    """The 64-pair check from rest (:func:`mjwalker.physics.trials.check`), every physics step
+    watched.
+    Flight is not counted here: a fall lifts both feet by design."""
+    rows, log = _watched(walker, lambda: trials.check(walker))
+    pushes = [
+        _push(walker, i, row.state, row.action, row.dx, row.peak_accel, row.slip)
+        for i, row in enumerate(rows)
+        if row.move is table.Move.FORWARD_PUSH
+    ]
+    return TrialFigures(
+        steps=len(rows),
+        agree=trials.agreement(rows),
+        falls=sum(row.fell for row in rows),
+        falls_as_table=trials.falls_as_table(rows),
+        distance=None,
+        speed=None,
+        flight_steps=0,
+        physics_steps=len(log),
+        penetration_max=max(log.penetration),
+        torso_z_min=None,
+        pushes=_push_figures(walker, log, pushes),
+        moves=move_figures(walker, rows),
+        tilt_max=max(log.tilt, default=0.0),
+    )
+
+
+def _push(
+    walker: WalkerSim,
+    index: int,
+    state: int,
+    action: int,
+    dx: float,
+    peak: float,
+    slip: tuple[float, ...],
+) -> Push:
+    """The push of ``(state, action)``, its slip the most any foot of the pushing leg slid."""
+    leg = table.LEG_MOVES[state][action][0]
+    feet = walker.body.layout.groups[leg]
+    return Push(index, leg, dx, peak, max(slip[foot] for foot in feet))
+
+
+def walk_trial(
+    walker: WalkerSim, policy: object = None, steps: int = WALK_STEPS, start: int = WALK_START
+) -> TrialFigures:
+    """The table's walk gait (or ``policy``) walked continuously, every physics step watched."""
+    policy = trials.table_walk_policy() if policy is None else policy
+    walked, log = _watched(walker, lambda: trials.walk(walker, policy, steps, start))
+    actions = zip(
+        walked.states, walked.actions, walked.dx, walked.peak_accel, walked.slip, strict=False
+    )
+    pushes = [
+        _push(walker, i, *action)
+        for i, action in enumerate(actions)
+        if table.MOVES[action[0]][action[1]] is table.Move.FORWARD_PUSH
+    ]
+    return TrialFigures(
+        steps=walked.steps,
+        agree=walked.agree,
+        falls=walked.falls,
+        falls_as_table=walked.falls == 0,
+        distance=walked.distance,
+        speed=walked.speed,
+        flight_steps=sum(not any(feet) for feet in log.on_floor),
+        physics_steps=len(log),
+        penetration_max=max(log.penetration),
+        torso_z_min=min(log.torso_z),
+        pushes=_push_figures(walker, log, pushes),
+        tilt_max=max(log.tilt, default=0.0),
+        sideways=walked.sideways,
+        yaw=walked.yaw,
+    )
+
+
+def crouch_height(walker: WalkerSim) -> float:
+    """The highest torso of the four both-legs-up states at rest (m)."""
+    heights = []
+    for state in table.CROUCH_STATES:
+        walker.reset(state)
+        heights.append(walker.body.torso_z())
+    return max(heights)
+
+
+@dataclass(frozen=True)
+class Fidelity:
+    stroke: float  # m
+    geometric_speed: float  # m/s, the walk's pushes times the stroke over its sim time
+    check: TrialFigures
+    walk: TrialFigures
+    crouch_height: float  # m
+    fall_height: float  # m
+    walk_margin: float  # m, lowest torso height of the walk above the fall line
+    crouch_margin: float  # m, crouch rest height below the fall line
+    gaits: list[GaitSoundness] = field(default_factory=list)
+    push_accounts: list[PushAccount] = field(default_factory=list)  # the check's pushes
+    convergence: list[dict] = field(default_factory=list)
+    sweeps: dict[str, list[dict]] = field(default_factory=dict)
+    random: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        return asdict(self)
+
+
+def measure(**settings: object) -> Fidelity:
+    """The fidelity figures of a body (WalkerSim keywords), without convergence and sweeps."""
+    walker = WalkerSim(**settings)
+    length = stroke(walker.model)
+    checked, walked = check_trial(walker), walk_trial(walker)
+    crouch = crouch_height(walker)
+    return Fidelity(
+        stroke=length,
+        geometric_speed=walked.pushes.count
+        * length
+        / (walked.physics_steps * walker.model.opt.timestep),
+        check=checked,
+        walk=walked,
+        crouch_height=crouch,
+        fall_height=FALL_HEIGHT,
+        walk_margin=walked.torso_z_min - FALL_HEIGHT,
+        crouch_margin=FALL_HEIGHT - crouch,
+        gaits=gait_soundness(walker),
+        push_accounts=push_accounts(walker),
+    )
+
+
+def gait_figures(steps: int = WALK_STEPS, seed: int | None = None, **settings: object) -> dict:
+    """Check agreement and the walk's speed, agreement and falls for one physics variation;
+    ``seed`` seeds the sim's reading noise."""
+    return _gait(WalkerSim(**settings), steps, seed)
+
+
+def _gait(walker: WalkerSim, steps: int, seed: int | None) -> dict:
+    walker.reset(seed=seed)
+    rows = trials.check(walker)
+    walked = trials.walk(walker, trials.table_walk_policy(), steps, WALK_START)
+    return {
+        "check_agree": trials.agreement(rows),
+        "walk_agree": walked.agree,
+        "walk_steps": walked.steps,
+        "falls": walked.falls,
+        "speed": walked.speed,
+        "distance_per_push": walked.distance_per_push,
+    }
+
+
+@dataclass(frozen=True)
+class GaitRun:
+    """One :func:`gait_figures` call: a physics variation, the walk's length and the seed."""
+
+    settings: dict
+    steps: int = WALK_STEPS
+    seed: int | None = None
+
+
+def gait_runs(runs: list[GaitRun], nthread: int | None = None, body: str = "biped") -> list[dict]:
+    """:func:`gait_figures` of every run, all bodies in one
+    :class:`mjwalker.physics.batch.WalkerBatch`
+    on ``nthread`` threads (default: the machine's cores): bit-identical to one at a time."""
+    if not runs:
+        return []
+    variations = [run.settings for run in runs]
+    with WalkerBatch(len(runs), nthread=nthread, variations=variations, body=body) as bodies:
+        return bodies.each(lambda i, walker: _gait(walker, runs[i].steps, runs[i].seed))
+
+
+def convergence_runs(halvings: int = 2, steps: int = WALK_STEPS) -> list[GaitRun]:
+    timestep = load_model().opt.timestep
+    return [GaitRun({"timestep": timestep / 2**k}, steps) for k in range(halvings + 1)]
+
+
+def convergence(
+    halvings: int = 2, steps: int = WALK_STEPS, nthread: int | None = None
+) -> list[dict]:
+    """The walk and check at the model's timestep and at each halving of it."""
+    runs = convergence_runs(halvings, steps)
+    return [
+        {**run.settings, **found} for run, found in zip(runs, gait_runs(runs, nthread), strict=True)
+    ]
+
+
+# One setting varied at a time, well past the robustness ranges, to find where walking ends.
+SWEEPS: dict[str, list[float]] = {
+    "friction": [0.2, 0.3, 0.45, 0.6, 1.0, 1.5],
+    "torso_mass_scale": [0.5, 0.7, 1.0, 1.5, 2.0, 3.0],
+    "leg_mass_scale": [0.5, 0.7, 1.0, 1.5, 2.0, 3.0],
+    "kp_scale": [0.25, 0.4, 0.7, 1.0, 1.5, 2.0],
+    "slope": [-20.0, -10.0, -5.0, 0.0, 5.0, 10.0, 20.0],
+    "joint_noise": [0.0, 0.02, 0.05, 0.1, 0.2],
+}
+
+
+def sweep_runs(sweeps: dict[str, list[float]] | None = None, steps: int = 80) -> list[GaitRun]:
+    sweeps = SWEEPS if sweeps is None else sweeps
+    return [
+        GaitRun({name: value}, steps, seed=0) for name, values in sweeps.items() for value in values
+    ]
+
+
+def sweep(
+    sweeps: dict[str, list[float]] | None = None, steps: int = 80, nthread: int | None = None
+) -> dict:
+    """Vary one physics setting at a time over its values (default: SWEEPS); the rest stay at
+    the defaults."""
+    runs = sweep_runs(sweeps, steps)
+    return _sweep_table(runs, gait_runs(runs, nthread))
+
+
+def _sweep_table(runs: list[GaitRun], results: list[dict]) -> dict:
+    by_setting: dict[str, list[dict]] = {}
+    for run, found in zip(runs, results, strict=True):
+        ((name, value),) = run.settings.items()
+        by_setting.setdefault(name, []).append({"value": value, **found})
+    return by_setting
+
+
+def agrees(run: dict) -> bool:
+    """Whether a run of :func:`gait_figures` agrees with the table in every check pair and every
+    walked action."""
+    return run["check_agree"] == PAIRS and run["walk_agree"] == run["walk_steps"]
+
+
+def random_runs(count: int, seed: int = 0) -> list[GaitRun]:
+    rng = np.random.default_rng(seed)
+    return [GaitRun(draw_variation(rng), seed=i) for i in range(count)]
+
+
+def random_variations(count: int, seed: int = 0, nthread: int | None = None) -> dict:
+    """``count`` seeded random variations: how many still agree 64/64, walk 160/160 without a fall,
+    and the spread of their speeds."""
+    runs = random_runs(count, seed)
+    return _random_table(runs, gait_runs(runs, nthread))
+
+
+def _random_table(runs: list[GaitRun], results: list[dict]) -> dict:
+    found = [{**run.settings, **f} for run, f in zip(runs, results, strict=True)]
+    good = [run for run in found if agrees(run) and run["falls"] == 0]
+    speeds = [run["speed"] for run in found]
+    return {
+        "count": len(found),
+        "passing": len(good),
+        "speed_min": min(speeds, default=float("nan")),
+        "speed_median": float(np.median(speeds)) if speeds else float("nan"),
+        "speed_max": max(speeds, default=float("nan")),
+        "runs": found,
+    }
+
+
+def full(
+    variations: int = 20, seed: int = 0, nthread: int | None = None, body: str = "biped"
+) -> Fidelity:
+    """Everything: the default body's figures, the timestep convergence, one-setting sweeps and
+    ``variations`` seeded random variations, all of them but the first in one batch of bodies
+    on ``nthread`` threads; of the biped or the hexapod (``body``). The default body is
+    measured on a thread of its own meanwhile: watched step by step, it is mostly Python, which
+    would otherwise leave the other cores idle for its few seconds."""
+    parts = [convergence_runs(), sweep_runs(), random_runs(variations, seed)]
+    with ThreadPoolExecutor(1) as aside:
+        measured = aside.submit(measure, body=body)
+        results = iter(gait_runs([run for part in parts for run in part], nthread, body))
+        report = measured.result()
+    converged, swept, drawn = ([next(results) for _ in part] for part in parts)
+    return replace(
+        report,
+        convergence=[{**r.settings, **f} for r, f in zip(parts[0], converged, strict=True)],
+        sweeps=_sweep_table(parts[1], swept),
+        random=_random_table(parts[2], drawn) if variations else {},
+    )
+
+
+def _account_lines(report: Fidelity) -> list[str]:
+    """The check's push from rest that its legs' readings explain least."""
+    if not report.push_accounts:
+        return []
+    push = max(report.push_accounts, key=lambda account: abs(account.residual))
+    mm = 1000.0
+    return [
+        f"  its worst accounted ({push.state}, {push.action}): {push.dx * mm:.1f} mm = the legs' "
+        f"measured travel {push.travel * mm:.1f} mm ({push.travel / report.stroke:.3f} x the "
+        f"stroke) {push.slip * mm:+.1f} mm of foot slip {push.residual * mm:+.1f} mm unexplained "
+        f"(tilt {push.tilt:.4f} rad)"
+    ]
+
+
+def summary_lines(report: Fidelity) -> list[str]:
+    """The figures as a human report."""
+    check, walk = report.check, report.walk
+    mm = 1000.0
+    lines = [
+        f"kinematic stroke of a push (from the model): {report.stroke:.4f} m; the walk's "
+        f"geometric speed limit {report.geometric_speed:.4f} m/s",
+        f"check from rest: {check.agree}/{check.steps} agree, falls "
+        f"{'exactly the table' if check.falls_as_table else 'NOT the table'}'s "
+        f"{check.falls}, a push moves {check.pushes.stroke_ratio_mean:.3f} x the stroke",
+        *_account_lines(report),
+        f"walk: {walk.agree}/{walk.steps} agree, {walk.falls} falls, "
+        f"{walk.speed:.4f} m/s, {walk.distance / walk.pushes.count / report.stroke:.3f} x the "
+        f"stroke per push ({walk.pushes.stroke_ratio_mean:.3f} x during the pushes)",
+        f"  flight: {walk.flight_steps} of {walk.physics_steps} physics steps with no foot down",
+        f"  stance foot slip per push: {walk.pushes.slip_max * mm:.2f} mm slid, "
+        f"{walk.pushes.slip_net_max * mm:.2f} mm net",
+        f"  peak push acceleration {walk.pushes.peak_acceleration:.2f} m/s^2 = "
+        f"{walk.pushes.friction_use:.2f} of friction x g",
+        f"  deepest foot penetration: {max(check.penetration_max, walk.penetration_max) * mm:.2f}"
+        " mm (check and walk)",
+        f"margins: the walk's lowest torso is {report.walk_margin * mm:.0f} mm above the fall "
+        f"line ({report.fall_height} m), the crouch rests {report.crouch_margin * mm:.0f} mm below",
+    ]
+    if walk.tilt_max or check.tilt_max:  # the free body
+        lines.append(
+            f"free body: the walk tilts at most {walk.tilt_max:.3f} rad (the check "
+            f"{check.tilt_max:.3f}), drifts {walk.sideways * mm:+.1f} mm sideways "
+            f"({abs(walk.sideways) / walk.distance:.2%} of the distance) and turns "
+            f"{walk.yaw:+.4f} rad ({abs(walk.yaw) / walk.distance * 10:.4f} rad per 10 m)"
+        )
+    lines.append(
+        f"every move from rest, at its worst (sound: at most {FLIGHT_LIMIT:.0%} in the air, "
+        f"peaks of at most {PEAK_LIMIT:g} x friction x g; falls and the crouch excepted):"
+    )
+    for move in check.moves:
+        verdict = {True: "sound", False: "NOT SOUND", None: "excepted"}[move.sound]
+        lines.append(
+            f"  {move.move:<13} {move.pairs:>2} pairs: {move.flight_max:6.1%} in the air, peak "
+            f"{move.peak_accel_max:5.1f} m/s^2, slip {move.slip_max * mm:5.1f} mm, "
+            f"{move.energy_mean:4.1f} J, dx {move.dx_min:+.3f} .. {move.dx_max:+.3f} m: {verdict}"
+        )
+    for gait in report.gaits:
+        lines.append(
+            f"gait {gait.gait}: {gait.speed:.4f} m/s, cost of transport "
+            f"{gait.cost_of_transport:.2f}, {gait.flight:.1%} in the air, peak "
+            f"{gait.peak_accel:.1f} m/s^2, {gait.falls} falls: "
+            f"{'sound' if gait.sound else 'NOT SOUND'}"
+        )
+    for run in report.convergence:
+        lines.append(
+            f"timestep {run['timestep'] * mm:.3g} ms: {run['speed']:.4f} m/s, "
+            f"{run['distance_per_push']:.4f} m per push, check {run['check_agree']}/{PAIRS}, "
+            f"walk {run['walk_agree']}/{run['walk_steps']}"
+        )
+    for name, runs in report.sweeps.items():
+        cells = ", ".join(
+            f"{run['value']:g}: {run['speed']:.3f}"
+            + ("" if agrees(run) else " (disagrees)")
+            + (f" ({run['falls']} falls)" if run["falls"] else "")
+            for run in runs
+        )
+        lines.append(f"sweep {name}: {cells}")
+    if report.random:
+        r = report.random
+        lines.append(
+            f"random variations: {r['passing']}/{r['count']} agree {PAIRS}/{PAIRS} and walk "
+            f"without a fall; speed {r['speed_min']:.4f} .. {r['speed_max']:.4f} m/s "
+            f"(median {r['speed_median']:.4f})"
+        )
+    return lines
+
+
+def plot_map(report: Fidelity, path: str | Path) -> Path:
+    """The fidelity map: walk speed and agreement against each varied setting, as a PNG."""
+    names = list(report.sweeps)
+    columns = 3
+    rows = -(-len(names) // columns)
+    fig = figures.figure(4.0 * columns, 3.2 * rows)
+    axes = fig.subplots(rows, columns, squeeze=False).ravel()
+    for ax in axes[len(names) :]:
+        ax.axis("off")
+    for ax, name in zip(axes, names, strict=False):
+        runs = report.sweeps[name]
+        values = [run["value"] for run in runs]
+        ax.plot(values, [run["speed"] for run in runs], "o-", color="#1f77b4")
+        ax.axhline(report.geometric_speed, color="0.5", linestyle=":", linewidth=1)
+        ax.set(xlabel=name, ylim=(0, 1.3 * report.geometric_speed))
+        ax.set_ylabel("walk speed (m/s)", color="#1f77b4")
+        agreement = ax.twinx()
+        agreement.plot(
+            values,
+            [
+                (run["check_agree"] + run["walk_agree"]) / (PAIRS + run["walk_steps"])
+                for run in runs
+            ],
+            "s--",
+            color="#d62728",
+        )
+        agreement.set(ylim=(0, 1.05))
+        agreement.set_ylabel("agreement with the table", color="#d62728")
+        for run, value in zip(runs, values, strict=True):
+            if run["falls"]:
+                ax.annotate("falls", (value, run["speed"]), fontsize=7, color="#d62728")
+    fig.suptitle("mjwalker fidelity: the walk gait as each physics setting varies", fontsize=10)
+    fig.tight_layout()
+    return figures.write_png(fig, path)

@@ -1,0 +1,100 @@
+"""The fall rule of a many-legged body from statics: stage 2, the hexapod one leg at a time.
+
+With each of the hexapod's six legs a leg of the table (``body="hexapod_legs"``: 4096 states, 12
+actions), the table's own fall rule (a fall only when no leg is left down,
+:func:`mjwalker.lab.table.classify`) no longer says what falls: a body on two feet, or on three in a
+line, tips over. Statics says what does: a body at rest stands while its centre of mass lies inside
+the support polygon of its down feet, and an action *falls* when, anywhere along it, the centre of
+mass comes within ``margin`` of that polygon's edge (or leaves it) from a state that stood.
+
+Along an action a lifted leg stops carrying the body as it starts, and a lowered foot lands only
+at the end; a down leg that sweeps while others are down (a slide) is skimmed a few millimetres
+clear of the floor (:data:`mjwalker.lab.poses.SLIDE_DESIGNS`), so near that a tip lands on it: it
+supports the body where the sweep carries it. So the support is the feet of the down legs but a
+lifted one, each where its pose puts it under a level torso at the standing height; the centre of
+mass moves with the moving leg along its joint-target schedule
+(:func:`mjwalker.lab.poses.ease_schedule`), computed by MuJoCo's kinematics. :func:`derive` makes
+the table; the physics probes of ``scripts/hexapod_stage2.py`` check it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from mjwalker.bodies import hexapod
+from mjwalker.lab import poses, table
+from mjwalker.physics.body import HEXAPOD_LEGS, Body, Layout, slide_of
+
+# m, how far inside the support polygon the centre of mass must stay for the body to stand, set
+# against the 49,152 probes (README: Beyond the rail): 0, 10 or 20 mm agree on 99.6% of them (no
+# support edge lies within 20 mm of the centre of mass) and 30 mm on 97.1%.
+MARGIN = 0.01
+SAMPLES = 9  # points along an action at which the centre of mass is checked
+
+
+@dataclass(frozen=True)
+class StaticsTable:
+    """The statics-derived table of a body whose table legs are single legs."""
+
+    margin: float  # m, the MARGIN it was derived with
+    rest_margin: np.ndarray  # (n_states,) m, the centre of mass's margin at rest in each state
+    action_margin: np.ndarray  # (n_states, n_actions) m, its smallest margin along each action
+    standing: np.ndarray  # (n_states,) bool: the body stands at rest in the state
+    falls: np.ndarray  # (n_states, n_actions) bool: the action falls (from a standing state)
+    trans: tuple[tuple[int, ...], ...]  # the poses' transition table (the table's)
+
+
+def _centre_and_feet(body: Body, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The body's centre of mass ``(x, y)`` and each foot's ``(n, 2)`` with the torso level at
+    the origin and the legs at ``joint_angles``."""
+    model, data = body.model, body.data
+    data.qpos[:] = model.qpos0
+    data.qpos[body.rootx : body.rootz + 1] = 0.0
+    data.qpos[body.root_quat] = (1.0, 0.0, 0.0, 0.0)
+    data.qpos[body.leg_qpos] = joint_angles
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)
+    torso = model.body("torso").id
+    return data.subtree_com[torso, :2].copy(), data.geom_xpos[body.feet, :2].copy()
+
+
+def derive(
+    model: mujoco.MjModel,
+    margin: float = MARGIN,
+    plan: Layout = HEXAPOD_LEGS,
+    slide: str = poses.DEFAULT_SLIDE,
+) -> StaticsTable:
+    """The statics-derived table of ``model`` (the hexapod) with each leg on its own."""
+    body = Body(model, mujoco.MjData(model), plan)
+    n_legs = plan.n_legs
+    n_states, n_actions = plan.n_states, plan.n_actions
+    rest = np.full(n_states, -np.inf)
+    along = np.full((n_states, n_actions), -np.inf)
+    targets = {pose: poses.pose_targets(pose) for pose in table.Pose}
+    for state in range(n_states):
+        legs = table.decode(state, n_legs)
+        down = [leg for leg, pose in enumerate(legs) if not pose.up]
+        angles = np.concatenate([targets[pose] for pose in legs])
+        com, feet = _centre_and_feet(body, angles)
+        rest[state] = hexapod.support_margin(com, feet[down])
+        for action in range(n_actions):
+            leg, start, end = plan.leg_moves[state][action]
+            sliding = plan.moves[state][action] is table.Move.SLIDE
+            support = [other for other in down if other != leg or sliding]
+            if len(support) < 3:
+                continue  # -inf: no polygon without the moving leg
+            design = slide_of(state, action, slide, plan.moves)
+            schedule = poses.ease_schedule(start, end, SAMPLES, design)
+            worst = np.inf
+            for point in (targets[start], *schedule):
+                moved = angles.copy()
+                moved[2 * leg : 2 * leg + 2] = point
+                com_t, feet_t = _centre_and_feet(body, moved)
+                worst = min(worst, hexapod.support_margin(com_t, feet_t[support]))
+            along[state, action] = worst
+    standing = rest >= margin
+    falls = standing[:, None] & (along < margin)
+    return StaticsTable(margin, rest, along, standing, falls, plan.trans)
