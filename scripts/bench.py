@@ -207,7 +207,7 @@ def rollout_ceiling(repeats: int, bodies: int) -> None:
     import mujoco
     from mujoco import rollout
 
-    from mjwalker.physics.body import action_controls
+    from mjwalker.physics.action import action_controls
 
     walker = sim.WalkerSim()
     walker.reset(1)

@@ -23,7 +23,7 @@ import numpy as np
 from mjwalker.lab import solvers, table
 from mjwalker.lab.settings import GAMMA
 from mjwalker.physics import stage2, statics, trials
-from mjwalker.physics.body import load_model
+from mjwalker.physics.model import load_model
 from mjwalker.physics.sim import WalkerSim
 
 

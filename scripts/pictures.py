@@ -20,9 +20,10 @@ import numpy as np
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+from mjwalker.bodies import registry
 from mjwalker.clients import render
 from mjwalker.core import figures
-from mjwalker.lab.settings import BODY_CAMERAS, WALK_START
+from mjwalker.lab.settings import WALK_START
 from mjwalker.physics import trials
 from mjwalker.physics.sim import WalkerSim
 
@@ -39,7 +40,7 @@ def picture(body: str, path: Path) -> Path:
     state = walker.reset(WALK_START)
     for _ in range(MID_WALK):
         state, _ = walker.go(int(policy[state]))
-    renderer = render.ThreadRenderer(walker.model, *SIZE, BODY_CAMERAS[body])
+    renderer = render.ThreadRenderer(walker.model, *SIZE, registry.get(body).camera)
     try:
         frame = renderer.render(walker.data)
     finally:

@@ -8,9 +8,10 @@ from dm_env import test_utils
 
 import mjwalker.clients.dm
 import mjwalker.clients.envs
+from mjwalker.bodies.biped import BIPED
 from mjwalker.core.errors import InvalidArgumentError
 from mjwalker.lab import settings, solvers, table
-from mjwalker.physics import body, sim
+from mjwalker.physics import sim
 
 WALK = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
 
@@ -64,7 +65,7 @@ def test_physics_measurements():
     physics = mjwalker.clients.dm.load().physics
     physics.rest_in(3)
     assert physics.state() == 3
-    assert physics.torso_z() > body.FALL_HEIGHT
+    assert physics.torso_z() > BIPED.fall.height
     assert physics.joint_angles().shape == (4,) and physics.foot_heights().shape == (2,)
     assert not physics.fallen()
 

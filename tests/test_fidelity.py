@@ -8,9 +8,11 @@ import numpy as np
 import pytest
 
 from mjwalker.app import cli
+from mjwalker.bodies.biped import BIPED
 from mjwalker.core.errors import InvalidArgumentError
 from mjwalker.lab import poses, settings, table
-from mjwalker.physics import body, fidelity, sim, trials
+from mjwalker.physics import fidelity, sim, trials
+from mjwalker.physics.model import load_model
 
 MM = 1e-3
 
@@ -25,16 +27,16 @@ def test_stroke_is_the_hip_travel_over_a_fixed_rolling_foot():
     expected = 2 * poses.STAND_HEIGHT * math.tan(poses.LEG_ANGLE) + poses.FOOT_RADIUS * (
         2 * poses.LEG_ANGLE
     )
-    assert fidelity.stroke(body.load_model()) == pytest.approx(expected, rel=1e-9)
+    assert fidelity.stroke(load_model(), BIPED) == pytest.approx(expected, rel=1e-9)
 
 
 @pytest.mark.parametrize("name", ["biped", "hexapod"])
 def test_every_push_from_rest_goes_as_far_as_its_legs_readings_say(name):
     walker = sim.WalkerSim(body=name)
-    length = fidelity.stroke(walker.model)
+    length = fidelity.stroke(walker.model, walker.layout)
     forward, back = (poses.pose_targets(p) for p in (table.Pose.DOWN_FORWARD, table.Pose.DOWN_BACK))
     for leg in range(len(walker.body.layout.legs)):  # every leg's targets travel one stroke
-        assert fidelity.leg_travel(walker.model, leg, forward, back) == pytest.approx(length)
+        assert fidelity.leg_travel(walker.model, walker.layout, leg, forward, back) == pytest.approx(length)
     accounts = fidelity.push_accounts(walker)
     assert [(push.state, push.action) for push in accounts] == [(7, 1), (11, 1), (13, 3), (14, 3)]
     for push in accounts:
@@ -116,7 +118,7 @@ def test_corners_of_the_variation_ranges_still_walk(variation):
 
 def test_physics_settings_change_the_model_relative_to_the_model_as_loaded():
     walker = sim.WalkerSim(friction=0.7, slope=10.0, torso_mass_scale=2.0, kp_scale=0.5)
-    model, nominal = walker.model, body.load_model()
+    model, nominal = walker.model, load_model()
     for name in ("floor", "right_foot", "left_foot"):
         assert model.geom(name).friction[0] == 0.7
     g = np.linalg.norm(nominal.opt.gravity)

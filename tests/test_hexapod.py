@@ -14,9 +14,14 @@ import pytest
 
 from mjwalker.app import cli
 from mjwalker.bodies import hexapod
+from mjwalker.bodies.biped import BIPED
+from mjwalker.bodies.hexapod import HEXAPOD
+from mjwalker.bodies.layout import model_dir
 from mjwalker.core.errors import InvalidArgumentError
 from mjwalker.lab import poses, table
-from mjwalker.physics import body, fidelity, statics, trials
+from mjwalker.physics import fidelity, statics, trials
+from mjwalker.physics.measure import Body, orientation
+from mjwalker.physics.model import gravity, load_model
 from mjwalker.physics.sim import WalkerSim
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
@@ -25,7 +30,7 @@ SCRIPTS = Path(__file__).resolve().parent.parent / "scripts"
 
 @pytest.fixture(scope="module")
 def model():
-    return body.load_model(body="hexapod")
+    return load_model(body="hexapod")
 
 
 @pytest.fixture(scope="module")
@@ -61,13 +66,11 @@ def test_the_committed_model_is_what_the_generator_writes():
 def test_model_has_a_free_root_named_elements_and_its_sensors(model):
     assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     assert model.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE and model.joint(0).name == "root"
-    assert model.nu == 12 and [model.actuator(i).name for i in range(model.nu)] == (
-        body.HEXAPOD.joints
-    )
+    assert model.nu == 12 and [model.actuator(i).name for i in range(model.nu)] == (HEXAPOD.joints)
     assert all(model.geom(i).name for i in range(model.ngeom))
     assert all(model.body(i).name for i in range(1, model.nbody))
     assert all(model.site(i).name for i in range(model.nsite)) and (model.site_group == 5).all()
-    assert [model.sensor(i).name for i in range(model.nsensor)] == list(body.HEXAPOD.sensors)
+    assert [model.sensor(i).name for i in range(model.nsensor)] == list(HEXAPOD.sensors)
     assert np.all(np.abs(model.jnt_range[1:]) < np.pi)  # radians
     assert {"side", "perspective"} <= {model.camera(i).name for i in range(model.ncam)}
 
@@ -76,11 +79,11 @@ def test_home_keyframe_stands_in_state_3_on_six_feet(model):
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
     mujoco.mj_forward(model, data)
-    walker_body = body.Body(model, data)
-    assert poses.discretise(walker_body.joint_angles(), body.HEXAPOD.groups) == 3
+    walker_body = Body(model, data, HEXAPOD)
+    assert HEXAPOD.discretise(walker_body.joint_angles()) == 3
     np.testing.assert_allclose(walker_body.foot_heights(), 0.0, atol=2e-3)
     mujoco.mj_step(model, data, 500)  # it stays up on its own six feet
-    weight = float(model.body_mass.sum()) * body.gravity(model)
+    weight = float(model.body_mass.sum()) * gravity(model)
     np.testing.assert_allclose(walker_body.foot_forces().sum(), weight, rtol=0.02)
     assert not walker_body.reading().down
 
@@ -109,7 +112,7 @@ def test_random_controls_over_every_actuator_range_raise_no_warning(model, tmp_p
 
 def test_a_biped_scene_is_not_a_hexapod(tmp_path):
     with pytest.raises(Exception, match="not the hexapod walker model"):
-        body.load_model(body.model_dir() / "scene.xml", body="hexapod")
+        load_model(model_dir() / "scene.xml", body="hexapod")
 
 
 # -- tripods ---------------------------------------------------------------------------------------
@@ -126,22 +129,21 @@ def test_tripods_are_the_tables_two_legs():
 
 
 def test_a_tripod_reads_as_a_pose_only_when_its_legs_agree():
-    groups = body.HEXAPOD.groups
     legs = [table.Pose.DOWN_FORWARD] * 3 + [table.Pose.UP_BACK] * 3
     angles = np.concatenate([poses.pose_targets(pose) for pose in legs])
-    assert poses.discretise(angles, groups) == table.encode([3, 1])
-    assert not body.split(angles, groups)
+    assert HEXAPOD.discretise(angles) == table.encode([3, 1])
+    assert not HEXAPOD.split(angles)
     angles[0:2] = poses.pose_targets(table.Pose.UP_FORWARD)  # one leg of tripod A lifts
-    assert body.split(angles, groups)
-    assert poses.discretise(angles, groups) == table.encode([3, 1])  # read by its majority
+    assert HEXAPOD.split(angles)
+    assert HEXAPOD.discretise(angles) == table.encode([3, 1])  # read by its majority
 
 
 def test_body_reads_orientation_from_the_free_root():
-    roll, pitch, yaw, tilt = body.orientation(
+    roll, pitch, yaw, tilt = orientation(
         [math.cos(0.05), 0.0, 0.0, math.sin(0.05)]  # 0.1 rad about z
     )
     assert yaw == pytest.approx(0.1) and roll == pitch == tilt == pytest.approx(0.0)
-    roll, _, _, tilt = body.orientation([math.cos(0.1), math.sin(0.1), 0.0, 0.0])
+    roll, _, _, tilt = orientation([math.cos(0.1), math.sin(0.1), 0.0, 0.0])
     assert roll == pytest.approx(0.2) and tilt == pytest.approx(0.2)
 
 
@@ -164,7 +166,7 @@ def test_the_tripod_walk_holds_its_targets(walker, walked):
     report, tilts = walked
     assert report.agree == report.steps == fidelity.WALK_STEPS and report.falls == 0
     assert report.flight_fraction == 0.0
-    stroke = fidelity.stroke(walker.model)
+    stroke = fidelity.stroke(walker.model, walker.layout)
     assert 0.9 <= report.distance_per_push / stroke <= 1.02
     assert tilts.max() <= 0.05  # rad, at every physics step
     assert abs(report.sideways) <= 0.01 * report.distance  # drift
@@ -186,7 +188,7 @@ def test_bad_body_is_one_line_and_exit_code_2(capsys):
         cli.main(["walk", "--body", "octopod"])
     assert stopped.value.code == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "body must be one of" in err
+    assert len(err.splitlines()) == 1 and "unknown body 'octopod'" in err
     assert cli.main(["check", "--body", "hexapod_legs"]) == 2
     assert "hexapod_stage2.py" in capsys.readouterr().err
 
@@ -214,9 +216,9 @@ def test_the_biped_keeps_its_rail_and_zero_free_body_figures():
     walker = WalkerSim(seed=0)
     walker.go(1)
     info = walker.info
-    assert walker.layout is body.BIPED
+    assert walker.layout is BIPED
     assert info["torso_y"] == info["roll"] == info["pitch"] == info["yaw"] == 0.0
-    with pytest.raises(InvalidArgumentError, match="body must be one of"):
+    with pytest.raises(InvalidArgumentError, match="unknown body 'tripod'"):
         WalkerSim(body="tripod")
 
 
@@ -235,7 +237,7 @@ def test_support_margin_of_a_polygon():
 
 @pytest.fixture(scope="module")
 def derived():
-    return statics.derive(body.load_model(body="hexapod", textures=False))
+    return statics.derive(load_model(body="hexapod", textures=False))
 
 
 def test_statics_derived_table_of_six_legs(derived):
@@ -286,7 +288,7 @@ def test_scripts_check_the_model_and_draw_the_pictures(tmp_path):
 
 def test_a_video_of_the_hexapod_from_its_3d_camera(tmp_path):
     from mjwalker.clients import render
-    from mjwalker.lab.settings import BODY_CAMERAS, SimSettings
+    from mjwalker.lab.settings import SimSettings
 
     recorded = render.record_walk(
         trials.table_walk_policy(),
@@ -294,7 +296,7 @@ def test_a_video_of_the_hexapod_from_its_3d_camera(tmp_path):
         seconds=1.6,
         width=64,
         height=48,
-        camera=BODY_CAMERAS["hexapod"],
+        camera=HEXAPOD.camera,
         settings=SimSettings(body="hexapod"),
     )
     assert recorded["frames"] == 48 and (tmp_path / "hexapod.gif").stat().st_size > 0

@@ -36,7 +36,8 @@ from mjwalker.core.errors import (
     PhysicsError,
 )
 from mjwalker.lab import solvers, table
-from mjwalker.physics import body, sim
+from mjwalker.physics import sim
+from mjwalker.physics.measure import ARENA
 
 LONG = "a" * 300  # longer than any file system allows a name
 ROW = "[0, 0, 0, 0]"
@@ -947,7 +948,7 @@ def test_concurrent_use_of_one_sim_raises_instead_of_crashing():
 
 def test_walking_far_is_not_blamed_on_the_timestep():
     walker = sim.WalkerSim(1)
-    walker.data.qpos[walker.body.rootx] = body.ARENA[1] + 1.0
+    walker.data.qpos[walker.body.rootx] = ARENA[1] + 1.0
     with pytest.raises(PhysicsError, match="walked out of the arena") as raised:
         walker.go(1)
     assert "timestep" not in str(raised.value)
@@ -961,7 +962,7 @@ def test_the_longest_walk_allowed_stays_inside_the_arena():
     walked = trials.walk(walker, policy, 80, 1)
     per_action = max(abs(dx) for dx in walked.dx)
     longest = validate.MAX_CYCLES * table.N_STATES  # actions: a cycle has at most 16 states
-    assert 10 * per_action * longest < body.ARENA[1]
+    assert 10 * per_action * longest < ARENA[1]
 
 
 # -- exactness and memory --------------------------------------------------------------------------

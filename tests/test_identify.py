@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from mjwalker.lab import table
-from mjwalker.physics import body, identify, sim, trials
+from mjwalker.physics import identify, sim, trials
+from mjwalker.physics.rules import reward
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +43,7 @@ def test_identified_rewards_are_the_sims_rewards(walker, identified):
     assert moves["forward push"]["min"] > 0.3 and moves["backward push"]["max"] < -0.3
     probes = {(row.state, row.action): row for row in trials.check(walker)}
     for (s, a), row in probes.items():
-        assert identified.probed_rew[s, a] == body.reward(row.dx, row.fell, walker.fall_penalty)
+        assert identified.probed_rew[s, a] == reward(row.dx, row.fell, walker.fall_penalty)
     assert identified.probed_rew[4, 0] < -0.9  # a fall pays the penalty
 
 

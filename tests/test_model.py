@@ -9,14 +9,17 @@ import mujoco
 import numpy as np
 import pytest
 
+from mjwalker.bodies.biped import BIPED
+from mjwalker.bodies.layout import model_dir
 from mjwalker.core.errors import ModelNotFoundError
 from mjwalker.lab import poses
-from mjwalker.physics import body
+from mjwalker.physics.measure import Body
+from mjwalker.physics.model import gravity, load_model
 
 
 @pytest.fixture
 def model():
-    return body.load_model()
+    return load_model()
 
 
 def test_model_compiles_with_named_elements_radians_and_implicitfast(model):
@@ -66,7 +69,7 @@ def test_home_keyframe_stands_in_state_3(model):
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
     mujoco.mj_forward(model, data)
-    walker_body = body.Body(model, data)
+    walker_body = Body(model, data, BIPED)
     assert poses.discretise(walker_body.joint_angles()) == 3
     np.testing.assert_allclose(walker_body.foot_heights(), 0.0, atol=2e-3)
     # STAND_HEIGHT is the hip's height over the centre of a down leg's foot
@@ -76,7 +79,7 @@ def test_home_keyframe_stands_in_state_3(model):
 
 def test_missing_model_is_a_clear_error(tmp_path):
     with pytest.raises(ModelNotFoundError, match="not found"):
-        body.load_model(tmp_path / "nope.xml")
+        load_model(tmp_path / "nope.xml")
 
 
 def test_models_ship_inside_the_wheel(tmp_path):
@@ -101,7 +104,7 @@ def test_models_ship_inside_the_wheel(tmp_path):
 
 
 def test_every_measurement_is_a_named_sensor(model):
-    assert [model.sensor(i).name for i in range(model.nsensor)] == body.SENSORS
+    assert [model.sensor(i).name for i in range(model.nsensor)] == BIPED.sensors
     assert all(model.site(i).name for i in range(model.nsite))
     assert (model.site_group == 5).all()  # hidden in pictures: renders stay as they were
 
@@ -110,7 +113,7 @@ def without_sensors(tmp_path: Path) -> mujoco.MjModel:
     folder = tmp_path / "models"
     folder.mkdir()
     for name in ("scene.xml", "walker.xml"):
-        text = (body.model_dir() / name).read_text()
+        text = (model_dir() / name).read_text()
         start, end = text.find("<sensor>"), text.find("</sensor>")
         if start >= 0:
             text = text[:start] + text[end + len("</sensor>") :]
@@ -139,14 +142,14 @@ def test_body_reads_its_sensors(model):
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
     mujoco.mj_step(model, data, 500)  # stand still on both feet
-    walker_body = body.Body(model, data)
+    walker_body = Body(model, data, BIPED)
     # Both feet carry the body's weight, shared between them.
-    weight = float(model.body_mass.sum()) * body.gravity(model)
+    weight = float(model.body_mass.sum()) * gravity(model)
     np.testing.assert_allclose(walker_body.foot_forces().sum(), weight, rtol=0.02)
     assert walker_body.actuator_forces().tobytes() == data.actuator_force.tobytes()
     np.testing.assert_allclose(walker_body.sensor("torso_linvel"), 0.0, atol=1e-3)  # at rest
     # One step behind qpos: the sensors describe the state the last step started from.
     mujoco.mj_forward(model, data)
-    angles = [walker_body.sensor(f"{joint}_pos")[0] for joint in body.LEG_JOINTS]
+    angles = [walker_body.sensor(f"{joint}_pos")[0] for joint in BIPED.joints]
     assert np.array(angles).tobytes() == walker_body.joint_angles().tobytes()
     assert walker_body.sensor("torso_pos")[0] == walker_body.torso_x()

@@ -13,9 +13,13 @@ import mujoco
 import numpy as np
 import pytest
 
+from mjwalker.bodies.biped import BIPED
 from mjwalker.lab import poses, table
 from mjwalker.lab.settings import SimSettings
-from mjwalker.physics import body, sim, trials
+from mjwalker.physics import sim, trials
+from mjwalker.physics.action import action_controls
+from mjwalker.physics.measure import ACCEL_WINDOW, CONTROL_PERIOD
+from mjwalker.physics.rules import reward
 
 FRICTION_G = 1.0 * 9.81  # m/s^2: friction 1 times gravity
 STANDING_MOVES = [
@@ -32,9 +36,9 @@ def stepped_in_python(walker: sim.WalkerSim, state: int, action: int) -> dict:
     before each step, contacts from ``data.contact``, the torso's velocity from ``qvel``."""
     walker.reset(state)
     model, data, b = walker.model, walker.data, walker.body
-    dofs = [model.joint(name).dofadr[0] for name in body.LEG_JOINTS]
-    actuators = [model.actuator(name).id for name in body.LEG_JOINTS]
-    controls = body.action_controls(b, state, action, walker.steps, walker.settings.slide)
+    dofs = [model.joint(name).dofadr[0] for name in BIPED.joints]
+    actuators = [model.actuator(name).id for name in BIPED.joints]
+    controls = action_controls(b, state, action, walker.steps, walker.settings.slide)
     power, airborne, velocity = [], [], []
     for row in controls:
         speeds = data.qvel[dofs].copy()
@@ -45,12 +49,12 @@ def stepped_in_python(walker: sim.WalkerSim, state: int, action: int) -> dict:
         power.append(data.actuator_force[actuators] * speeds)
         airborne.append(not (data.contact.geom[: data.ncon] == b.floor).any())
     dt = model.opt.timestep
-    n = round(body.CONTROL_PERIOD / dt)
+    n = round(CONTROL_PERIOD / dt)
     work = 0.0
     for start in range(0, len(power), n):
         window = np.array(power[start : start + n])
         work += np.maximum(window.mean(axis=0), 0.0).sum() * len(window) * dt
-    m = round(body.ACCEL_WINDOW / dt)
+    m = round(ACCEL_WINDOW / dt)
     means = [np.mean(velocity[i : i + m], axis=0) for i in range(0, len(velocity), m)]
     accel = max(np.linalg.norm(np.subtract(b, a)) for a, b in itertools.pairwise(means))
     return {"energy": work, "flight": float(np.mean(airborne)), "peak_accel": accel / (m * dt)}
@@ -128,7 +132,7 @@ def test_the_reward_terms_add_up_and_the_default_is_the_missions_reward():
         terms = (moved.reward_forward, moved.reward_fall, moved.reward_energy, moved.reward_flight)
         assert moved.reward == sum(terms)
         # bit for bit: displacement plus the fall term, nothing else
-        assert moved.reward == body.reward(moved.dx, moved.fell, 1.0)
+        assert moved.reward == reward(moved.dx, moved.fell, 1.0)
         assert moved.reward_forward == moved.dx and moved.reward_energy == 0.0
 
 

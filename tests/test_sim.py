@@ -10,9 +10,12 @@ from hypothesis import HealthCheck, given
 from hypothesis import settings as hypothesis_settings
 from hypothesis import strategies as st
 
+from mjwalker.bodies.biped import BIPED
 from mjwalker.core.errors import InvalidArgumentError, PhysicsError
 from mjwalker.lab import settings, table
-from mjwalker.physics import body, sim
+from mjwalker.physics import rules, sim
+from mjwalker.physics.action import ActionSteps, Transition
+from mjwalker.physics.rules import fall_edge, fall_term
 
 CROUCH_STATES = {5, 6, 9, 10}  # both legs up: the body rests on its bent legs
 
@@ -28,7 +31,7 @@ def test_settings_are_checked_once_and_taken_by_keyword():
     assert walker.settings == settings.SimSettings(action_time=0.2, fall_penalty=0.5)
     assert walker.n_substeps == 200  # 0.2 s at the model's 1 ms
     # targets move every 2 ms over 90% of the action, then hold
-    assert walker.steps == body.ActionSteps(chunk=2, chunks=90, hold=20)
+    assert walker.steps == ActionSteps(chunk=2, chunks=90, hold=20)
     changed = settings.SimSettings.of(walker.settings, fall_penalty=2)
     assert changed.fall_penalty == 2.0 and type(changed.fall_penalty) is float
 
@@ -54,17 +57,17 @@ def test_bad_start_state_is_rejected():
 
 
 def test_fall_rule_and_reward():
-    assert body.is_down(body.FALL_HEIGHT - 0.01) and body.is_down(0.49, torso_contact=True)
-    assert not body.is_down(body.FALL_HEIGHT + 0.01)
-    assert [body.fall_edge(was, now) for was in (False, True) for now in (False, True)] == [
+    assert BIPED.fall.down(BIPED.fall.height - 0.01) and BIPED.fall.down(0.49, torso_contact=True)
+    assert not BIPED.fall.down(BIPED.fall.height + 0.01)
+    assert [fall_edge(was, now) for was in (False, True) for now in (False, True)] == [
         False,
         True,
         False,
         False,
     ]  # only standing -> down is a fall: staying down is not
-    assert body.reward(0.4, False, 1.0) == 0.4
-    assert body.reward(0.4, True, 1.0) == pytest.approx(-0.6)
-    assert body.fall_term(False, 1.0) == 0.0 and body.fall_term(True, 0.3) == -0.3
+    assert rules.reward(0.4, False, 1.0) == 0.4
+    assert rules.reward(0.4, True, 1.0) == pytest.approx(-0.6)
+    assert fall_term(False, 1.0) == 0.0 and fall_term(True, 0.3) == -0.3
 
 
 @pytest.mark.parametrize("state", range(16))
@@ -77,7 +80,7 @@ def test_reset_rests_on_the_floor(walker, state):
             assert feet[leg]  # the crouch: both bent legs carry the body
         else:
             assert feet[leg] == (not pose.up)
-    assert (walker.body.torso_z() < body.FALL_HEIGHT) == (state in CROUCH_STATES)
+    assert (walker.body.torso_z() < BIPED.fall.height) == (state in CROUCH_STATES)
     assert walker.body.torso_x() == pytest.approx(0.0, abs=1e-12)
 
 
@@ -86,11 +89,11 @@ def test_a_push_is_described_by_last():
     walker.reset(7)
     state, reward = walker.go(1)  # the right leg pushes: 7 -> 4
     moved = walker.last
-    assert isinstance(moved, body.Transition)
+    assert isinstance(moved, Transition)
     assert (moved.state, moved.action, moved.next_state, moved.expected) == (7, 1, 4, 4)
     assert state == 4 and reward == moved.reward == moved.dx > 0.3
     assert moved.torso_x == pytest.approx(walker.body.torso_x()) == pytest.approx(moved.dx)
-    assert moved.torso_z > body.FALL_HEIGHT
+    assert moved.torso_z > BIPED.fall.height
     assert moved.foot_contacts == (True, False) and not (moved.fell or moved.fallen)
     assert walker.info["dx"] == moved.dx and walker.info["torso_x"] == moved.torso_x
 
@@ -100,8 +103,8 @@ def test_a_fall_costs_the_penalty_once():
     walker.reset(4)
     _, reward = walker.go(0)  # lift the last down leg: 4 -> 5, a fall into the crouch
     fall = walker.last
-    assert fall.fell and fall.fallen and fall.torso_z < body.FALL_HEIGHT
-    assert reward == body.reward(fall.dx, True, 0.7)
+    assert fall.fell and fall.fallen and fall.torso_z < BIPED.fall.height
+    assert reward == rules.reward(fall.dx, True, 0.7)
     _, reward = walker.go(1)  # swinging a leg in the crouch: still down, no second fall
     assert walker.last.fallen and not walker.last.fell and reward == walker.last.dx
 

@@ -17,7 +17,8 @@ from mjwalker.core import validate
 from mjwalker.core.errors import InvalidArgumentError, PhysicsError
 from mjwalker.lab import solvers, table
 from mjwalker.lab.settings import QSettings
-from mjwalker.physics import body, sim
+from mjwalker.physics import sim
+from mjwalker.physics.model import load_model
 
 XVFB, XDOTOOL = shutil.which("Xvfb"), shutil.which("xdotool")
 # CI installs both (.ci/run); elsewhere the window tests need them installed
@@ -72,7 +73,7 @@ def screenshot(display):
 def leg_mask(image, geom, of="biped"):
     """Pixels of the colour of ``geom`` (its hue, saturated) as the model of body ``of`` gives
     it."""
-    rgba = body.load_model(body=of, textures=False).geom(geom).rgba
+    rgba = load_model(body=of, textures=False).geom(geom).rgba
     hue, saturation, _ = colorsys.rgb_to_hsv(*rgba[:3])
     hsv = np.asarray(Image.fromarray(image).convert("HSV"), dtype=float) / 255
     distance = np.abs(hsv[..., 0] - hue)

@@ -10,6 +10,7 @@ from collections.abc import Callable
 from dataclasses import Field, fields
 from typing import Any, TypeVar
 
+from mjwalker.bodies import registry
 from mjwalker.core import validate
 from mjwalker.core.errors import MjwalkerError
 from mjwalker.lab import settings, table
@@ -64,6 +65,8 @@ def _output(what: str = "file") -> Callable[[str], str]:
 def _parse(item: Field) -> Callable[[str], Any]:
     """The argparse type of a settings field: parsed as its ``kind``, checked by its ``check``."""
     kind, check = item.metadata["kind"], item.metadata["check"]
+    if item.name == "body":
+        return lambda text: _checked(_known_body, text)
     if kind is str:
         return lambda text: _checked(check, text)
     return _number(kind, check)
@@ -88,6 +91,7 @@ def _add_settings(
 ) -> None:
     """One option per field of a settings family (``--action-time``, ...), each checked by its
     field's check; ``defaults`` and ``helps`` replace a field's own."""
+    helps = {"body": _body_help(), **(helps or {})} if family is SimSettings else helps
     for item in fields(family):  # type: ignore[arg-type]
         default = (defaults or {}).get(item.name, item.default)
         what = (helps or {}).get(item.name, item.metadata["help"])
@@ -97,6 +101,19 @@ def _add_settings(
             default=default,
             help=what if "(default" in what else f"{what} (default: {_shown(default)})",
         )
+
+
+def _known_body(text: str) -> str:
+    """``text`` if the registry knows it as a body's name or reads it as a pose map."""
+    registry.get(validate.body(text))
+    return text
+
+
+def _body_help() -> str:
+    return (
+        f"the body: {', '.join(registry.table_bodies())}, or a pose map FILE.toml "
+        "(README: Your own body)"
+    )
 
 
 def _add_q_settings(parser: argparse.ArgumentParser, steps_help: str | None = None) -> None:
@@ -126,12 +143,20 @@ def sim_settings(args: argparse.Namespace) -> SimSettings:
     lab's 16 states, so ``--body hexapod_legs`` (4096 states) is for the API and
     ``scripts/hexapod_stage2.py``."""
     chosen = settings_of(args, SimSettings)
-    if chosen.body not in settings.CLI_BODIES:
-        raise validate.InvalidArgumentError(
-            f"--body {chosen.body} has {4**6} states: the commands take the lab's 16, so use "
-            f"{' or '.join(settings.CLI_BODIES)} (stage 2 is python scripts/hexapod_stage2.py)"
-        )
+    table_body(chosen.body)
     return chosen
+
+
+def table_body(body: str) -> str:
+    """``body`` if it is a body of the lab's two table legs (16 states), which the commands take;
+    a pose map file is read and checked here."""
+    plan = registry.get(body)
+    if plan.n_legs != 2:
+        raise validate.InvalidArgumentError(
+            f"--body {body} has {plan.n_states} states: the commands take the lab's 16, so use "
+            f"{' or '.join(registry.table_bodies())} (stage 2 is python scripts/hexapod_stage2.py)"
+        )
+    return body
 
 
 def q_settings(args: argparse.Namespace, env: str) -> QSettings:
@@ -373,11 +398,9 @@ def _fidelity(commands: Commands) -> None:
     )
     fidelity.add_argument(
         "--body",
-        type=lambda text: _checked(
-            lambda value: validate.choice(value, "body", settings.CLI_BODIES), text
-        ),
+        type=lambda text: _checked(table_body, text),
         default=SimSettings().body,
-        help=f"the body to measure: {' or '.join(settings.CLI_BODIES)} (default: biped)",
+        help=f"{_body_help()} (default: biped)",
     )
     _add_threads(fidelity)
     _add_out_dir(fidelity, "fidelity-out")

@@ -23,12 +23,13 @@ import numpy as np
 
 from mjwalker.app import arguments
 from mjwalker.app.arguments import EXIT_USAGE
+from mjwalker.bodies import registry
+from mjwalker.bodies.hexapod import HEXAPOD
 from mjwalker.clients import live, plots
 from mjwalker.core import figures, files, signals, validate
 from mjwalker.core.errors import MjwalkerError
 from mjwalker.lab import cartoon, solvers, table
 from mjwalker.lab.settings import (
-    BODY_CAMERAS,
     EVALUATION_STEPS,
     GAMMA,
     SIM_Q_SETTINGS,
@@ -234,7 +235,6 @@ def _learn_table(args: argparse.Namespace, q: QSettings) -> int:
 
 def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
     from mjwalker.app import learning
-    from mjwalker.physics.body import layout
 
     with _progress(q.steps, "Q-learning in the sim", args.method == "q") as bar:
         learnt = learning.learn_in_sim(
@@ -273,7 +273,7 @@ def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
         bodies = f" of {learnt.bodies} bodies" if learnt.bodies > 1 else ""
         lines = [
             f"{how} in the sim: {learnt.steps} sim transitions{bodies} in {learnt.wall_s:.2f} s",
-            _policy_table(learnt.policy, leg_names=layout(args.body).leg_names),
+            _policy_table(learnt.policy, leg_names=registry.get(args.body).leg_names),
             "",
             _gait_report(learnt.gait),
             "",
@@ -443,7 +443,7 @@ def _frames(args: argparse.Namespace) -> dict[str, Any]:
     """The video options that say how each frame is made."""
     frames = {name: getattr(args, name) for name in ("width", "height", "fps", "camera")}
     if frames["camera"] == VideoSettings().camera:  # the default: the body's own
-        frames["camera"] = BODY_CAMERAS[args.body]
+        frames["camera"] = registry.get(args.body).camera
     return frames
 
 
@@ -690,7 +690,7 @@ def _demo_hexapod(out_dir: Path, policy: Any) -> Path:
         seconds=film.seconds,
         width=film.width,
         height=film.height,
-        camera=BODY_CAMERAS["hexapod"],
+        camera=HEXAPOD.camera,
         settings=SimSettings(body="hexapod"),
     )
     return path

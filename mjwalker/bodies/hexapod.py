@@ -21,9 +21,12 @@ Nothing here imports MuJoCo.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
+from mjwalker.bodies import biped
+from mjwalker.bodies.layout import Layout, linked_leg
 from mjwalker.lab import poses
 
 SIDES = ("left", "right")  # +y, -y
@@ -79,16 +82,6 @@ def hip_position(leg: str) -> tuple[float, float]:
 def splay(leg: str) -> float:
     """The leg's outward tilt about the torso's x axis, rad: + for a left leg (its foot goes +y)."""
     return SPLAY if leg.endswith("left") else -SPLAY
-
-
-def leg_poses(table_poses: tuple[int, ...] | list[int], groups: tuple[tuple[int, ...], ...]):
-    """Each physical leg's pose from the table legs' ``table_poses``, legs of ``groups[i]``
-    taking pose ``i``."""
-    physical = [0] * sum(len(group) for group in groups)
-    for pose, group in zip(table_poses, groups, strict=True):
-        for leg in group:
-            physical[leg] = int(pose)
-    return physical
 
 
 # -- statics ---------------------------------------------------------------------------------------
@@ -180,22 +173,6 @@ def _leg_xml(leg: str) -> str:
 """
 
 
-def sensor_names() -> list[str]:
-    """The hexapod's sensors in model order: the biped's kinds for six legs, then the torso's
-    orientation and spin, which the free body adds."""
-    joints = [f"{leg}_{part}" for leg in LEGS for part in ("hip", "knee")]
-    return [
-        *(f"{leg}_foot_touch" for leg in LEGS),
-        "torso_pos",
-        "torso_linvel",
-        *(f"{joint}_{kind}" for kind in ("pos", "vel", "frc") for joint in joints),
-        "torso_touch",
-        *(f"{leg}_foot_{kind}" for leg in LEGS for kind in ("linvel", "angvel")),
-        "torso_quat",
-        "torso_angvel",
-    ]
-
-
 def _sensor_xml(name: str) -> str:
     if name.endswith("_foot_touch"):
         return f'    <touch name="{name}" site="{name.removesuffix("_touch")}"/>\n'
@@ -251,7 +228,7 @@ def model_xml() -> str:
         for leg in LEGS
         for part in ("hip", "knee")
     )
-    sensors = "".join(_sensor_xml(name) for name in sensor_names())
+    sensors = "".join(_sensor_xml(name) for name in HEXAPOD.sensors)
     return (
         _HEADER.format(**fmt)
         + f"""\
@@ -360,3 +337,26 @@ def scene_xml() -> str:
   </worldbody>
 </mujoco>
 """
+
+
+# -- the layouts -----------------------------------------------------------------------------------
+
+# The legs, tripod A's then tripod B's; the fall rule is the biped's, and a tilt past its 0.1 rad
+# is down.
+_LEGS = tuple(linked_leg(leg) for leg in LEGS)
+HEXAPOD = Layout(
+    name="hexapod",
+    scene="hexapod_scene.xml",
+    legs=_LEGS,
+    groups=tuple(tuple(LEGS.index(leg) for leg in tripod) for tripod in TRIPODS),
+    leg_names=TRIPOD_NAMES,
+    root="free",
+    camera="perspective",  # from behind, right and above: tilt, drift and yaw all show
+    view=(3.6, 125.0, -22.0),  # the viewer's, likewise
+    fall=biped.FALL,
+    support_margin=support_margin,
+)
+# Stage 2: the hexapod with each leg its own leg of the table (4096 states, 12 actions).
+HEXAPOD_LEGS = replace(
+    HEXAPOD, name="hexapod_legs", groups=tuple((leg,) for leg in range(len(LEGS))), leg_names=LEGS
+)

@@ -1,7 +1,7 @@
 """The MuJoCo biped in dm_control style: a ``Physics`` with named measurements, the ``Walk`` task
 and ``load()``, which returns a ``dm_env.Environment``.
 
-One environment step is one abstract action, done by :func:`mjwalker.physics.body.take_action` as
+One environment step is one abstract action, done by :func:`mjwalker.physics.action.take_action` as
 ``WalkerSim.go`` does it: the moving leg's joint targets are eased in, then held for the rest of
 the action time. dm_control's ``control.Environment`` steps the physics a fixed number of
 substeps with one control per step, so an action does not fit its ``step()``;
@@ -13,6 +13,7 @@ reset on the step after the last, discount 0 on termination and 1 at the time li
 from __future__ import annotations
 
 import collections
+import functools
 
 import dm_env
 import numpy as np
@@ -22,35 +23,37 @@ from dm_control.rl import control
 from dm_control.suite import base
 from dm_env import specs
 
+from mjwalker.bodies import registry
+from mjwalker.bodies.biped import BIPED
+from mjwalker.bodies.layout import Layout
 from mjwalker.core import validate
 from mjwalker.core.errors import PhysicsError
 from mjwalker.lab import table
 from mjwalker.lab.settings import SettingsView, SimSettings
 from mjwalker.physics import sim
-from mjwalker.physics.body import (
+from mjwalker.physics.action import (
     ActionSteps,
-    Body,
     NativeStepper,
     Transition,
     action_steps,
-    layout,
-    load_model,
-    physics_fault,
     take_action,
-    varied_model,
 )
+from mjwalker.physics.measure import Body, physics_fault
+from mjwalker.physics.model import load_model, varied_model
 
 DEFAULT_TIME_LIMIT = 50  # actions per episode
 
 
 class Physics(mujoco.Physics):
-    """The biped's physics with the measurements of :class:`mjwalker.physics.body.Body` by name."""
+    """A body's physics with the measurements of :class:`mjwalker.physics.measure.Body` by name;
+    :func:`physics_of` gives the class of each body (its ``layout``), so copies keep it."""
 
     legacy_step = False  # plain mj_step, as WalkerSim steps
+    layout: Layout = BIPED
 
     def _reload_from_data(self, data) -> None:
         super()._reload_from_data(data)
-        self.body = Body(self.model.ptr, self.data.ptr)
+        self.body = Body(self.model.ptr, self.data.ptr, self.layout)
 
     def torso_x(self) -> float:
         """Forward position of the torso origin (the hips), m."""
@@ -81,6 +84,12 @@ class Physics(mujoco.Physics):
         self.body.rest_in(state)
 
 
+@functools.cache
+def physics_of(plan: Layout) -> type[Physics]:
+    """The :class:`Physics` of the body ``plan`` defines."""
+    return type(f"{plan.name.title()}Physics", (Physics,), {"layout": plan})
+
+
 def _action(action: object) -> int:
     """An action from a Python or NumPy integer or a 0-d integer array (a DiscreteArray value)."""
     if isinstance(action, np.ndarray) and action.shape == ():
@@ -95,7 +104,7 @@ class Walk(base.Task, SettingsView):
       3 left back/forward (as in :mod:`mjwalker.lab.table`).
     - Observation: ``state`` (int32, the table state of the joint angles), ``torso_x`` (m),
       ``torso_z`` (m, the torso origin's height) and ``joint_angles`` (4 floats, rad).
-    - Reward: :func:`mjwalker.physics.body.reward_terms` as the settings weigh them, by default the
+    - Reward: :func:`mjwalker.physics.rules.reward_terms` as the settings weigh them, by default the
       torso's forward displacement during the action (m), minus ``fall_penalty`` when the
       action takes the body from standing to down; ``energy_cost_weight`` and
       ``flight_cost_weight`` charge for the action's actuator work and time in the air.
@@ -108,8 +117,8 @@ class Walk(base.Task, SettingsView):
       variations (timestep, friction, masses, kp, slope) change the model, which :func:`load`
       does.
 
-    Each step is :func:`mjwalker.physics.body.take_action`, as in ``WalkerSim``; ``last`` is its
-    :class:`mjwalker.physics.body.Transition`, with the action's physics figures (``energy``,
+    Each step is :func:`mjwalker.physics.action.take_action`, as in ``WalkerSim``; ``last`` is its
+    :class:`mjwalker.physics.action.Transition`, with the action's physics figures (``energy``,
     ``flight``, ``peak_accel``, ``slip``) and the reward's terms (``reward_forward``, ...).
     """
 
@@ -155,7 +164,7 @@ class Walk(base.Task, SettingsView):
         self._state = self.last.next_state
 
     def _read_state(self, joint_angles: np.ndarray) -> int:
-        plan = layout(self.settings.body)
+        plan = registry.get(self.settings.body)
         return sim.read_state(joint_angles, self.settings.joint_noise, self.random, plan)
 
     def steps(self, physics: Physics) -> ActionSteps:
@@ -255,6 +264,7 @@ def load(
     too."""
     task = Walk(random=validate.seed(seed), **task_kwargs)
     # The model WalkerSim loads, with the same physics variations, so both sims step the same.
-    model = varied_model(load_model(body=task.settings.body), task.settings)
-    physics = Physics.from_model(wrapper.MjModel(model))
+    plan = registry.get(task.settings.body)
+    model = varied_model(load_model(body=plan), task.settings, plan)
+    physics = physics_of(plan).from_model(wrapper.MjModel(model))
     return WalkEnvironment(physics, task, time_limit)

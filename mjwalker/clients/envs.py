@@ -25,8 +25,9 @@ from mjwalker.core import validate
 from mjwalker.core.errors import InvalidArgumentError, PhysicsError
 from mjwalker.lab import cartoon, settings, table
 from mjwalker.physics import sim
+from mjwalker.physics.action import Transition
 from mjwalker.physics.batch import WalkerBatch
-from mjwalker.physics.body import Transition, load_model
+from mjwalker.physics.model import load_model
 
 
 def _check_render_mode(render_mode: str | None, modes: list[str]) -> str | None:
@@ -208,7 +209,7 @@ class WalkerSimEnv(gym.Env):
     stiffness x0.7-1.3, slope -5..+5 degrees, joint-reading noise std 0.02 rad.
 
     ## Rewards
-    As Gymnasium's MuJoCo envs weigh theirs (:func:`mjwalker.physics.body.reward_terms`):
+    As Gymnasium's MuJoCo envs weigh theirs (:func:`mjwalker.physics.rules.reward_terms`):
     ``forward_reward_weight`` x the torso's forward displacement in metres during the action,
     minus ``fall_penalty`` when the action takes the body from standing to down (torso low or
     touching the floor), minus ``energy_cost_weight`` x the action's positive actuator work (J),

@@ -41,11 +41,6 @@ KEY_ACTIONS = {262: ("Right", 0), 264: ("Down", 1), 263: ("Left", 2), 265: ("Up"
 KEY_RESET = (257, "Enter")
 FRAME_PERIOD = 1 / 60  # s of sim time between viewer syncs
 MAX_LAG = 0.25  # s of wall time the pacing may fall behind before it stops trying to catch up
-CAMERA_DISTANCE = 2.4  # m from the torso
-CAMERA_AZIMUTH = 90.0  # deg: looking along +y, the robot walking to the right
-CAMERA_ELEVATION = -12.0  # deg
-# The free hexapod, from behind, right and above: all three dimensions (distance m, degrees)
-HEXAPOD_CAMERA = (3.6, 125.0, -22.0)
 CLOSE_TIMEOUT = 5.0  # s to wait for the viewer's window thread to finish
 
 
@@ -109,7 +104,7 @@ class Pacer:
 
 
 def describe_transition(moved) -> str:
-    """One line for a :class:`mjwalker.physics.body.Transition`: state, action, next state, dx,
+    """One line for a :class:`mjwalker.physics.action.Transition`: state, action, next state, dx,
     fall."""
     state, action = moved.state, moved.action
     line = (
@@ -216,11 +211,7 @@ class Viewer:
         camera = self._handle.cam
         camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
         camera.trackbodyid = self.walker.model.body("torso").id
-        camera.distance = CAMERA_DISTANCE
-        camera.azimuth = CAMERA_AZIMUTH
-        camera.elevation = CAMERA_ELEVATION
-        if self.walker.layout.free:
-            camera.distance, camera.azimuth, camera.elevation = HEXAPOD_CAMERA
+        camera.distance, camera.azimuth, camera.elevation = self.walker.layout.view
 
     def _stopping(self) -> bool:
         return time.perf_counter() > self._deadline or not self._handle.is_running()

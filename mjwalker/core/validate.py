@@ -91,6 +91,17 @@ def choice(value: object, name: str, options: Collection[str]) -> str:
     return value
 
 
+def body(value: object) -> str:
+    """A body: a registered name or a pose map's path (``str`` or path-like), as text."""
+    if isinstance(value, os.PathLike):
+        value = os.fspath(value)
+    if not isinstance(value, str) or not value.strip():
+        raise InvalidArgumentError(
+            f"body must be a body's name or a pose map file, not {_describe(value)}"
+        )
+    return value
+
+
 def action(value: object, n_actions: int = 4) -> int:
     return integer(value, "action", 0, n_actions - 1)
 

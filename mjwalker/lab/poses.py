@@ -94,30 +94,6 @@ SLIDE_DESIGNS: dict[str, SlideDesign] = {
 DEFAULT_SLIDE = "skim"
 
 
-@cache
-def ease_schedule(
-    start_pose: int, end_pose: int, chunks: int, slide: SlideDesign | None = None
-) -> np.ndarray:
-    """``(chunks, 2)`` hip/knee targets easing a leg from one pose to another (cosine ramp);
-    ``slide``: as that design moves a sliding leg."""
-    (th0, up0), (th1, up1) = pose_geometry(start_pose), pose_geometry(end_pose)
-    if slide is None or slide == SLIDE_DESIGNS["sweep"]:
-        weights = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, chunks + 1) / chunks)
-        rows = [joint_targets(th0 + (th1 - th0) * w, up0 + (up1 - up0) * w) for w in weights]
-    else:
-        fraction = np.arange(1, chunks + 1) / chunks
-        sweeping = (fraction - slide.sweep_start) / (slide.sweep_end - slide.sweep_start)
-        sweep = ease(np.clip(sweeping, 0, 1))
-        ramp = ease(np.clip(np.minimum(fraction, 1.0 - fraction) / slide.ramp, 0, 1))
-        rows = [
-            joint_targets(th0 + (th1 - th0) * w, up0 + (up1 - up0) * w + slide.lift * r)
-            for w, r in zip(sweep, ramp, strict=True)
-        ]
-    schedule = np.array(rows)
-    schedule.setflags(write=False)
-    return schedule
-
-
 def leg_pose(hip: float, knee: float) -> table.Pose:
     """The pose a leg's ``(hip, knee)`` joint angles read as."""
     bend = -knee / 2.0
@@ -128,21 +104,96 @@ def leg_pose(hip: float, knee: float) -> table.Pose:
     return table.Pose.UP_BACK if up else table.Pose.DOWN_BACK
 
 
-def discretise(
-    joint_angles: np.ndarray | list[float], groups: tuple[tuple[int, ...], ...] | None = None
-) -> int:
-    """The table state of ``[right_hip, right_knee, left_hip, left_knee]`` joint angles (rad).
-
-    ``groups``: the physical legs that make each leg of the table (the hexapod's tripods); a
-    group reads as the pose its legs agree on, or, where they split, as the pose most of them
-    are in (the first leg's on a three-way split), and the transition says it split
-    (:func:`mjwalker.physics.body.split`)."""
+def discretise(joint_angles: np.ndarray | list[float]) -> int:
+    """The table state of ``[right_hip, right_knee, left_hip, left_knee]`` joint angles (rad);
+    a body's own is :meth:`mjwalker.bodies.layout.Layout.discretise`."""
     angles = np.asarray(joint_angles, dtype=float).reshape(-1, 2)
-    legs = [leg_pose(hip, knee) for hip, knee in angles]
-    if groups is None:
-        return table.encode(legs)
-    return table.encode([_majority([legs[leg] for leg in group]) for group in groups])
+    return table.encode([leg_pose(hip, knee) for hip, knee in angles])
 
 
-def _majority(legs: list[table.Pose]) -> table.Pose:
-    return max(legs, key=legs.count)
+# -- legs as the table sees them -------------------------------------------------------------------
+
+
+class LinkedLeg:
+    """The project's two-link leg (this module's geometry): a pose is a leg angle and an
+    up-ness, its joints ``(hip, knee)``."""
+
+    n_joints = 2
+
+    def pose_geometry(self, pose: int) -> tuple[float, float]:
+        return pose_geometry(pose)
+
+    def joint_targets(self, leg_angle: float, up: float) -> tuple[float, float]:
+        return joint_targets(leg_angle, up)
+
+    def pose_targets(self, pose: int) -> tuple[float, ...]:
+        return pose_targets(pose)
+
+    def pose_of(self, angles: np.ndarray) -> table.Pose:
+        return leg_pose(angles[0], angles[1])
+
+
+LINKED_LEG = LinkedLeg()
+
+
+@dataclass(frozen=True)
+class MappedLeg:
+    """A leg whose four poses a pose map gives as joint angles (``targets[pose]``, rad, one per
+    joint). Between them a pose is ``(forward, up)`` in 0..1 and its targets the bilinear blend
+    of the four; an angle reading is the pose whose targets lie nearest."""
+
+    targets: tuple[tuple[float, ...], ...]  # poses 0..3 (table.Pose), each one angle per joint
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.targets[0])
+
+    def pose_geometry(self, pose: int) -> tuple[float, float]:
+        pose = table.Pose(pose)
+        return float(pose.forward), float(pose.up)
+
+    def joint_targets(self, forward: float, up: float) -> tuple[float, ...]:
+        t = np.asarray(self.targets)
+        back = (1 - up) * t[table.Pose.DOWN_BACK] + up * t[table.Pose.UP_BACK]
+        ahead = (1 - up) * t[table.Pose.DOWN_FORWARD] + up * t[table.Pose.UP_FORWARD]
+        return tuple(((1 - forward) * back + forward * ahead).tolist())
+
+    def pose_targets(self, pose: int) -> tuple[float, ...]:
+        return self.targets[pose]
+
+    def pose_of(self, angles: np.ndarray) -> table.Pose:
+        distance = ((np.asarray(self.targets) - np.asarray(angles)) ** 2).sum(axis=1)
+        return table.Pose(int(np.argmin(distance)))
+
+
+Leg = LinkedLeg | MappedLeg
+
+
+@cache
+def ease_schedule(
+    start_pose: int,
+    end_pose: int,
+    chunks: int,
+    slide: SlideDesign | None = None,
+    leg: Leg | None = None,
+) -> np.ndarray:
+    """``(chunks, n_joints)`` joint targets easing ``leg`` (default: the project's two-link leg)
+    from one pose to another along a cosine ramp in its pose coordinates; ``slide``: as that
+    design moves a sliding leg."""
+    leg = LINKED_LEG if leg is None else leg
+    (th0, up0), (th1, up1) = leg.pose_geometry(start_pose), leg.pose_geometry(end_pose)
+    if slide is None or slide == SLIDE_DESIGNS["sweep"]:
+        weights = 0.5 - 0.5 * np.cos(np.pi * np.arange(1, chunks + 1) / chunks)
+        rows = [leg.joint_targets(th0 + (th1 - th0) * w, up0 + (up1 - up0) * w) for w in weights]
+    else:
+        fraction = np.arange(1, chunks + 1) / chunks
+        sweeping = (fraction - slide.sweep_start) / (slide.sweep_end - slide.sweep_start)
+        sweep = ease(np.clip(sweeping, 0, 1))
+        ramp = ease(np.clip(np.minimum(fraction, 1.0 - fraction) / slide.ramp, 0, 1))
+        rows = [
+            leg.joint_targets(th0 + (th1 - th0) * w, up0 + (up1 - up0) * w + slide.lift * r)
+            for w, r in zip(sweep, ramp, strict=True)
+        ]
+    schedule = np.array(rows)
+    schedule.setflags(write=False)
+    return schedule

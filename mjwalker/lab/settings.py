@@ -29,14 +29,6 @@ GAMMA = 0.9  # the lab's discount factor, for policy iteration and Q-learning al
 WALK_START = 1  # the first state of the table's walk gait: walks and videos start there
 EVALUATION_STEPS = 80  # actions a learnt gait is walked to measure it (ten 8-step cycles)
 CAMERA = "side"  # the model's camera that tracks the torso (models/scene.xml)
-# The bodies a sim can be (mjwalker.physics.body.LAYOUTS): the biped on its planar rail, the free
-# hexapod
-# with its tripods as the table's two legs, and (stage 2) the hexapod with each leg on its own.
-BODIES = ("biped", "hexapod", "hexapod_legs")
-BODIES_OF_THE_TABLE = ("biped", "hexapod")  # those with the lab's two legs: 16 states, 4 actions
-CLI_BODIES = BODIES_OF_THE_TABLE
-# The camera each body is filmed from by default: the hexapod's shows three dimensions.
-BODY_CAMERAS = {"biped": CAMERA, "hexapod": "perspective", "hexapod_legs": "perspective"}
 
 DEFAULT_ACTION_TIME = 0.8  # s of sim time per action (mjwalker.physics.body: why so slow)
 # Subtracted from the reward (m of displacement) when the body falls: worth more than two pushes,
@@ -99,7 +91,7 @@ class SimSettings(Settings):
         _real("fall_penalty", 0.0, 1e6),
         "reward subtracted when an action takes the body from standing to down",
     )
-    # The reward's other terms (mjwalker.physics.body.reward_terms), as Gymnasium's MuJoCo envs
+    # The reward's other terms (mjwalker.physics.rules.reward_terms), as Gymnasium's MuJoCo envs
     # weigh
     # theirs; the defaults give the mission's reward, forward displacement minus the fall penalty.
     forward_reward_weight: float = setting(
@@ -147,12 +139,12 @@ class SimSettings(Settings):
         "std (rad) of Gaussian noise on the joint reading before discretisation",
     )
 
-    # Which body: the model and the layout of its legs (mjwalker.physics.body.LAYOUTS)
+    # Which body: a name of mjwalker.bodies.registry, or a pose map file; looked up when loaded
     body: str = setting(
         "biped",
-        lambda value: validate.choice(value, "body", BODIES),
-        "the body: biped (on its planar rail), hexapod (free, its tripods the table's legs) or "
-        "hexapod_legs (each leg on its own: 4096 states, 12 actions)",
+        validate.body,
+        "the body: biped (on its planar rail), hexapod (free, its tripods the table's legs), "
+        "another registered body, or a pose map FILE.toml (README: Your own body)",
         kind=str,
     )
 

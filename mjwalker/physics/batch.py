@@ -3,9 +3,9 @@
 Each body is a :class:`mjwalker.physics.sim.WalkerSim` of its own (its physics variation, its seed,
 its MjModel and MjData), so body ``i`` is bit-identical to ``WalkerSim(**settings, **variations[i],
 seed=batch.seeds[i])`` given the same actions. ``go`` steps every body's action natively (one
-``mujoco.rollout`` call per body, see :class:`mjwalker.physics.body.NativeStepper`) on a pool of
+``mujoco.rollout`` call per body, see :class:`mjwalker.physics.action.NativeStepper`) on a pool of
 ``nthread`` threads: MuJoCo releases Python's lock while it steps, so the bodies run in
-parallel, and each is described by :func:`mjwalker.physics.body.describe` as ``WalkerSim.go``
+parallel, and each is described by :func:`mjwalker.physics.action.describe` as ``WalkerSim.go``
 describes it. The thread count never changes a result: each body is stepped by one thread at a time.
 
 A body keeps no MjData between ``reset`` and ``go`` calls (an MjData is about 0.45 MB whatever
@@ -32,7 +32,8 @@ import numpy as np
 from mjwalker.core import validate
 from mjwalker.core.errors import InvalidArgumentError, MjwalkerError
 from mjwalker.lab.settings import SimSettings
-from mjwalker.physics.body import Transition, load_model
+from mjwalker.physics.action import Transition
+from mjwalker.physics.model import load_model
 from mjwalker.physics.sim import WalkerSim
 
 T = TypeVar("T")
@@ -52,11 +53,11 @@ class BatchTransitions:
     next_state: np.ndarray  # the state read after the action
     expected: np.ndarray  # the table's next state
     reward: np.ndarray
-    energy: np.ndarray  # J, positive actuator work (mjwalker.physics.body.ActionPhysics)
+    energy: np.ndarray  # J, positive actuator work (mjwalker.physics.measure.ActionPhysics)
     flight: np.ndarray  # fraction of the action's physics steps in the air
     peak_accel: np.ndarray  # m/s^2
     slip: np.ndarray  # (n, 2) m, right and left foot
-    reward_forward: np.ndarray  # the reward's terms (mjwalker.physics.body.RewardTerms)
+    reward_forward: np.ndarray  # the reward's terms (mjwalker.physics.rules.RewardTerms)
     reward_fall: np.ndarray
     reward_energy: np.ndarray
     reward_flight: np.ndarray
@@ -122,7 +123,7 @@ class WalkerBatch:
         self.seeds = body_seeds(seed, self.n) if seeds is None else list(seeds)
         first = WalkerSim(state, model_path=model_path, settings=SimSettings.of(None, **settings))
         # 25 kB a body, not 5 MB
-        self._nominal = load_model(model_path, textures=False, body=first.layout.name)
+        self._nominal = load_model(model_path, textures=False, body=first.layout)
         nominal = self._nominal
         self._scratch = threading.local()  # a data for each thread to lend
         self._family: dict = {}  # one model and its rest states for the bodies of each settings

@@ -4,7 +4,7 @@ A down leg at angle ``+-th`` can carry the hip at most its *kinematic stroke* ov
 put (:func:`stroke`); a push that goes further is flight or sliding. So every physics step of a
 trial is watched (:class:`StepLog`): whether a foot touches the floor, how deep a foot sinks into
 it, how fast each touching foot slides; and every action's own figures (its flight, peak torso
-acceleration, slip and energy: :class:`mjwalker.physics.body.ActionPhysics`) judge each move and
+acceleration, slip and energy: :class:`mjwalker.physics.measure.ActionPhysics`) judge each move and
 each
 known gait (:func:`move_figures`, :func:`gait_soundness`). :func:`measure` reports those figures
 for the ``check`` and the continuous walk of the default body; :func:`convergence` walks again
@@ -22,45 +22,50 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from mjwalker.bodies.layout import Layout
 from mjwalker.core import figures
-from mjwalker.lab import gaits, poses, table
+from mjwalker.lab import gaits, table
 from mjwalker.lab.settings import EVALUATION_STEPS, WALK_START, draw_variation
 from mjwalker.physics import trials
 from mjwalker.physics.batch import WalkerBatch
-from mjwalker.physics.body import FALL_HEIGHT, Body, gravity, load_model
+from mjwalker.physics.measure import Body
+from mjwalker.physics.model import gravity, load_model
 from mjwalker.physics.sim import WalkerSim
 
 WALK_STEPS = 160  # 20 cycles of the table's 8-action walk
 PAIRS = table.N_STATES * table.N_ACTIONS  # the check's (state, action) pairs
 
 
-def stroke(model: mujoco.MjModel) -> float:
+def stroke(model: mujoco.MjModel, plan: Layout) -> float:
     """The hip's travel over one forward push with a fixed foot, from the model's geometry (m).
 
     The leg joints are put at the down&forward and the down&back targets and the hip's horizontal
     offset from the foot centre is read off the model's kinematics; a sphere foot also rolls, which
     carries the hip a further ``radius x`` the shin's rotation.
     """
-    forward, back = (poses.pose_targets(p) for p in (table.Pose.DOWN_FORWARD, table.Pose.DOWN_BACK))
-    return leg_travel(model, 0, forward, back)  # the biped's right leg, the hexapod's front left
+    shape = plan.legs[0].shape
+    forward, back = (shape.pose_targets(p) for p in (table.Pose.DOWN_FORWARD, table.Pose.DOWN_BACK))
+    return leg_travel(model, plan, 0, forward, back)  # the biped's right leg, hexapod's front left
 
 
-def leg_travel(model: mujoco.MjModel, leg: int, before: np.ndarray, after: np.ndarray) -> float:
-    """How far forward (m) physical leg ``leg``'s ``(hip, knee)`` angles going from ``before`` to
-    ``after`` carry its hip over a foot that rolls without slipping (:func:`stroke`'s kinematics,
-    for any two joint readings)."""
+def leg_travel(
+    model: mujoco.MjModel, plan: Layout, leg: int, before: np.ndarray, after: np.ndarray
+) -> float:
+    """How far forward (m) physical leg ``leg``'s joint angles going from ``before`` to ``after``
+    carry its hip over a foot that rolls without slipping (:func:`stroke`'s kinematics, for any
+    two joint readings)."""
     data = mujoco.MjData(model)
-    body = Body(model, data)
-    name = body.layout.legs[leg]
-    hip, foot = model.body(f"{name}_thigh").id, model.geom(f"{name}_foot").id
-    offsets, shin_angles = [], []
+    body = Body(model, data, plan)
+    leg_of = plan.legs[leg]
+    hip, foot = model.body(leg_of.links[0]).id, model.geom(leg_of.foot).id
+    offsets, foot_angles = [], []
     for angles in (before, after):
-        data.qpos[body.leg_qpos[2 * leg : 2 * leg + 2]] = angles
+        data.qpos[body.leg_qpos[plan.joint_slices[leg]]] = angles
         mujoco.mj_kinematics(model, data)
         offsets.append(data.xpos[hip, 0] - data.geom_xpos[foot, 0])
-        shin_angles.append(sum(angles))  # the shin's pitch: hip angle plus knee angle
+        foot_angles.append(sum(angles))  # the foot's pitch: the leg's joint angles summed
     radius = model.geom_size[foot, 0]
-    return float(offsets[1] - offsets[0] + radius * (shin_angles[0] - shin_angles[1]))
+    return float(offsets[1] - offsets[0] + radius * (foot_angles[0] - foot_angles[1]))
 
 
 @dataclass(frozen=True)
@@ -95,10 +100,10 @@ def push_account(walker: WalkerSim, state: int, action: int) -> PushAccount:
     feet1 = walker.data.geom_xpos[body.feet[list(legs)], 0]
     travel, slip = [], []
     for leg, start, end in zip(legs, feet0, feet1, strict=True):
-        angles = slice(2 * leg, 2 * leg + 2)
-        travel.append(leg_travel(model, leg, before[angles], after[angles]))
-        # the foot centre's own roll is radius x the shin's rotation; the rest is slip
-        rolled = poses.FOOT_RADIUS * (before[angles].sum() - after[angles].sum())
+        angles = body.layout.joint_slices[leg]
+        travel.append(leg_travel(model, body.layout, leg, before[angles], after[angles]))
+        # the foot centre's own roll is radius x the foot's rotation; the rest is slip
+        rolled = body.foot_radius[leg] * (before[angles].sum() - after[angles].sum())
         slip.append(end - start - rolled)
     tilt = body.orientation()[3]
     return PushAccount(
@@ -216,7 +221,11 @@ class Push:
 
 def _push_figures(walker: WalkerSim, log: StepLog, pushes: list[Push]) -> PushFigures:
     """Every action takes ``walker.n_substeps`` physics steps, and resets take none."""
-    dt, length, n = walker.model.opt.timestep, stroke(walker.model), walker.n_substeps
+    dt, length, n = (
+        walker.model.opt.timestep,
+        stroke(walker.model, walker.layout),
+        walker.n_substeps,
+    )
     slip = np.array(log.slip_speed)
     groups = walker.body.layout.groups  # the feet of each table leg: the biped's one, a tripod's
     nets = [
@@ -446,7 +455,7 @@ class Fidelity:
 def measure(**settings: object) -> Fidelity:
     """The fidelity figures of a body (WalkerSim keywords), without convergence and sweeps."""
     walker = WalkerSim(**settings)
-    length = stroke(walker.model)
+    length = stroke(walker.model, walker.layout)
     checked, walked = check_trial(walker), walk_trial(walker)
     crouch = crouch_height(walker)
     return Fidelity(
@@ -457,9 +466,9 @@ def measure(**settings: object) -> Fidelity:
         check=checked,
         walk=walked,
         crouch_height=crouch,
-        fall_height=FALL_HEIGHT,
-        walk_margin=walked.torso_z_min - FALL_HEIGHT,
-        crouch_margin=FALL_HEIGHT - crouch,
+        fall_height=walker.layout.fall.height,
+        walk_margin=walked.torso_z_min - walker.layout.fall.height,
+        crouch_margin=walker.layout.fall.height - crouch,
         gaits=gait_soundness(walker),
         push_accounts=push_accounts(walker),
     )

@@ -19,8 +19,9 @@ import numpy as np
 from mjwalker.core import validate
 from mjwalker.lab import solvers, table
 from mjwalker.lab.settings import GAMMA, WALK_START
+from mjwalker.physics.action import Transition, describe
 from mjwalker.physics.batch import WalkerBatch
-from mjwalker.physics.body import ActionPhysics, Reading, Transition, describe
+from mjwalker.physics.measure import ActionPhysics, Reading
 from mjwalker.physics.sim import WalkerSim
 from mjwalker.physics.trials import CheckRow
 
@@ -32,7 +33,8 @@ class BatchProber:
     :class:`mjwalker.physics.batch.WalkerBatch` of the walker's twins (its scene and settings).
 
     The probes are the batch's own stepping (each body reset into its state and acting
-    natively, ``nthread`` threads at once), each described by :func:`mjwalker.physics.body.describe`
+    natively, ``nthread`` threads at once), each described by
+    :func:`mjwalker.physics.action.describe`
     as ``WalkerSim.go`` describes an action, and read in pair order with the walker's
     ``read_state``, so that its reading noise is drawn as :func:`mjwalker.physics.trials.check`
     draws it.

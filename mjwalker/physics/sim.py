@@ -1,7 +1,7 @@
 """The MuJoCo body with the lab's interface: ``WalkerSim``, its sensor model and start states.
 
-``WalkerSim`` holds a :class:`mjwalker.physics.body.Body` and acts on it with
-:func:`mjwalker.physics.body.take_action`; its settings are a
+``WalkerSim`` holds a :class:`mjwalker.physics.measure.Body` and acts on it with
+:func:`mjwalker.physics.action.take_action`; its settings are a
 :class:`mjwalker.lab.settings.SimSettings`. The
 sensor model (:func:`read_state`) reads the joint angles, with Gaussian reading noise when
 ``joint_noise`` is set, as a table state (:func:`mjwalker.lab.poses.discretise`).
@@ -20,25 +20,22 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from mjwalker.bodies import registry
+from mjwalker.bodies.biped import BIPED
+from mjwalker.bodies.layout import Layout
 from mjwalker.core import validate
 from mjwalker.core.errors import ConcurrentUseError, PhysicsError
-from mjwalker.lab import poses, table
+from mjwalker.lab import table
 from mjwalker.lab.settings import SettingsView, SimSettings
-from mjwalker.physics.body import (
-    BIPED,
+from mjwalker.physics.action import (
     ActionSteps,
-    Body,
-    Layout,
     NativeStepper,
     Transition,
     action_steps,
-    gravity,
-    layout,
-    load_model,
-    physics_fault,
-    set_physics,
     take_action,
 )
+from mjwalker.physics.measure import Body, physics_fault
+from mjwalker.physics.model import gravity, load_model, set_physics
 
 SAVED_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
@@ -74,10 +71,10 @@ def read_state(
 ) -> int:
     """The state read from joint angles after Gaussian reading noise of std ``noise`` (rad),
     drawn with ``rng``: the sensor model of both sims. A body whose table legs are groups of
-    legs (the hexapod's tripods) reads each group as one pose (:func:`poses.discretise`)."""
+    legs (the hexapod's tripods) reads each group as one pose (:meth:`Layout.discretise`)."""
     if noise:
         joint_angles = joint_angles + rng.normal(0.0, noise, np.shape(joint_angles))
-    return poses.discretise(joint_angles, None if plan is BIPED else plan.groups)
+    return plan.discretise(joint_angles)
 
 
 class WalkerSim(SettingsView):
@@ -85,7 +82,7 @@ class WalkerSim(SettingsView):
 
     ``reward`` is the forward torso displacement in metres, minus ``fall_penalty`` when the action
     takes the body from standing to down. ``last`` is the last
-    :class:`mjwalker.physics.body.Transition`
+    :class:`mjwalker.physics.action.Transition`
     (``None`` after a reset). Same inputs give bit-identical results.
 
     Args:
@@ -130,7 +127,7 @@ class WalkerSim(SettingsView):
 
     def _load(self, body: str) -> None:
         """Load ``body``'s model (or ``model_path``, holding that body)."""
-        self.layout = layout(body)
+        self.layout = registry.get(body)
         self.n_states, self.n_actions = self.layout.n_states, self.layout.n_actions
         self.model = load_model(self.model_path, body=body)
         self._nominal = copy.copy(self.model)
@@ -145,7 +142,7 @@ class WalkerSim(SettingsView):
         keep their current values) and reset the sim into its start state. A new ``body`` loads
         its model and starts it in state 0 if the start state is not one of its states."""
         settings = SimSettings.of(settings or getattr(self, "settings", None), **changes)
-        if settings.body != self.layout.name:
+        if registry.get(settings.body) is not self.layout:
             with self._using():
                 self._load(settings.body)
             if self.start_state >= self.n_states:
@@ -155,7 +152,7 @@ class WalkerSim(SettingsView):
             if self._shares_model:  # never change the family's: a model of its own from now on
                 self.model = self.body.model = copy.copy(self._nominal)
                 self._shares_model = False
-            set_physics(self.model, settings, self._nominal)
+            set_physics(self.model, settings, self._nominal, self.layout)
             self._settle(settings, steps, {})
 
     def _settle(
@@ -195,7 +192,7 @@ class WalkerSim(SettingsView):
         twin.np_random = np.random.default_rng(validate.seed(seed))
         steps = action_steps(settings.action_time, settings.timestep or twin._nominal.opt.timestep)
         if kin is None:
-            set_physics(twin.model, settings, twin._nominal)
+            set_physics(twin.model, settings, twin._nominal, twin.layout)
         twin._settle(settings, steps, {} if kin is None else kin[1])
         if family is not None and kin is None:
             family[settings] = (twin.model, twin._rested)

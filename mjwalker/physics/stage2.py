@@ -17,9 +17,9 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
+from mjwalker.bodies.hexapod import HEXAPOD_LEGS
 from mjwalker.lab import table
 from mjwalker.physics.batch import WalkerBatch
-from mjwalker.physics.body import FALL_HEIGHT, FALL_TILT, HEXAPOD_LEGS
 from mjwalker.physics.statics import StaticsTable
 
 BODY = HEXAPOD_LEGS.name
@@ -130,16 +130,14 @@ def probe(
     return ProbeRun(probes, wall, steps, nthread, bodies)
 
 
-def judged(p: Probe, fall_tilt: float = FALL_TILT) -> Probe:
+def judged(p: Probe, fall_tilt: float = HEXAPOD_LEGS.fall.tilt) -> Probe:
     """``p`` with its standing and fall read again by the down rule with another tilt threshold:
     the rule reads the body, it does not move it, so this is what a probe with that threshold
     would have found."""
 
-    def down(z: float, contact: bool, tilt: float) -> bool:
-        return z < FALL_HEIGHT or contact or tilt > fall_tilt
-
-    stood = not down(p.rest_z, p.rest_contact, p.rest_tilt)
-    fallen = down(p.torso_z, p.torso_contact, p.tilt)
+    rule = replace(HEXAPOD_LEGS.fall, tilt=fall_tilt)
+    stood = not rule.down(p.rest_z, p.rest_contact, p.rest_tilt)
+    fallen = rule.down(p.torso_z, p.torso_contact, p.tilt)
     fell = stood and fallen
     reward = p.reward + (1.0 if p.fell else 0.0) - (1.0 if fell else 0.0)  # fall_penalty 1
     return replace(p, stood=stood, fallen=fallen, fell=fell, reward=reward)

@@ -24,9 +24,11 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from mjwalker.bodies import hexapod
+from mjwalker.bodies.hexapod import HEXAPOD_LEGS
+from mjwalker.bodies.layout import Layout
 from mjwalker.lab import poses, table
-from mjwalker.physics.body import HEXAPOD_LEGS, Body, Layout, slide_of
+from mjwalker.physics.action import slide_of
+from mjwalker.physics.measure import Body
 
 # m, how far inside the support polygon the centre of mass must stay for the body to stand, set
 # against the 49,152 probes (README: Beyond the rail): 0, 10 or 20 mm agree on 99.6% of them (no
@@ -73,13 +75,14 @@ def derive(
     n_states, n_actions = plan.n_states, plan.n_actions
     rest = np.full(n_states, -np.inf)
     along = np.full((n_states, n_actions), -np.inf)
-    targets = {pose: poses.pose_targets(pose) for pose in table.Pose}
+    shape, margin_of = plan.legs[0].shape, plan.support_margin
+    targets = {pose: shape.pose_targets(pose) for pose in table.Pose}
     for state in range(n_states):
         legs = table.decode(state, n_legs)
         down = [leg for leg, pose in enumerate(legs) if not pose.up]
         angles = np.concatenate([targets[pose] for pose in legs])
         com, feet = _centre_and_feet(body, angles)
-        rest[state] = hexapod.support_margin(com, feet[down])
+        rest[state] = margin_of(com, feet[down])
         for action in range(n_actions):
             leg, start, end = plan.leg_moves[state][action]
             sliding = plan.moves[state][action] is table.Move.SLIDE
@@ -87,13 +90,13 @@ def derive(
             if len(support) < 3:
                 continue  # -inf: no polygon without the moving leg
             design = slide_of(state, action, slide, plan.moves)
-            schedule = poses.ease_schedule(start, end, SAMPLES, design)
+            schedule = poses.ease_schedule(start, end, SAMPLES, design, shape)
             worst = np.inf
             for point in (targets[start], *schedule):
                 moved = angles.copy()
-                moved[2 * leg : 2 * leg + 2] = point
+                moved[plan.joint_slices[leg]] = point
                 com_t, feet_t = _centre_and_feet(body, moved)
-                worst = min(worst, hexapod.support_margin(com_t, feet_t[support]))
+                worst = min(worst, margin_of(com_t, feet_t[support]))
             along[state, action] = worst
     standing = rest >= margin
     falls = standing[:, None] & (along < margin)

@@ -10,7 +10,7 @@ import numpy as np
 from mjwalker.core import validate
 from mjwalker.lab import solvers, table
 from mjwalker.lab.settings import EVALUATION_STEPS, GAMMA, WALK_START, SimSettings
-from mjwalker.physics.body import Transition
+from mjwalker.physics.action import Transition
 from mjwalker.physics.sim import WalkerSim
 
 
@@ -30,7 +30,8 @@ class CheckRow:
     flight: float  # fraction of the action's physics steps in the air
     peak_accel: float  # m/s^2
     slip: tuple[float, ...]  # m, right, left (each foot)
-    # The free body's, after the action (0 on the biped's rail): mjwalker.physics.body.Transition's
+    # The free body's, after the action (0 on the biped's rail):
+    # mjwalker.physics.action.Transition's
     torso_y: float = 0.0  # m, sideways
     roll: float = 0.0  # rad
     pitch: float = 0.0  # rad
