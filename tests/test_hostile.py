@@ -1070,7 +1070,7 @@ def test_long_runs_keep_a_fixed_resolution_reward_curve():
 
 def test_learning_memory_does_not_grow_with_steps():
     probe = (
-        "import resource, sys; from mjwalker import solvers, table; "
+        "import resource, sys; from mjwalker.lab import solvers, table; "
         "solvers.q_learning(table.Environment(), int(sys.argv[1]), seed=0); "
         "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
     )

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjwalker.core import validate
-from mjwalker.lab import gaits, solvers, table
+from mjwalker.lab import gaits, qlearning, solvers, table
 from mjwalker.lab.settings import GAMMA, LAB_Q_SETTINGS, QSettings
 
 SPEED_WINDOW = 100  # actions the recent speed averages over
@@ -70,7 +70,7 @@ class LiveLearner:
         seed: int | None = None,
     ):
         self.env = env
-        self._name = solvers._check_env(env)
+        self._name = qlearning._check_env(env)
         self.n_states = validate.integer(getattr(env, "n_states", 16), "n_states", 1)
         self.n_actions = validate.integer(getattr(env, "n_actions", 4), "n_actions", 1)
         self.eta, self.gamma = eta, gamma
@@ -112,7 +112,7 @@ class LiveLearner:
             return self._fixed_epsilon
         if self.steps >= self.run_length:
             return self._epsilon_final
-        rate = solvers._explore_rates(
+        rate = qlearning._explore_rates(
             self._fixed_epsilon, self._epsilon_final, self.run_length, self.steps, 1
         )
         return float(np.atleast_1d(rate)[0])
@@ -142,9 +142,11 @@ class LiveLearner:
             if self._block_left == 0:
                 if self._streams is not None:  # the last block's tie draws: one word each
                     self._rng.bit_generator.advance(self.run_length)
-                self._streams = solvers._random_streams(self._rng, self.run_length, self.n_actions)
+                self._streams = qlearning._random_streams(
+                    self._rng, self.run_length, self.n_actions
+                )
                 self._block_left = self.run_length
-            n = min(solvers._CHUNK, self._block_left)
+            n = min(qlearning._CHUNK, self._block_left)
             explore, actions, ties = self._streams
             self._draws = list(
                 zip(
@@ -168,7 +170,7 @@ class LiveLearner:
         self.pending = (state, action, explored)
         limit = validate.MAX_VALUE_SCALE * (1.0 - self.gamma)
         outcome = self.env.go(action)
-        next_state, reward = solvers._checked_outcome(
+        next_state, reward = qlearning._checked_outcome(
             self._name, action, outcome, self.n_states, limit
         )
         solvers.q_update(self._q, state, action, reward, next_state, self.eta, self.gamma)
