@@ -256,12 +256,12 @@ def resident_growth(statement: str) -> float:
 
 
 def fidelity_batch(variations: int, rounds: int) -> None:
-    from mjwalker.physics import fidelity
+    from mjwalker.physics import variations as physics_variations
 
-    runs = fidelity.random_runs(variations)
+    runs = physics_variations.random_runs(variations)
     one, two = median_times(
-        lambda: fidelity.gait_runs(runs, nthread=1),
-        lambda: fidelity.gait_runs(runs, nthread=2),
+        lambda: physics_variations.gait_runs(runs, nthread=1),
+        lambda: physics_variations.gait_runs(runs, nthread=2),
         rounds,
         time.perf_counter,
     )

@@ -10,7 +10,7 @@ import pytest
 from mjwalker.app import cli
 from mjwalker.core.errors import InvalidArgumentError
 from mjwalker.lab import poses, settings, table
-from mjwalker.physics import body, fidelity, sim, trials
+from mjwalker.physics import body, fidelity, sim, trials, variations
 
 MM = 1e-3
 
@@ -93,7 +93,7 @@ def test_fall_margins(measured):
 
 
 def test_halving_the_timestep_leaves_a_short_walk_where_it_was():
-    runs = fidelity.convergence(halvings=2, steps=40)
+    runs = variations.convergence(halvings=2, steps=40)
     assert [run["timestep"] for run in runs] == [1e-3, 5e-4, 2.5e-4]
     for run in runs:
         assert run["check_agree"] == 64 and run["walk_agree"] == 40 and run["falls"] == 0
@@ -110,7 +110,7 @@ def test_halving_the_timestep_leaves_a_short_walk_where_it_was():
     ],
 )
 def test_corners_of_the_variation_ranges_still_walk(variation):
-    figures = fidelity.gait_figures(40, seed=0, **variation)
+    figures = variations.gait_figures(40, seed=0, **variation)
     assert figures["check_agree"] == 64 and figures["walk_agree"] == 40 and figures["falls"] == 0
 
 
@@ -187,7 +187,7 @@ def test_dm_env_steps_the_varied_physics():
 
 
 def test_fidelity_command_writes_the_map_and_the_figures(capsys, tmp_path, monkeypatch):
-    monkeypatch.setattr(fidelity, "SWEEPS", {"friction": [0.5, 1.0]})
+    monkeypatch.setattr(variations, "SWEEPS", {"friction": [0.5, 1.0]})
     code = cli.main(["fidelity", "--variations", "1", "--out-dir", str(tmp_path)])
     out = capsys.readouterr().out
     assert code == 0 and "kinematic stroke" in out and "random variations: 1/1" in out
@@ -199,10 +199,10 @@ def test_fidelity_command_writes_the_map_and_the_figures(capsys, tmp_path, monke
 
 def test_gait_runs_in_one_batch_are_bit_identical_to_one_at_a_time_at_any_thread_count():
     runs = [
-        fidelity.GaitRun({"friction": 0.6, "joint_noise": 0.05}, 24, seed=3),
-        fidelity.GaitRun({"timestep": 5e-4}, 16),
-        *fidelity.random_runs(2, seed=1),
+        variations.GaitRun({"friction": 0.6, "joint_noise": 0.05}, 24, seed=3),
+        variations.GaitRun({"timestep": 5e-4}, 16),
+        *variations.random_runs(2, seed=1),
     ]
-    one_at_a_time = [fidelity.gait_figures(r.steps, r.seed, **r.settings) for r in runs]
-    assert fidelity.gait_runs(runs, nthread=1) == one_at_a_time
-    assert fidelity.gait_runs(runs, nthread=2) == one_at_a_time
+    one_at_a_time = [variations.gait_figures(r.steps, r.seed, **r.settings) for r in runs]
+    assert variations.gait_runs(runs, nthread=1) == one_at_a_time
+    assert variations.gait_runs(runs, nthread=2) == one_at_a_time

@@ -419,7 +419,7 @@ def test_view_learn_seeded_with_speed_and_skips_ends_with_a_named_gait(display):
 
 def test_a_failure_while_learning_in_the_window_closes_it(fake_window, monkeypatch):
     from mjwalker.clients import live
-    from mjwalker.clients.viewer import LearningViewer
+    from mjwalker.clients.learning_viewer import LearningViewer
 
     walker = sim.WalkerSim(0)
     failing_after(walker, 3, monkeypatch)
@@ -432,7 +432,7 @@ def test_a_failure_while_learning_in_the_window_closes_it(fake_window, monkeypat
 def test_bad_learning_arguments_are_refused_before_any_window(monkeypatch):
     import mujoco.viewer
 
-    from mjwalker.clients import viewer
+    from mjwalker.clients import learning_viewer, viewer
 
     def no_window(*args, **kwargs):
         raise AssertionError("a window was opened")
@@ -446,6 +446,6 @@ def test_bad_learning_arguments_are_refused_before_any_window(monkeypatch):
         ({"seed": -1}, "seed"),
     ):
         with pytest.raises(InvalidArgumentError, match=message):
-            viewer.learn(**arguments)
+            learning_viewer.learn(**arguments)
     with pytest.raises(InvalidArgumentError, match="eta"):  # settings check themselves
         QSettings(eta=0.0)

@@ -14,6 +14,7 @@ from mjwalker.core import validate
 from mjwalker.core.errors import MjwalkerError
 from mjwalker.lab import settings, table
 from mjwalker.lab.settings import (
+    BODY_CAMERAS,
     GAMMA,
     WALK_START,
     QSettings,
@@ -148,6 +149,36 @@ def q_options_given(args: argparse.Namespace) -> list[str]:
     """The Q-learning options (and --gamma) given on the command line."""
     names = ["gamma", *(item.name for item in fields(QSettings))]
     return [_option(name) for name in names if getattr(args, name) is not None]
+
+
+def refuse_learn_only(args: argparse.Namespace) -> None:
+    """Without --learn, the options only --learn takes are a mistake."""
+    given = q_options_given(args)
+    if given:
+        raise validate.InvalidArgumentError(f"{', '.join(given)}: only with --learn")
+
+
+def check_learn(args: argparse.Namespace) -> None:
+    """Refuse ``learn`` options that do not go together."""
+    if args.env == "table" and args.method == "model":
+        raise validate.InvalidArgumentError("--method model learns from the sim: add --env sim")
+    if args.env == "sim" and args.reward is not None:  # once ignored without a word
+        raise validate.InvalidArgumentError(
+            "--reward is the table's: in the sim the reward is metres walked minus "
+            "--fall-penalty (drop --reward, or learn with --env table)"
+        )
+    if args.bodies > 1 and (args.env, args.method) != ("sim", "q"):
+        raise validate.InvalidArgumentError(
+            "--bodies is for Q-learning in the sim: add --env sim (and --method q)"
+        )
+
+
+def frames(args: argparse.Namespace) -> dict[str, Any]:
+    """The video options that say how each frame is made."""
+    frames = {name: getattr(args, name) for name in ("width", "height", "fps", "camera")}
+    if frames["camera"] == VideoSettings().camera:  # the default: the body's own
+        frames["camera"] = BODY_CAMERAS[args.body]
+    return frames
 
 
 def _add_reward(

@@ -227,14 +227,9 @@ def learn_in_sim(
     gamma = validate.gamma(gamma)
     with _bodies(bodies, nthread, start, settings, seed) as env:
         started = time.perf_counter()
-        model, result = None, None
-        if method == "model":
-            model = identify.identify(env, gamma=gamma, walk_budget=walk_budget)
-            policy, steps = model.policy, model.steps
-            q = model.rew + gamma * model.value[model.trans]
-        else:
-            result = _q_learn(env, q_settings, gamma, seed, on_progress, stop_on_interrupt)
-            policy, q, steps = result.policy, result.Q, result.steps
+        model, result, policy, q, steps = _learn_on(
+            env, method, gamma, walk_budget, q_settings, seed, on_progress, stop_on_interrupt
+        )
         wall_s = time.perf_counter() - started
         settings = env.sims[0].settings if bodies > 1 else env.settings
     interrupted = result is not None and result.interrupted
@@ -258,6 +253,16 @@ def learn_in_sim(
         reference=reference,
         bodies=bodies,
     )
+
+
+def _learn_on(env, method, gamma, walk_budget, q_settings, seed, on_progress, stop_on_interrupt):
+    """Learn on ``env`` by ``method``: the identified model and Q-learning's result (one of them
+    None), the policy learnt, its action values and the sim transitions it took."""
+    if method == "model":
+        model = identify.identify(env, gamma=gamma, walk_budget=walk_budget)
+        return model, None, model.policy, model.rew + gamma * model.value[model.trans], model.steps
+    result = _q_learn(env, q_settings, gamma, seed, on_progress, stop_on_interrupt)
+    return None, result, result.policy, result.Q, result.steps
 
 
 def learn_seeds_in_sim(

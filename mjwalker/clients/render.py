@@ -8,10 +8,7 @@ skybox, fog, haze) and keep the picture clear.
 
 from __future__ import annotations
 
-import contextlib
-import io
 import os
-import subprocess
 import threading
 import warnings
 from collections.abc import Callable, Sequence
@@ -19,15 +16,14 @@ from pathlib import Path
 
 import numpy as np
 
-from mjwalker.clients import live
-from mjwalker.core import signals, validate
+from mjwalker.clients import live, video
+from mjwalker.core import validate
 from mjwalker.core.errors import InvalidArgumentError, RenderError
-from mjwalker.core.files import check_output, is_stream, output_path
+from mjwalker.core.files import output_path
 from mjwalker.lab import solvers
 from mjwalker.lab.settings import GAMMA, SIM_Q_SETTINGS, WALK_START, SimSettings, VideoSettings
 
 VIDEO = VideoSettings()  # the defaults of a video
-MAX_GIF_PIXELS = 600_000_000  # a GIF's frames wait in memory, a byte a pixel, until written
 GL_HELP = (
     "install Debian's libegl1 and libgl1-mesa-dri and set MUJOCO_GL=egl "
     "(or MUJOCO_GL=osmesa with libosmesa6) before mujoco is first imported"
@@ -100,45 +96,6 @@ def check_camera(model, camera: str | int) -> str | int:
     return camera
 
 
-def video_plan(path: str | Path, *, seconds: float, width: int, height: int, fps: int) -> dict:
-    """What a video of these settings will be, checked against the limits before any work:
-    ``path``, ``frames`` (at least 1, at most MAX_FRAMES), ``fps``, and the frame size as written
-    (MP4: rounded up to even numbers, at most the model's offscreen buffer, 1280x720)."""
-
-    path = Path(path)
-    if path.suffix.lower() not in (".mp4", ".gif") and not is_stream(path):
-        raise InvalidArgumentError(f"{path}: video names must end in .mp4 or .gif")
-    seconds = validate.duration(seconds, "seconds", high=validate.MAX_SECONDS)
-    fps = validate.integer(fps, "fps", 1, validate.MAX_FPS)
-    width, height = validate.positive_int(width, "width"), validate.positive_int(height, "height")
-    frames = round(seconds * fps)
-    if frames < 1:
-        raise InvalidArgumentError(
-            f"{seconds:g} s at {fps} fps is no frame: film at least {0.5 / fps:.3g} s"
-        )
-    if frames > validate.MAX_FRAMES:
-        raise InvalidArgumentError(
-            f"{seconds:g} s at {fps} fps is {frames} frames, more than the limit of "
-            f"{validate.MAX_FRAMES}: film fewer seconds or at a lower fps"
-        )
-    if path.suffix.lower() != ".gif":  # MP4: yuv420p wants even sizes
-        width, height = width + width % 2, height + height % 2
-    elif frames * width * height > MAX_GIF_PIXELS:
-        raise InvalidArgumentError(
-            f"{frames} frames of {width}x{height} is more than a GIF may hold in memory until it "
-            f"is written ({MAX_GIF_PIXELS // 10**6} million pixels in all): film fewer seconds, "
-            "a smaller size, or MP4"
-        )
-    if width > validate.MAX_WIDTH or height > validate.MAX_HEIGHT:
-        raise InvalidArgumentError(
-            f"{width}x{height} is larger than the offscreen buffer "
-            f"{validate.MAX_WIDTH}x{validate.MAX_HEIGHT}: "
-            "pick a smaller size"
-        )
-    check_output(path)
-    return {"path": path, "frames": frames, "fps": fps, "width": width, "height": height}
-
-
 def record_walk(
     policy: Sequence[int],
     path: str | Path,
@@ -158,49 +115,62 @@ def record_walk(
 
     Each frame is captioned with the abstract state, the distance walked and the sim time, unless
     ``caption`` is false; ``settings`` are the sim's (:class:`mjwalker.lab.settings.SimSettings`)
-    and ``seed`` seeds its reading noise. The
-    file appears only when complete: an error or Ctrl-C leaves no partial video.
-    Sizes and counts are checked before any work starts (:func:`video_plan`); MP4 sizes are
-    rounded up to even numbers (yuv420p needs them), and the result says what was written.
+    and ``seed`` seeds its reading noise. The file appears only when complete: an error or Ctrl-C
+    leaves no partial video. Sizes and counts are checked before any work starts
+    (:func:`mjwalker.clients.video.video_plan`); MP4 sizes are rounded up to even numbers (yuv420p
+    needs them), and the result says what was written.
     Returns what was recorded: ``frames``, ``fps``, ``width``, ``height``, ``distance`` (m),
     ``steps`` (actions), ``path``.
     """
     from mjwalker.physics.sim import WalkerSim
 
-    plan = video_plan(path, seconds=seconds, width=width, height=height, fps=fps)
+    plan = video.video_plan(path, seconds=seconds, width=width, height=height, fps=fps)
     policy = validate.policy(policy)
     path, width, height, fps = plan["path"], plan["width"], plan["height"], plan["fps"]
-    frames_wanted = plan["frames"]
     walker = WalkerSim(start, settings=settings, seed=seed)
     check_camera(walker.model, camera)
     with renderer(walker.model, width, height) as screen, output_path(path) as temporary:
-        writer = _writer(path, temporary, width, height, fps)
+        writer = video.writer_for(path, temporary, width, height, fps)
         snapshot = _Snapshots(screen, walker, camera)
-        frames = 0
-
-        def grab() -> None:
-            nonlocal frames
-            if frames < frames_wanted:
-                frame = snapshot()
-                if caption:
-                    frame = captioned(frame, _walk_caption(walker, x0, t0))
-                writer.append_data(frame)
-                frames += 1
-                if on_frame is not None:
-                    on_frame()
-
-        x0, t0, steps = walker.body.torso_x(), walker.data.time, 0
+        film = _WalkFilm(walker, snapshot, writer, plan["frames"], caption, on_frame)
         with writer:
-            walker.watch(grab, 1.0 / fps)
-            while frames < frames_wanted:
-                walker.go(int(policy[walker.state]))
-                steps += 1
-            walker.watch(None)
+            steps = film.walk(policy, fps)
     return {
-        **_written(path, frames, fps, width, height),
-        "distance": walker.body.torso_x() - x0,
+        **video.written(path, film.frames, fps, width, height),
+        "distance": walker.body.torso_x() - film.x0,
         "steps": steps,
     }
+
+
+class _WalkFilm:
+    """The frames of a walk, ``wanted`` of them, each captioned (unless ``caption`` is false)
+    with the abstract state, the distance walked and the sim time."""
+
+    def __init__(self, walker, snapshot, writer, wanted: int, caption: bool, on_frame):
+        self.walker, self.snapshot, self.writer = walker, snapshot, writer
+        self.wanted, self.caption, self.on_frame = wanted, caption, on_frame
+        self.frames = 0
+        self.x0, self.t0 = walker.body.torso_x(), walker.data.time
+
+    def grab(self) -> None:
+        if self.frames < self.wanted:
+            frame = self.snapshot()
+            if self.caption:
+                frame = captioned(frame, _walk_caption(self.walker, self.x0, self.t0))
+            self.writer.append_data(frame)
+            self.frames += 1
+            if self.on_frame is not None:
+                self.on_frame()
+
+    def walk(self, policy, fps: int) -> int:
+        """Walk ``policy``, filmed at ``fps``, until every frame wanted is taken; the actions."""
+        walker, steps = self.walker, 0
+        walker.watch(self.grab, 1.0 / fps)
+        while self.frames < self.wanted:
+            walker.go(int(policy[walker.state]))
+            steps += 1
+        walker.watch(None)
+        return steps
 
 
 def _walk_caption(walker, x0: float, t0: float) -> str:
@@ -210,19 +180,6 @@ def _walk_caption(walker, x0: float, t0: float) -> str:
         f"x {walker.body.torso_x() - x0:5.2f} m   "
         f"t {walker.data.time - t0:5.2f} s"
     )
-
-
-def _written(path: Path, frames: int, fps: int, width: int, height: int) -> dict:
-    """What a video says of itself once written."""
-    return {"path": str(path), "frames": frames, "fps": fps, "width": width, "height": height}
-
-
-def _writer(path: Path, temporary: Path, width: int, height: int, fps: int):
-    """The writer of ``path``'s video into ``temporary``: GIF by name, anything else MP4 (a
-    device or FIFO, written directly, gets a fragmented one)."""
-    if path.suffix.lower() == ".gif":
-        return GifWriter(temporary, fps)
-    return Mp4Writer(temporary, width, height, fps, seekable=temporary.is_file())
 
 
 FLOOR_PERIOD = 10.0  # m: a whole number of the floor's checker squares (0.5 m each)
@@ -312,38 +269,33 @@ def record_learning(
 
     q = SIM_Q_SETTINGS if q_settings is None else q_settings
     schedule = learning_schedule(q.steps, first)
-    strides = {  # shown action: how many actions apart the shown ones are there
-        action: action - before for before, action in zip([-1, *schedule], schedule, strict=False)
-    }
     walk_seconds = validate.duration(walk_seconds, "walk_seconds", validate.MAX_SECONDS)
-    action_time = SimSettings.of(settings).action_time
-    plan = video_plan(
-        path,
-        seconds=len(schedule) * action_time + walk_seconds,
-        width=width,
-        height=height,
-        fps=fps,
-    )
+    seconds = len(schedule) * SimSettings.of(settings).action_time + walk_seconds
+    plan = video.video_plan(path, seconds=seconds, width=width, height=height, fps=fps)
     path, width, height, fps = plan["path"], plan["width"], plan["height"], plan["fps"]
     walker = WalkerSim(start, settings=settings, seed=seed)
     learner = live.LiveLearner(walker, gamma=gamma, seed=seed, **live.learner_options(q))
     check_camera(walker.model, camera)
     with renderer(walker.model, width, height) as screen, output_path(path) as temporary:
-        writer = _writer(path, temporary, width, height, fps)
-        lapse = _TimeLapse(learner, strides, writer, _Snapshots(screen, walker, camera))
+        writer = video.writer_for(path, temporary, width, height, fps)
+        snapshot = _Snapshots(screen, walker, camera)
+        lapse = _TimeLapse(learner, _strides(schedule), writer, snapshot)
         with writer:
-            for action in range(q.steps):
-                walker.watch(lapse.grab if action in strides else None, 1.0 / fps)
-                learner.step()
-                if on_action is not None:
-                    on_action()
+            lapse.learn(q.steps, fps, on_action)
             lapse.walk_learnt_gait(walk_seconds, fps)
     return {
-        **_written(path, lapse.frames, fps, width, height),
+        **video.written(path, lapse.frames, fps, width, height),
         "steps": learner.steps,
         "shown": len(schedule),
         "gait": live.describe_gait(lapse.walking),
         "distance": walker.body.torso_x() - lapse.x0,
+    }
+
+
+def _strides(schedule: list[int]) -> dict[int, int]:
+    """Each action a time-lapse shows: how many actions apart the shown ones are there."""
+    return {
+        action: action - before for before, action in zip([-1, *schedule], schedule, strict=False)
     }
 
 
@@ -375,6 +327,15 @@ class _TimeLapse:
         self.writer.append_data(captioned(self.snapshot(), self.caption(), backdrop=True))
         self.frames += 1
 
+    def learn(self, steps: int, fps: int, on_action: Callable[[], None] | None) -> None:
+        """Learn ``steps`` actions, those that :attr:`strides` shows filmed at ``fps``;
+        ``on_action()`` after each."""
+        for action in range(steps):
+            self.walker.watch(self.grab if action in self.strides else None, 1.0 / fps)
+            self.learner.step()
+            if on_action is not None:
+                on_action()
+
     def walk_learnt_gait(self, seconds: float, fps: int) -> None:
         """The greedy policy of what was learnt, walked ``seconds`` of sim time, filmed."""
         walker, policy = self.walker, self.learner.greedy_policy()
@@ -384,126 +345,6 @@ class _TimeLapse:
         while walker.data.time < until - 1e-9:
             walker.go(int(policy[walker.state]))
         walker.watch(None)
-
-
-class GifWriter:
-    """GIF through Pillow: frames wait palette-quantized (a byte a pixel) and are written at the
-    end, once; an error while writing is raised once, and nothing retries it later."""
-
-    def __init__(self, path: Path, fps: int):
-        self._path, self._duration = path, 1000 / fps
-        self._frames: list = []
-
-    def append_data(self, frame: np.ndarray) -> None:
-        from PIL import Image
-
-        image = Image.fromarray(np.ascontiguousarray(frame, dtype=np.uint8))
-        self._frames.append(image.convert("P", palette=Image.Palette.ADAPTIVE))
-
-    def __enter__(self) -> GifWriter:
-        return self
-
-    def __exit__(self, error_type, error, traceback) -> None:
-        frames, self._frames = self._frames, []
-        if error_type is None and frames:
-            encoded = io.BytesIO()  # Pillow seeks while it writes; a FIFO cannot
-            frames[0].save(
-                encoded,
-                format="GIF",
-                save_all=True,
-                append_images=frames[1:],
-                duration=self._duration,
-                loop=0,
-            )
-            with open(self._path, "wb") as handle:
-                handle.write(encoded.getbuffer())
-
-
-class Mp4Writer:
-    """H.264 MP4 through the ffmpeg that imageio-ffmpeg ships, fed raw RGB frames on a pipe.
-
-    ``seekable=False`` (a FIFO or a device) writes a fragmented MP4, which needs no seeking back.
-    Sizes must be even (yuv420p)."""
-
-    def __init__(self, path: Path, width: int, height: int, fps: int, *, seekable: bool = True):
-        import imageio_ffmpeg
-
-        command = [
-            imageio_ffmpeg.get_ffmpeg_exe(),
-            "-y",
-            "-loglevel",
-            "error",
-            "-f",
-            "rawvideo",
-            "-pix_fmt",
-            "rgb24",
-            "-s",
-            f"{width}x{height}",
-            "-r",
-            str(fps),
-            "-i",
-            "-",
-            "-an",
-            "-c:v",
-            "libx264",
-            "-pix_fmt",
-            "yuv420p",
-            "-crf",
-            "23",
-            *([] if seekable else ["-movflags", "frag_keyframe+empty_moov"]),
-            "-f",
-            "mp4",
-            str(path),
-        ]
-        self._command = command
-        self._process: subprocess.Popen | None = None
-
-    def append_data(self, frame: np.ndarray) -> None:
-        try:
-            self._process.stdin.write(np.ascontiguousarray(frame, dtype=np.uint8).tobytes())
-        except BrokenPipeError:  # ffmpeg stopped: say why
-            self._process.wait()
-            raise RenderError(f"ffmpeg could not write the video: {self._message()}") from None
-
-    def _message(self) -> str:
-        lines = self._process.stderr.read().decode(errors="replace").strip().splitlines()
-        return lines[-1] if lines else f"exit code {self._process.returncode}"
-
-    def __enter__(self) -> Mp4Writer:
-        """Start ffmpeg. No signal may come between its start and this writer owning it: a
-        running ffmpeg nobody stops could write its file after the file was cleaned away."""
-        try:
-            with signals.deferred():
-                self._process = subprocess.Popen(
-                    self._command,
-                    stdin=subprocess.PIPE,
-                    stderr=subprocess.PIPE,
-                    start_new_session=True,  # a terminal's Ctrl-C reaches mjwalker, which stops it
-                )
-        except BaseException:
-            self._stop()
-            raise
-        return self
-
-    def _stop(self) -> None:
-        if self._process is not None:
-            self._process.kill()
-            self._process.wait()
-
-    def __exit__(self, error_type, error, traceback) -> None:
-        if error_type is not None:
-            self._stop()
-        try:
-            with contextlib.suppress(BrokenPipeError):
-                self._process.stdin.close()
-            self._process.wait()  # ffmpeg writes the end of the file
-        except BaseException:  # a signal while waiting: stop ffmpeg before its file is removed
-            self._stop()
-            raise
-        message = "" if error_type is not None else self._message()
-        self._process.stderr.close()
-        if error_type is None and self._process.returncode:
-            raise RenderError(f"ffmpeg could not write the video: {message}")
 
 
 class ThreadRenderer:
