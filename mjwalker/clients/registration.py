@@ -13,7 +13,7 @@ def register_envs() -> None:
         (
             SIM_ID,
             "mjwalker.clients.envs:WalkerSimEnv",
-            "mjwalker.clients.envs:WalkerSimVectorEnv",
+            "mjwalker.clients.vector_env:WalkerSimVectorEnv",
             200,
         ),
     ):
