@@ -205,7 +205,7 @@ def test_help_loads_no_physics():
     # once
     code = (
         "import sys\n"
-        "from mjwalker import cli\n"
+        "from mjwalker.app import cli\n"
         "for argv in (['--help'], *([name, '--help'] for name in cli.COMMANDS)):\n"
         "    try:\n"
         "        cli.main(argv)\n"

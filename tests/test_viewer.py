@@ -166,7 +166,7 @@ def test_view_with_an_unreachable_display_says_so_in_one_line():
 @needs_x
 def test_view_selects_glfw_before_mujoco_loads_whatever_mujoco_gl_says(display):
     code = (
-        "from mjwalker import cli\n"
+        "from mjwalker.app import cli\n"
         "assert cli.main(['view', '--seconds', '0.3']) == 0\n"
         "import mujoco\n"
         "print(mujoco.GLContext.__module__)\n"
