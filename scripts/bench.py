@@ -241,7 +241,7 @@ def resident_growth(statement: str) -> float:
     """How much resident memory (MB) ``statement`` adds, run in a fresh Python process."""
     code = (
         "import os\n"
-        "from mjwalker import sim\n"
+        "from mjwalker.physics import sim\n"
         "from mjwalker.physics.batch import WalkerBatch\n"
         "def mb():\n"
         "    with open('/proc/self/statm') as statm:\n"
