@@ -1,5 +1,5 @@
-"""Every action's physics figures (mjwalker.physics.body.ActionPhysics), the reward's terms and the
-slides.
+"""Every action's physics figures (mjwalker.physics.measure.ActionPhysics), the reward's terms and
+the slides.
 
 The figures come from the model's sensors, recorded at every physics step; here they are checked
 against independent sums over the same steps (MjData's own fields, stepped in Python), against

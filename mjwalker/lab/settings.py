@@ -30,7 +30,7 @@ WALK_START = 1  # the first state of the table's walk gait: walks and videos sta
 EVALUATION_STEPS = 80  # actions a learnt gait is walked to measure it (ten 8-step cycles)
 CAMERA = "side"  # the model's camera that tracks the torso (models/scene.xml)
 
-DEFAULT_ACTION_TIME = 0.8  # s of sim time per action (mjwalker.physics.body: why so slow)
+DEFAULT_ACTION_TIME = 0.8  # s of sim time per action (mjwalker.physics.action: why so slow)
 # Subtracted from the reward (m of displacement) when the body falls: worth more than two pushes,
 # so that gaits which fall and drag the crouched body along do not pay.
 DEFAULT_FALL_PENALTY = 1.0

@@ -5,31 +5,27 @@ put (:func:`stroke`); a push that goes further is flight or sliding. So every ph
 trial is watched (:class:`StepLog`): whether a foot touches the floor, how deep a foot sinks into
 it, how fast each touching foot slides; and every action's own figures (its flight, peak torso
 acceleration, slip and energy: :class:`mjwalker.physics.measure.ActionPhysics`) judge each move and
-each
-known gait (:func:`move_figures`, :func:`gait_soundness`). :func:`measure` reports those figures
-for the ``check`` and the continuous walk of the default body; :func:`convergence` walks again
-with the timestep halved and halved again; :func:`sweep` and :func:`random_variations` vary the
-physics (friction, masses, servo stiffness, slope, sensor noise) and see what still walks.
+each known gait (:func:`move_figures`, :func:`gait_soundness`). :func:`measure` reports those
+figures for the ``check`` and the continuous walk of the default body. How they hold as the
+physics varies (timestep, friction, masses, servo stiffness, slope, sensor noise):
+:mod:`mjwalker.physics.variations`; the figures as a report and a map:
+:mod:`mjwalker.app.fidelity_report`.
 """
 
 from __future__ import annotations
 
 import math
-from concurrent.futures import ThreadPoolExecutor
-from dataclasses import asdict, dataclass, field, replace
-from pathlib import Path
+from dataclasses import asdict, dataclass, field
 
 import mujoco
 import numpy as np
 
 from mjwalker.bodies.layout import Layout
-from mjwalker.core import figures
 from mjwalker.lab import gaits, table
-from mjwalker.lab.settings import EVALUATION_STEPS, WALK_START, draw_variation
+from mjwalker.lab.settings import EVALUATION_STEPS, WALK_START
 from mjwalker.physics import trials
-from mjwalker.physics.batch import WalkerBatch
 from mjwalker.physics.measure import Body
-from mjwalker.physics.model import gravity, load_model
+from mjwalker.physics.model import gravity
 from mjwalker.physics.sim import WalkerSim
 
 WALK_STEPS = 160  # 20 cycles of the table's 8-action walk
@@ -472,270 +468,3 @@ def measure(**settings: object) -> Fidelity:
         gaits=gait_soundness(walker),
         push_accounts=push_accounts(walker),
     )
-
-
-def gait_figures(steps: int = WALK_STEPS, seed: int | None = None, **settings: object) -> dict:
-    """Check agreement and the walk's speed, agreement and falls for one physics variation;
-    ``seed`` seeds the sim's reading noise."""
-    return _gait(WalkerSim(**settings), steps, seed)
-
-
-def _gait(walker: WalkerSim, steps: int, seed: int | None) -> dict:
-    walker.reset(seed=seed)
-    rows = trials.check(walker)
-    walked = trials.walk(walker, trials.table_walk_policy(), steps, WALK_START)
-    return {
-        "check_agree": trials.agreement(rows),
-        "walk_agree": walked.agree,
-        "walk_steps": walked.steps,
-        "falls": walked.falls,
-        "speed": walked.speed,
-        "distance_per_push": walked.distance_per_push,
-    }
-
-
-@dataclass(frozen=True)
-class GaitRun:
-    """One :func:`gait_figures` call: a physics variation, the walk's length and the seed."""
-
-    settings: dict
-    steps: int = WALK_STEPS
-    seed: int | None = None
-
-
-def gait_runs(runs: list[GaitRun], nthread: int | None = None, body: str = "biped") -> list[dict]:
-    """:func:`gait_figures` of every run, all bodies in one
-    :class:`mjwalker.physics.batch.WalkerBatch`
-    on ``nthread`` threads (default: the machine's cores): bit-identical to one at a time."""
-    if not runs:
-        return []
-    variations = [run.settings for run in runs]
-    with WalkerBatch(len(runs), nthread=nthread, variations=variations, body=body) as bodies:
-        return bodies.each(lambda i, walker: _gait(walker, runs[i].steps, runs[i].seed))
-
-
-def convergence_runs(halvings: int = 2, steps: int = WALK_STEPS) -> list[GaitRun]:
-    timestep = load_model().opt.timestep
-    return [GaitRun({"timestep": timestep / 2**k}, steps) for k in range(halvings + 1)]
-
-
-def convergence(
-    halvings: int = 2, steps: int = WALK_STEPS, nthread: int | None = None
-) -> list[dict]:
-    """The walk and check at the model's timestep and at each halving of it."""
-    runs = convergence_runs(halvings, steps)
-    return [
-        {**run.settings, **found} for run, found in zip(runs, gait_runs(runs, nthread), strict=True)
-    ]
-
-
-# One setting varied at a time, well past the robustness ranges, to find where walking ends.
-SWEEPS: dict[str, list[float]] = {
-    "friction": [0.2, 0.3, 0.45, 0.6, 1.0, 1.5],
-    "torso_mass_scale": [0.5, 0.7, 1.0, 1.5, 2.0, 3.0],
-    "leg_mass_scale": [0.5, 0.7, 1.0, 1.5, 2.0, 3.0],
-    "kp_scale": [0.25, 0.4, 0.7, 1.0, 1.5, 2.0],
-    "slope": [-20.0, -10.0, -5.0, 0.0, 5.0, 10.0, 20.0],
-    "joint_noise": [0.0, 0.02, 0.05, 0.1, 0.2],
-}
-
-
-def sweep_runs(sweeps: dict[str, list[float]] | None = None, steps: int = 80) -> list[GaitRun]:
-    sweeps = SWEEPS if sweeps is None else sweeps
-    return [
-        GaitRun({name: value}, steps, seed=0) for name, values in sweeps.items() for value in values
-    ]
-
-
-def sweep(
-    sweeps: dict[str, list[float]] | None = None, steps: int = 80, nthread: int | None = None
-) -> dict:
-    """Vary one physics setting at a time over its values (default: SWEEPS); the rest stay at
-    the defaults."""
-    runs = sweep_runs(sweeps, steps)
-    return _sweep_table(runs, gait_runs(runs, nthread))
-
-
-def _sweep_table(runs: list[GaitRun], results: list[dict]) -> dict:
-    by_setting: dict[str, list[dict]] = {}
-    for run, found in zip(runs, results, strict=True):
-        ((name, value),) = run.settings.items()
-        by_setting.setdefault(name, []).append({"value": value, **found})
-    return by_setting
-
-
-def agrees(run: dict) -> bool:
-    """Whether a run of :func:`gait_figures` agrees with the table in every check pair and every
-    walked action."""
-    return run["check_agree"] == PAIRS and run["walk_agree"] == run["walk_steps"]
-
-
-def random_runs(count: int, seed: int = 0) -> list[GaitRun]:
-    rng = np.random.default_rng(seed)
-    return [GaitRun(draw_variation(rng), seed=i) for i in range(count)]
-
-
-def random_variations(count: int, seed: int = 0, nthread: int | None = None) -> dict:
-    """``count`` seeded random variations: how many still agree 64/64, walk 160/160 without a fall,
-    and the spread of their speeds."""
-    runs = random_runs(count, seed)
-    return _random_table(runs, gait_runs(runs, nthread))
-
-
-def _random_table(runs: list[GaitRun], results: list[dict]) -> dict:
-    found = [{**run.settings, **f} for run, f in zip(runs, results, strict=True)]
-    good = [run for run in found if agrees(run) and run["falls"] == 0]
-    speeds = [run["speed"] for run in found]
-    return {
-        "count": len(found),
-        "passing": len(good),
-        "speed_min": min(speeds, default=float("nan")),
-        "speed_median": float(np.median(speeds)) if speeds else float("nan"),
-        "speed_max": max(speeds, default=float("nan")),
-        "runs": found,
-    }
-
-
-def full(
-    variations: int = 20, seed: int = 0, nthread: int | None = None, body: str = "biped"
-) -> Fidelity:
-    """Everything: the default body's figures, the timestep convergence, one-setting sweeps and
-    ``variations`` seeded random variations, all of them but the first in one batch of bodies
-    on ``nthread`` threads; of the biped or the hexapod (``body``). The default body is
-    measured on a thread of its own meanwhile: watched step by step, it is mostly Python, which
-    would otherwise leave the other cores idle for its few seconds."""
-    parts = [convergence_runs(), sweep_runs(), random_runs(variations, seed)]
-    with ThreadPoolExecutor(1) as aside:
-        measured = aside.submit(measure, body=body)
-        results = iter(gait_runs([run for part in parts for run in part], nthread, body))
-        report = measured.result()
-    converged, swept, drawn = ([next(results) for _ in part] for part in parts)
-    return replace(
-        report,
-        convergence=[{**r.settings, **f} for r, f in zip(parts[0], converged, strict=True)],
-        sweeps=_sweep_table(parts[1], swept),
-        random=_random_table(parts[2], drawn) if variations else {},
-    )
-
-
-def _account_lines(report: Fidelity) -> list[str]:
-    """The check's push from rest that its legs' readings explain least."""
-    if not report.push_accounts:
-        return []
-    push = max(report.push_accounts, key=lambda account: abs(account.residual))
-    mm = 1000.0
-    return [
-        f"  its worst accounted ({push.state}, {push.action}): {push.dx * mm:.1f} mm = the legs' "
-        f"measured travel {push.travel * mm:.1f} mm ({push.travel / report.stroke:.3f} x the "
-        f"stroke) {push.slip * mm:+.1f} mm of foot slip {push.residual * mm:+.1f} mm unexplained "
-        f"(tilt {push.tilt:.4f} rad)"
-    ]
-
-
-def summary_lines(report: Fidelity) -> list[str]:
-    """The figures as a human report."""
-    check, walk = report.check, report.walk
-    mm = 1000.0
-    lines = [
-        f"kinematic stroke of a push (from the model): {report.stroke:.4f} m; the walk's "
-        f"geometric speed limit {report.geometric_speed:.4f} m/s",
-        f"check from rest: {check.agree}/{check.steps} agree, falls "
-        f"{'exactly the table' if check.falls_as_table else 'NOT the table'}'s "
-        f"{check.falls}, a push moves {check.pushes.stroke_ratio_mean:.3f} x the stroke",
-        *_account_lines(report),
-        f"walk: {walk.agree}/{walk.steps} agree, {walk.falls} falls, "
-        f"{walk.speed:.4f} m/s, {walk.distance / walk.pushes.count / report.stroke:.3f} x the "
-        f"stroke per push ({walk.pushes.stroke_ratio_mean:.3f} x during the pushes)",
-        f"  flight: {walk.flight_steps} of {walk.physics_steps} physics steps with no foot down",
-        f"  stance foot slip per push: {walk.pushes.slip_max * mm:.2f} mm slid, "
-        f"{walk.pushes.slip_net_max * mm:.2f} mm net",
-        f"  peak push acceleration {walk.pushes.peak_acceleration:.2f} m/s^2 = "
-        f"{walk.pushes.friction_use:.2f} of friction x g",
-        f"  deepest foot penetration: {max(check.penetration_max, walk.penetration_max) * mm:.2f}"
-        " mm (check and walk)",
-        f"margins: the walk's lowest torso is {report.walk_margin * mm:.0f} mm above the fall "
-        f"line ({report.fall_height} m), the crouch rests {report.crouch_margin * mm:.0f} mm below",
-    ]
-    if walk.tilt_max or check.tilt_max:  # the free body
-        lines.append(
-            f"free body: the walk tilts at most {walk.tilt_max:.3f} rad (the check "
-            f"{check.tilt_max:.3f}), drifts {walk.sideways * mm:+.1f} mm sideways "
-            f"({abs(walk.sideways) / walk.distance:.2%} of the distance) and turns "
-            f"{walk.yaw:+.4f} rad ({abs(walk.yaw) / walk.distance * 10:.4f} rad per 10 m)"
-        )
-    lines.append(
-        f"every move from rest, at its worst (sound: at most {FLIGHT_LIMIT:.0%} in the air, "
-        f"peaks of at most {PEAK_LIMIT:g} x friction x g; falls and the crouch excepted):"
-    )
-    for move in check.moves:
-        verdict = {True: "sound", False: "NOT SOUND", None: "excepted"}[move.sound]
-        lines.append(
-            f"  {move.move:<13} {move.pairs:>2} pairs: {move.flight_max:6.1%} in the air, peak "
-            f"{move.peak_accel_max:5.1f} m/s^2, slip {move.slip_max * mm:5.1f} mm, "
-            f"{move.energy_mean:4.1f} J, dx {move.dx_min:+.3f} .. {move.dx_max:+.3f} m: {verdict}"
-        )
-    for gait in report.gaits:
-        lines.append(
-            f"gait {gait.gait}: {gait.speed:.4f} m/s, cost of transport "
-            f"{gait.cost_of_transport:.2f}, {gait.flight:.1%} in the air, peak "
-            f"{gait.peak_accel:.1f} m/s^2, {gait.falls} falls: "
-            f"{'sound' if gait.sound else 'NOT SOUND'}"
-        )
-    for run in report.convergence:
-        lines.append(
-            f"timestep {run['timestep'] * mm:.3g} ms: {run['speed']:.4f} m/s, "
-            f"{run['distance_per_push']:.4f} m per push, check {run['check_agree']}/{PAIRS}, "
-            f"walk {run['walk_agree']}/{run['walk_steps']}"
-        )
-    for name, runs in report.sweeps.items():
-        cells = ", ".join(
-            f"{run['value']:g}: {run['speed']:.3f}"
-            + ("" if agrees(run) else " (disagrees)")
-            + (f" ({run['falls']} falls)" if run["falls"] else "")
-            for run in runs
-        )
-        lines.append(f"sweep {name}: {cells}")
-    if report.random:
-        r = report.random
-        lines.append(
-            f"random variations: {r['passing']}/{r['count']} agree {PAIRS}/{PAIRS} and walk "
-            f"without a fall; speed {r['speed_min']:.4f} .. {r['speed_max']:.4f} m/s "
-            f"(median {r['speed_median']:.4f})"
-        )
-    return lines
-
-
-def plot_map(report: Fidelity, path: str | Path) -> Path:
-    """The fidelity map: walk speed and agreement against each varied setting, as a PNG."""
-    names = list(report.sweeps)
-    columns = 3
-    rows = -(-len(names) // columns)
-    fig = figures.figure(4.0 * columns, 3.2 * rows)
-    axes = fig.subplots(rows, columns, squeeze=False).ravel()
-    for ax in axes[len(names) :]:
-        ax.axis("off")
-    for ax, name in zip(axes, names, strict=False):
-        runs = report.sweeps[name]
-        values = [run["value"] for run in runs]
-        ax.plot(values, [run["speed"] for run in runs], "o-", color="#1f77b4")
-        ax.axhline(report.geometric_speed, color="0.5", linestyle=":", linewidth=1)
-        ax.set(xlabel=name, ylim=(0, 1.3 * report.geometric_speed))
-        ax.set_ylabel("walk speed (m/s)", color="#1f77b4")
-        agreement = ax.twinx()
-        agreement.plot(
-            values,
-            [
-                (run["check_agree"] + run["walk_agree"]) / (PAIRS + run["walk_steps"])
-                for run in runs
-            ],
-            "s--",
-            color="#d62728",
-        )
-        agreement.set(ylim=(0, 1.05))
-        agreement.set_ylabel("agreement with the table", color="#d62728")
-        for run, value in zip(runs, values, strict=True):
-            if run["falls"]:
-                ax.annotate("falls", (value, run["speed"]), fontsize=7, color="#d62728")
-    fig.suptitle("mjwalker fidelity: the walk gait as each physics setting varies", fontsize=10)
-    fig.tight_layout()
-    return figures.write_png(fig, path)
