@@ -41,6 +41,8 @@ def test_every_constraint_is_one_exact_version_for_the_python_it_was_resolved_on
 def test_the_constraints_satisfy_pyprojects_bounds():
     pinned = pins()
     for requirement in declared():
+        if requirement.marker is not None and not requirement.marker.evaluate({"extra": ""}):
+            continue  # not for this Python (tomli before 3.11): nothing here installs it
         name = canonicalize_name(requirement.name)
         assert name in pinned, f"{name} is not in constraints.txt: refresh it"
         version = pinned_version(pinned[name])
