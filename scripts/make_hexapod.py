@@ -1,4 +1,4 @@
-"""Write the hexapod's MJCF files from :mod:`mjwalker.bodies.hexapod`.
+"""Write the hexapod's MJCF files, composed by :mod:`mjwalker.bodies.hexapod` with MjSpec.
 
     python scripts/make_hexapod.py          # writes models/hexapod.xml and models/hexapod_scene.xml
     python scripts/make_hexapod.py --check  # exit 1 if the committed files differ from the script's
@@ -15,7 +15,10 @@ from pathlib import Path
 from mjwalker.bodies import hexapod
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
-FILES = {"hexapod.xml": hexapod.model_xml, "hexapod_scene.xml": hexapod.scene_xml}
+FILES = {
+    "hexapod.xml": lambda: hexapod.compose_robot().to_xml(),
+    "hexapod_scene.xml": lambda: hexapod.compose_scene().to_xml(),
+}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -55,7 +55,7 @@ def walk_figure(path: Path) -> Path:
 
     def watch() -> None:
         _, _, yaw, tilt = walker.body.orientation()
-        rows.append((walker.body.torso_x(), walker.body.torso_y(), yaw, tilt))
+        rows.append((walker.body.x_position(), walker.body.y_position(), yaw, tilt))
 
     walker.watch(watch, 10 * walker.model.opt.timestep)
     walked = trials.walk(walker, trials.table_walk_policy(), 160, WALK_START)

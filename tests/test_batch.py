@@ -27,7 +27,7 @@ def run(batch: WalkerBatch) -> list:
             (
                 states.tobytes(),
                 rewards.tobytes(),
-                batch.last.torso_x.tobytes(),
+                batch.last.x_position.tobytes(),
                 batch.last.fell.tobytes(),
             )
         )
@@ -49,7 +49,7 @@ def test_each_body_is_bit_identical_to_its_own_walkersim():
         steps = [walker.go(int(action)) for action in ACTIONS[:, i]]
         assert steps[-1] == (batch.states[i], batch.last.reward[i]) and len(steps) == len(ACTIONS)
         assert walker.data.qpos.tobytes() == batch.sims[i].data.qpos.tobytes()
-        assert walker.last.torso_x == batch.last.torso_x[i]
+        assert walker.last.x_position == batch.last.x_position[i]
         assert walker.last.energy == batch.last.energy[i]
         assert walker.last.slip == tuple(batch.last.slip[i])
     assert batch.last.dx.shape == (len(VARIATIONS),) and batch.last.fell.dtype == bool

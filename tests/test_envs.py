@@ -69,14 +69,14 @@ def test_table_rgb_render_is_an_image():
 
 def test_walk_policy_walks_in_the_sim(sim_env):
     state, info = sim_env.reset(seed=0)
-    xs, total = [info["torso_x"]], 0.0
+    xs, total = [info["x_position"]], 0.0
     for _ in range(40):
         state, reward, terminated, truncated, info = sim_env.step(WALK[state])
         assert not (terminated or truncated)
-        assert info["torso_x"] - xs[-1] == pytest.approx(info["reward_forward"], abs=1e-12)
+        assert info["x_position"] - xs[-1] == pytest.approx(info["reward_forward"], abs=1e-12)
         assert reward == info["reward_forward"] + info["reward_fall"]  # the terms add up
         assert info["expected"] == state and not info["fell"]
-        xs.append(info["torso_x"])
+        xs.append(info["x_position"])
         total += reward
     assert total > 0
     assert xs[-1] > xs[len(xs) // 2] > xs[0]

@@ -59,8 +59,8 @@ def walked(walker):
 
 
 def test_the_committed_model_is_what_the_generator_writes():
-    assert (MODELS / "hexapod.xml").read_text() == hexapod.model_xml()
-    assert (MODELS / "hexapod_scene.xml").read_text() == hexapod.scene_xml()
+    assert (MODELS / "hexapod.xml").read_text() == hexapod.compose_robot().to_xml()
+    assert (MODELS / "hexapod_scene.xml").read_text() == hexapod.compose_scene().to_xml()
 
 
 def test_model_has_a_free_root_named_elements_and_its_sensors(model):
@@ -180,7 +180,7 @@ def test_info_and_json_carry_the_free_bodys_figures(capsys):
     code = cli.main(["check", "--body", "hexapod", "--json"])
     payload = json.loads(capsys.readouterr().out)
     assert code == 0 and payload["agree"] == 64 and payload["settings"]["body"] == "hexapod"
-    assert {"torso_y", "roll", "pitch", "yaw", "tilt", "split"} <= set(payload["rows"][0])
+    assert {"y_position", "roll", "pitch", "yaw", "tilt", "split"} <= set(payload["rows"][0])
 
 
 def test_bad_body_is_one_line_and_exit_code_2(capsys):
@@ -202,7 +202,7 @@ def test_gym_dm_and_batch_take_the_body():
     env = gym.make("mjwalker/WalkerSim-v0", body="hexapod")
     state, _ = env.reset(seed=0, options={"state": 1})
     state, _, _, _, info = env.step(1)
-    assert state == 2 and {"torso_y", "roll", "pitch", "yaw"} <= set(info)
+    assert state == 2 and {"y_position", "roll", "pitch", "yaw"} <= set(info)
     environment = dm.load(seed=0, body="hexapod", start_state=1)
     assert environment.reset().observation["joint_angles"].shape == (12,)
     assert int(environment.step(1).observation["state"]) == 2
@@ -217,7 +217,7 @@ def test_the_biped_keeps_its_rail_and_zero_free_body_figures():
     walker.go(1)
     info = walker.info
     assert walker.layout is BIPED
-    assert info["torso_y"] == info["roll"] == info["pitch"] == info["yaw"] == 0.0
+    assert info["y_position"] == info["roll"] == info["pitch"] == info["yaw"] == 0.0
     with pytest.raises(InvalidArgumentError, match="unknown body 'tripod'"):
         WalkerSim(body="tripod")
 

@@ -152,4 +152,4 @@ def test_body_reads_its_sensors(model):
     mujoco.mj_forward(model, data)
     angles = [walker_body.sensor(f"{joint}_pos")[0] for joint in BIPED.joints]
     assert np.array(angles).tobytes() == walker_body.joint_angles().tobytes()
-    assert walker_body.sensor("torso_pos")[0] == walker_body.torso_x()
+    assert walker_body.sensor("torso_pos")[0] == walker_body.x_position()

@@ -81,7 +81,7 @@ def test_reset_rests_on_the_floor(walker, state):
         else:
             assert feet[leg] == (not pose.up)
     assert (walker.body.torso_z() < BIPED.fall.height) == (state in CROUCH_STATES)
-    assert walker.body.torso_x() == pytest.approx(0.0, abs=1e-12)
+    assert walker.body.x_position() == pytest.approx(0.0, abs=1e-12)
 
 
 def test_a_push_is_described_by_last():
@@ -92,10 +92,10 @@ def test_a_push_is_described_by_last():
     assert isinstance(moved, Transition)
     assert (moved.state, moved.action, moved.next_state, moved.expected) == (7, 1, 4, 4)
     assert state == 4 and reward == moved.reward == moved.dx > 0.3
-    assert moved.torso_x == pytest.approx(walker.body.torso_x()) == pytest.approx(moved.dx)
+    assert moved.x_position == pytest.approx(walker.body.x_position()) == pytest.approx(moved.dx)
     assert moved.torso_z > BIPED.fall.height
     assert moved.foot_contacts == (True, False) and not (moved.fell or moved.fallen)
-    assert walker.info["dx"] == moved.dx and walker.info["torso_x"] == moved.torso_x
+    assert walker.info["dx"] == moved.dx and walker.info["x_position"] == moved.x_position
 
 
 def test_a_fall_costs_the_penalty_once():

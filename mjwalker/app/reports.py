@@ -102,7 +102,7 @@ def check_report(walker: Any, rows: list, agree: int) -> str:
     if walker.layout.free:
         lines.append(
             f"free body: tilt at most {max(row.tilt for row in rows):.3f} rad after an "
-            f"action, sideways at most {max(abs(row.torso_y) for row in rows) * 1e3:.1f} mm, "
+            f"action, sideways at most {max(abs(row.y_position) for row in rows) * 1e3:.1f} mm, "
             f"yaw at most {max(abs(row.yaw) for row in rows):.4f} rad"
         )
     return "\n".join(lines)

@@ -55,9 +55,9 @@ class Physics(mujoco.Physics):
         super()._reload_from_data(data)
         self.body = Body(self.model.ptr, self.data.ptr, self.layout)
 
-    def torso_x(self) -> float:
+    def x_position(self) -> float:
         """Forward position of the torso origin (the hips), m."""
-        return self.body.torso_x()
+        return self.body.x_position()
 
     def torso_z(self) -> float:
         """Height of the torso origin (the hips) above the floor, m."""
@@ -102,7 +102,7 @@ class Walk(base.Task, SettingsView):
 
     - Action: ``DiscreteArray(4)``: 0 right up/down, 1 right back/forward, 2 left up/down,
       3 left back/forward (as in :mod:`mjwalker.lab.table`).
-    - Observation: ``state`` (int32, the table state of the joint angles), ``torso_x`` (m),
+    - Observation: ``state`` (int32, the table state of the joint angles), ``x_position`` (m),
       ``torso_z`` (m, the torso origin's height) and ``joint_angles`` (4 floats, rad).
     - Reward: :func:`mjwalker.physics.rules.reward_terms` as the settings weigh them, by default the
       torso's forward displacement during the action (m), minus ``fall_penalty`` when the
@@ -177,7 +177,7 @@ class Walk(base.Task, SettingsView):
     def observation_spec(self, physics: Physics) -> collections.OrderedDict:
         return collections.OrderedDict(
             state=specs.BoundedArray((), np.int32, 0, table.N_STATES - 1, name="state"),
-            torso_x=specs.Array((), np.float64, name="torso_x"),
+            x_position=specs.Array((), np.float64, name="x_position"),
             torso_z=specs.Array((), np.float64, name="torso_z"),
             joint_angles=specs.Array(
                 (len(physics.body.layout.joints),), np.float64, name="joint_angles"
@@ -187,7 +187,7 @@ class Walk(base.Task, SettingsView):
     def get_observation(self, physics: Physics) -> collections.OrderedDict:
         return collections.OrderedDict(
             state=np.array(self._state, dtype=np.int32),
-            torso_x=np.array(physics.torso_x()),
+            x_position=np.array(physics.x_position()),
             torso_z=np.array(physics.torso_z()),
             joint_angles=physics.joint_angles(),
         )

@@ -154,7 +154,7 @@ class WalkerTableEnv(gym.Env):
 def step_info(moved: Transition) -> dict[str, Any]:
     """``step()``'s info of a transition (WalkerSimEnv's "Information")."""
     return {
-        "torso_x": moved.torso_x,
+        "x_position": moved.x_position,
         "dx": moved.dx,
         "torso_z": moved.torso_z,
         "fell": moved.fell,
@@ -164,7 +164,7 @@ def step_info(moved: Transition) -> dict[str, Any]:
         "flight": moved.flight,
         "peak_accel": moved.peak_accel,
         "slip": moved.slip,
-        "torso_y": moved.torso_y,
+        "y_position": moved.y_position,
         "roll": moved.roll,
         "pitch": moved.pitch,
         "yaw": moved.yaw,
@@ -218,14 +218,14 @@ class WalkerSimEnv(gym.Env):
     - Truncation (the TimeLimit wrapper of the registration): 200 steps.
 
     ## Information
-    ``step()`` returns ``torso_x`` (the hips' forward position, m), ``dx`` (m), ``torso_z`` (hip
+    ``step()`` returns ``x_position`` (the hips' forward position, m), ``dx`` (m), ``torso_z`` (hip
     height, m), ``fell`` (the body went down during this action), ``fallen`` (it is down now),
     ``expected`` (the table's next state), the action's physics figures from its sensors at
     every physics step, ``energy`` (J of positive actuator work), ``flight`` (the fraction of
     its physics steps in the air), ``peak_accel`` (the torso's largest acceleration, m/s^2) and
     ``slip`` (the path each foot's contact point slid over the floor, right and left, m), and the
     reward's terms ``reward_forward``, ``reward_fall``, ``reward_energy`` and ``reward_flight``,
-    which add up to the reward. ``reset()`` returns ``torso_x``, ``torso_z`` and, with
+    which add up to the reward. ``reset()`` returns ``x_position``, ``torso_z`` and, with
     ``randomise``, ``variation`` (the drawn settings).
 
     ## Arguments
@@ -301,7 +301,7 @@ class WalkerSimEnv(gym.Env):
         spec = (options or {}).get("state", self.start_state)
         state = self.sim.reset(sim.pick_start(spec, self.np_random, self.sim.layout.n_legs))
         body = self.sim.body
-        return state, {"torso_x": body.torso_x(), "torso_z": body.torso_z(), **info}
+        return state, {"x_position": body.x_position(), "torso_z": body.torso_z(), **info}
 
     def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
         try:

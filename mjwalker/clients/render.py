@@ -137,7 +137,7 @@ def record_walk(
             steps = film.walk(policy, fps)
     return {
         **video.written(path, film.frames, fps, width, height),
-        "distance": walker.body.torso_x() - film.x0,
+        "distance": walker.body.x_position() - film.x0,
         "steps": steps,
     }
 
@@ -150,7 +150,7 @@ class _WalkFilm:
         self.walker, self.snapshot, self.writer = walker, snapshot, writer
         self.wanted, self.caption, self.on_frame = wanted, caption, on_frame
         self.frames = 0
-        self.x0, self.t0 = walker.body.torso_x(), walker.data.time
+        self.x0, self.t0 = walker.body.x_position(), walker.data.time
 
     def grab(self) -> None:
         if self.frames < self.wanted:
@@ -177,7 +177,7 @@ def _walk_caption(walker, x0: float, t0: float) -> str:
     """The abstract state, the distance walked and the sim time, for a frame of a walk."""
     return (
         f"state {walker.state:>2}   "
-        f"x {walker.body.torso_x() - x0:5.2f} m   "
+        f"x {walker.body.x_position() - x0:5.2f} m   "
         f"t {walker.data.time - t0:5.2f} s"
     )
 
@@ -205,7 +205,7 @@ class _Snapshots:
         import mujoco
 
         walker, data = self.walker, self.walker.data
-        x = walker.body.torso_x()
+        x = walker.body.x_position()
         if not self._low <= x <= self._high:
             moved, model = self._moved, walker.model
             moved.qpos[:] = data.qpos
@@ -288,7 +288,7 @@ def record_learning(
         "steps": learner.steps,
         "shown": len(schedule),
         "gait": live.describe_gait(lapse.walking),
-        "distance": walker.body.torso_x() - lapse.x0,
+        "distance": walker.body.x_position() - lapse.x0,
     }
 
 
@@ -319,7 +319,7 @@ class _TimeLapse:
             lines = [
                 f"the learnt greedy gait, walking at 1x (after {learner.steps} actions)",
                 live.describe_gait(self.walking),
-                f"state {walker.state}, walked {walker.body.torso_x() - self.x0:+.2f} m",
+                f"state {walker.state}, walked {walker.body.x_position() - self.x0:+.2f} m",
             ]
         return "\n".join(lines)
 
@@ -340,7 +340,7 @@ class _TimeLapse:
         """The greedy policy of what was learnt, walked ``seconds`` of sim time, filmed."""
         walker, policy = self.walker, self.learner.greedy_policy()
         self.walking = self.learner.gait()
-        self.x0, until = walker.body.torso_x(), walker.data.time + seconds
+        self.x0, until = walker.body.x_position(), walker.data.time + seconds
         walker.watch(self.grab, 1.0 / fps)
         while walker.data.time < until - 1e-9:
             walker.go(int(policy[walker.state]))

@@ -173,7 +173,7 @@ class WalkerSimVectorEnv(gym.vector.VectorEnv):
         spec = (options or {}).get("state", self.start_state)
         state = body.reset(sim.pick_start(spec, rng))
         self._elapsed[i] = 0
-        return state, {"torso_x": body.body.torso_x(), "torso_z": body.body.torso_z(), **info}
+        return state, {"x_position": body.body.x_position(), "torso_z": body.body.torso_z(), **info}
 
     def _step_one(
         self, i: int, body: sim.WalkerSim, action: Any

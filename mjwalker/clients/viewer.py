@@ -172,7 +172,7 @@ class Viewer:
             if seconds is not None:
                 self._deadline = opened + seconds
             self._aim_camera()
-            self._x0 = walker.body.torso_x()
+            self._x0 = walker.body.x_position()
             self._pacer.restart(walker.data.time)
             self.report(self._opening_line(seconds))
             walker.watch(self._frame, FRAME_PERIOD)
@@ -185,7 +185,7 @@ class Viewer:
         return ViewReport(
             steps=self._steps,
             falls=self._falls,
-            distance=walker.body.torso_x() - self._x0,
+            distance=walker.body.x_position() - self._x0,
             wall_s=time.perf_counter() - opened,
         )
 
@@ -252,7 +252,7 @@ class Viewer:
                 grid.mjGRID_TOPLEFT,
                 "state\nlast action\ndistance\nsim time",
                 f"{state}  (right {right.label}, left {left.label})\n{last}\n"
-                f"{walker.body.torso_x() - self._x0:+.2f} m\n{walker.data.time:.1f} s",
+                f"{walker.body.x_position() - self._x0:+.2f} m\n{walker.data.time:.1f} s",
             )
         ]
         if self.manual:
@@ -287,7 +287,7 @@ class Viewer:
                 continue
             if key == KEY_RESET[0]:
                 state = self.walker.reset()
-                self._x0 = self.walker.body.torso_x()
+                self._x0 = self.walker.body.x_position()
                 self.report(f"reset: state {state}")
             elif key in KEY_ACTIONS:
                 self._pacer.restart(self.walker.data.time)

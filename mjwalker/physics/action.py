@@ -230,7 +230,7 @@ class Transition:
     next_state: int  # the state read from the body after the action
     expected: int  # the table's next state
     dx: float  # m, forward torso displacement
-    torso_x: float  # m, after the action
+    x_position: float  # m, after the action
     torso_z: float  # m, after the action
     fell: bool  # the body went from standing to down during this action (fall_edge)
     fallen: bool  # the body is down after it (is_down)
@@ -246,7 +246,7 @@ class Transition:
     reward_energy: float
     reward_flight: float
     # The free body's, after the action (0 on the biped's rail; Reading)
-    torso_y: float = 0.0  # m, sideways, + left
+    y_position: float = 0.0  # m, sideways, + left
     roll: float = 0.0  # rad
     pitch: float = 0.0  # rad
     yaw: float = 0.0  # rad
@@ -267,7 +267,7 @@ def describe(
     """The transition an action from ``state`` made, from the readings before and after it, the
     state read after it (through the sensor model, with its noise) and its physics figures,
     rewarded as ``settings`` weighs it; ``trans`` is the table it is expected to follow."""
-    dx = after.torso_x - before.torso_x
+    dx = after.x_position - before.x_position
     fell = fall_edge(before.down, after.down)
     terms = reward_terms(dx, fell, physics, settings)
     return Transition(
@@ -276,7 +276,7 @@ def describe(
         next_state=next_state,
         expected=trans[state][action],
         dx=dx,
-        torso_x=after.torso_x,
+        x_position=after.x_position,
         torso_z=after.torso_z,
         fell=fell,
         fallen=after.down,
@@ -291,7 +291,7 @@ def describe(
         reward_fall=terms.fall,
         reward_energy=terms.energy,
         reward_flight=terms.flight,
-        torso_y=after.torso_y,
+        y_position=after.y_position,
         roll=after.roll,
         pitch=after.pitch,
         yaw=after.yaw,

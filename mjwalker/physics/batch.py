@@ -48,7 +48,7 @@ class BatchTransitions:
     dx: np.ndarray  # m, forward torso displacement
     fell: np.ndarray  # bool: went from standing to down during the action
     fallen: np.ndarray  # bool: down after it
-    torso_x: np.ndarray  # m, after the action
+    x_position: np.ndarray  # m, after the action
     torso_z: np.ndarray  # m, after the action
     next_state: np.ndarray  # the state read after the action
     expected: np.ndarray  # the table's next state

@@ -89,7 +89,7 @@ def push_account(walker: WalkerSim, state: int, action: int) -> PushAccount:
     body, model = walker.body, walker.model
     legs = body.layout.groups[table.LEG_MOVES[state][action][0]]
     walker.reset(state)
-    before, x0 = body.joint_angles(), body.torso_x()
+    before, x0 = body.joint_angles(), body.x_position()
     feet0 = walker.data.geom_xpos[body.feet[list(legs)], 0].copy()
     walker.go(action)
     after = body.joint_angles()
@@ -103,7 +103,7 @@ def push_account(walker: WalkerSim, state: int, action: int) -> PushAccount:
         slip.append(end - start - rolled)
     tilt = body.orientation()[3]
     return PushAccount(
-        state, action, body.torso_x() - x0, float(np.mean(travel)), float(np.mean(slip)), tilt
+        state, action, body.x_position() - x0, float(np.mean(travel)), float(np.mean(slip)), tilt
     )
 
 

@@ -40,13 +40,13 @@ def orientation(quat: np.ndarray) -> tuple[float, float, float, float]:
 class Reading:
     """What is measured of the body at one instant."""
 
-    torso_x: float  # m, forward position of the torso origin (the hips)
+    x_position: float  # m, forward position of the torso origin (the hips)
     torso_z: float  # m, height of the torso origin above the floor
     joint_angles: np.ndarray  # rad, [right_hip, right_knee, left_hip, left_knee] (per leg)
     foot_contacts: tuple[bool, ...]  # each foot on the floor: right, left (Layout.feet)
     torso_contact: bool  # the torso touches the floor
     # The free body's (0 on the biped's rail): sideways position and orientation, Z-Y-X Euler
-    torso_y: float = 0.0  # m, + left
+    y_position: float = 0.0  # m, + left
     roll: float = 0.0  # rad, about the forward axis
     pitch: float = 0.0  # rad, + nose down
     yaw: float = 0.0  # rad, + turning left
@@ -126,7 +126,7 @@ class Body:
         self.torso_origin = model.body(plan.torso).pos.copy()
 
     # The torso is read from qpos, not xpos: after mj_step, xpos still holds the previous step.
-    def torso_x(self, qpos: np.ndarray | None = None) -> float:
+    def x_position(self, qpos: np.ndarray | None = None) -> float:
         """Forward position of the torso origin (the hips), m; of ``qpos`` when given."""
         qpos = self.data.qpos if qpos is None else qpos
         return float(qpos[self.rootx] + self.torso_origin[0])
@@ -136,7 +136,7 @@ class Body:
         qpos = self.data.qpos if qpos is None else qpos
         return float(qpos[self.rootz] + self.torso_origin[2])
 
-    def torso_y(self, qpos: np.ndarray | None = None) -> float:
+    def y_position(self, qpos: np.ndarray | None = None) -> float:
         """Sideways position of the torso origin, m, + left; 0 on the biped's rail."""
         if self.rooty is None:
             return 0.0
@@ -211,7 +211,7 @@ class Body:
 
     def reading(self) -> Reading:
         feet, torso_contact = self.floor_contacts()
-        angles, x, z = self.joint_angles(), self.torso_x(), self.torso_z()
+        angles, x, z = self.joint_angles(), self.x_position(), self.torso_z()
         if self.layout.root == "rail":
             down = self.layout.fall.down(z, torso_contact)
             return Reading(x, z, angles, feet, torso_contact, down=down)
@@ -222,7 +222,7 @@ class Body:
             angles,
             feet,
             torso_contact,
-            torso_y=self.torso_y(),
+            y_position=self.y_position(),
             roll=roll,
             pitch=pitch,
             yaw=yaw,
@@ -255,9 +255,9 @@ class Body:
         x = 0 and time 0."""
         self.put_in_pose(list(table.decode(state, self.layout.n_legs)))
         mujoco.mj_step(self.model, self.data, round(SETTLE_TIME / self.model.opt.timestep))
-        self.data.qpos[self.rootx] -= self.torso_x()
+        self.data.qpos[self.rootx] -= self.x_position()
         if self.layout.free:
-            self.data.qpos[self.rooty] -= self.torso_y()
+            self.data.qpos[self.rooty] -= self.y_position()
         self.data.time = 0.0
         mujoco.mj_forward(self.model, self.data)
 
@@ -270,7 +270,7 @@ def physics_fault(body: Body) -> str:
         warned = [mujoco.mjtWarning(i).name for i in np.flatnonzero(counts)]
         return f"MuJoCo warned {', '.join(warned)}"
     # MuJoCo itself warns on NaN/inf in qpos, qvel or qacc (mjWARN_BADQPOS, ...).
-    x, z = body.torso_x(), body.torso_z()
+    x, z = body.x_position(), body.torso_z()
     if not (math.isfinite(x) and math.isfinite(z)):
         return "the state holds NaN or inf"
     if not ARENA[0] < x < ARENA[1]:

@@ -32,7 +32,7 @@ class CheckRow:
     slip: tuple[float, ...]  # m, right, left (each foot)
     # The free body's, after the action (0 on the biped's rail):
     # mjwalker.physics.action.Transition's
-    torso_y: float = 0.0  # m, sideways
+    y_position: float = 0.0  # m, sideways
     roll: float = 0.0  # rad
     pitch: float = 0.0  # rad
     yaw: float = 0.0  # rad
@@ -60,7 +60,7 @@ class CheckRow:
             moved.flight,
             moved.peak_accel,
             moved.slip,
-            moved.torso_y,
+            moved.y_position,
             moved.roll,
             moved.pitch,
             moved.yaw,
@@ -170,7 +170,7 @@ def walk(walker: WalkerSim, policy: object, steps: int, start: int | None = None
 
 def _walk(walker: WalkerSim, policy: np.ndarray, steps: int, start: int | None) -> WalkReport:
     state = walker.reset(start)
-    x0, y0, t0 = walker.body.torso_x(), walker.body.torso_y(), walker.data.time
+    x0, y0, t0 = walker.body.x_position(), walker.body.y_position(), walker.data.time
     states, actions, moved = [state], [], []
     agree = falls = pushes = 0
     for _ in range(steps):
@@ -187,7 +187,7 @@ def _walk(walker: WalkerSim, policy: np.ndarray, steps: int, start: int | None) 
         agree=agree,
         falls=falls,
         forward_pushes=pushes,
-        distance=walker.body.torso_x() - x0,
+        distance=walker.body.x_position() - x0,
         sim_time=walker.data.time - t0,
         states=states,
         actions=actions,
@@ -197,7 +197,7 @@ def _walk(walker: WalkerSim, policy: np.ndarray, steps: int, start: int | None) 
         peak_accel=[m.peak_accel for m in moved],
         slip=[m.slip for m in moved],
         weight=walker.weight,
-        sideways=walker.body.torso_y() - y0,
+        sideways=walker.body.y_position() - y0,
         yaw=walker.body.orientation()[2],
         tilt_max=max((m.tilt for m in moved), default=0.0),
     )
