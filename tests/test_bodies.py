@@ -126,7 +126,7 @@ def test_a_pose_map_file_is_a_body_everywhere(tmp_path):
     environment = dm.load(seed=0, body=mapped, start_state=1)
     assert environment.reset().observation["joint_angles"].shape == (6,)
     with WalkerBatch(2, body=str(mapped), state=1, nthread=1) as batch:
-        assert batch.go([1, 1]).next_state.tolist() == [2, 2]
+        assert batch.go([1, 1])[0].tolist() == [2, 2]
 
 
 def _map(folder: Path, replace: dict[str, str] | None = None) -> Path:
