@@ -20,6 +20,7 @@ import collections
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -49,6 +50,23 @@ class Step:
 def learner_options(settings: QSettings) -> dict:
     """:class:`LiveLearner`'s keyword arguments for ``q_learning``'s ``settings``: the same run."""
     return {"steps": settings.steps, **settings.options()}
+
+
+class _Checked:
+    """An attribute that ``check`` checks whenever it is set, as a property with a checking
+    setter would; the value is kept under the attribute's name with a leading underscore."""
+
+    def __init__(self, check: Callable[[float], float]):
+        self.check = check
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = f"_{name}"
+
+    def __get__(self, instance: object, owner: type | None = None) -> Any:
+        return self if instance is None else getattr(instance, self.name)
+
+    def __set__(self, instance: object, value: float) -> None:
+        setattr(instance, self.name, self.check(value))
 
 
 class LiveLearner:
@@ -89,21 +107,8 @@ class LiveLearner:
 
     # -- settings, checked as q_learning checks them -----------------------------------------
 
-    @property
-    def eta(self) -> float:
-        return self._eta
-
-    @eta.setter
-    def eta(self, value: float) -> None:
-        self._eta = validate.eta(value)
-
-    @property
-    def gamma(self) -> float:
-        return self._gamma
-
-    @gamma.setter
-    def gamma(self, value: float) -> None:
-        self._gamma = validate.gamma(value)
+    eta = _Checked(validate.eta)
+    gamma = _Checked(validate.gamma)
 
     @property
     def epsilon(self) -> float:

@@ -30,6 +30,7 @@ import mujoco
 import numpy as np
 
 from mjwalker.core import validate
+from mjwalker.core.closing import Closing
 from mjwalker.core.errors import InvalidArgumentError, MjwalkerError
 from mjwalker.lab.settings import SimSettings
 from mjwalker.physics.action import Transition
@@ -77,7 +78,7 @@ def body_seeds(seed: int | None, n: int) -> list[int]:
     return np.random.SeedSequence(validate.seed(seed)).generate_state(n).tolist()
 
 
-class WalkerBatch:
+class WalkerBatch(Closing):
     """``n`` walker bodies stepped together: ``reset(states)`` and ``go(actions) -> (states,
     rewards)``, with ``last`` as :class:`BatchTransitions`.
 
@@ -153,12 +154,6 @@ class WalkerBatch:
     def close(self) -> None:
         if self._pool is not None:
             self._pool.shutdown()
-
-    def __enter__(self) -> WalkerBatch:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
     @property
     def states(self) -> np.ndarray:

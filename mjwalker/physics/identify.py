@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from mjwalker.core import validate
+from mjwalker.core.closing import Closing
 from mjwalker.lab import solvers, table
 from mjwalker.lab.settings import GAMMA, WALK_START
 from mjwalker.physics.action import Transition, describe
@@ -28,7 +29,7 @@ from mjwalker.physics.trials import CheckRow
 ALL_PAIRS = [(s, a) for s in range(table.N_STATES) for a in range(table.N_ACTIONS)]
 
 
-class BatchProber:
+class BatchProber(Closing):
     """Probes (state, action) pairs from rest, each pair a body of one
     :class:`mjwalker.physics.batch.WalkerBatch` of the walker's twins (its scene and settings).
 
@@ -49,12 +50,6 @@ class BatchProber:
     def close(self) -> None:
         if self._batch is not None:
             self._batch.close()
-
-    def __enter__(self) -> BatchProber:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
     def probe(self, pairs: list[tuple[int, int]] | None = None) -> list[CheckRow]:
         """Take each pair once from rest; the rows match :func:`mjwalker.physics.trials.check`'s.
