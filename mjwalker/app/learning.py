@@ -227,42 +227,14 @@ def learn_in_sim(
     gamma = validate.gamma(gamma)
     with _bodies(bodies, nthread, start, settings, seed) as env:
         started = time.perf_counter()
-        model, result, policy, q, steps = _learn_on(
-            env, method, gamma, walk_budget, q_settings, seed, on_progress, stop_on_interrupt
-        )
+        if method == "model":
+            learnt = identify.identify(env, gamma=gamma, walk_budget=walk_budget)
+        else:
+            learnt = _q_learn(env, q_settings, gamma, seed, on_progress, stop_on_interrupt)
         wall_s = time.perf_counter() - started
         settings = env.sims[0].settings if bodies > 1 else env.settings
-    interrupted = result is not None and result.interrupted
-    walked = None if interrupted else trials.measure_gait(policy, settings)
-    if reference is None and not interrupted:
-        reference = trials.measure_gait(trials.table_walk_policy(), settings)
-    return SimLearning(
-        method=method,
-        policy=policy,
-        Q=np.asarray(q),
-        steps=steps,
-        wall_s=wall_s,
-        gamma=gamma,
-        seed=seed,
-        settings=settings,
-        q_settings=q_settings if method == "q" else None,
-        result=result,
-        model=model,
-        interrupted=interrupted,
-        walked=walked,
-        reference=reference,
-        bodies=bodies,
-    )
-
-
-def _learn_on(env, method, gamma, walk_budget, q_settings, seed, on_progress, stop_on_interrupt):
-    """Learn on ``env`` by ``method``: the identified model and Q-learning's result (one of them
-    None), the policy learnt, its action values and the sim transitions it took."""
-    if method == "model":
-        model = identify.identify(env, gamma=gamma, walk_budget=walk_budget)
-        return model, None, model.policy, model.rew + gamma * model.value[model.trans], model.steps
-    result = _q_learn(env, q_settings, gamma, seed, on_progress, stop_on_interrupt)
-    return None, result, result.policy, result.Q, result.steps
+    run = _SimRun(gamma, q_settings, settings, reference)
+    return run.measured(learnt, seed, wall_s, bodies)
 
 
 def learn_seeds_in_sim(
@@ -290,25 +262,55 @@ def learn_seeds_in_sim(
         settings = batch.sims[0].settings
     if reference is None:
         reference = trials.measure_gait(trials.table_walk_policy(), settings)
-    return [
-        SimLearning(
-            method="q",
-            policy=result.policy,
-            Q=result.Q,
-            steps=result.steps,
+    run = _SimRun(gamma, q_settings, settings, reference)
+    return [run.measured(result, seed, wall_s) for seed, result in zip(seeds, results, strict=True)]
+
+
+@dataclass(frozen=True)
+class _SimRun:
+    """What the runs of one call of :func:`learn_in_sim` or :func:`learn_seeds_in_sim` share."""
+
+    gamma: float
+    q_settings: QSettings
+    settings: SimSettings  # the sim's, as its bodies were made
+    reference: trials.WalkReport | None  # the table's walk gait walked, when already measured
+
+    def measured(
+        self,
+        learnt: solvers.QLearningResult | identify.Identification,
+        seed: int | None,
+        wall_s: float,
+        bodies: int = 1,
+    ) -> SimLearning:
+        """A run's Q-learning result or identified model, its gait walked in the sim (unless
+        learning was interrupted) next to the table's walk gait."""
+        if isinstance(learnt, identify.Identification):
+            model, result, q_settings = learnt, None, None
+            q = learnt.rew + self.gamma * learnt.value[learnt.trans]
+        else:
+            model, result, q_settings, q = None, learnt, self.q_settings, learnt.Q
+        policy, interrupted = learnt.policy, result is not None and result.interrupted
+        walked = None if interrupted else trials.measure_gait(policy, self.settings)
+        reference = self.reference
+        if reference is None and not interrupted:
+            reference = trials.measure_gait(trials.table_walk_policy(), self.settings)
+        return SimLearning(
+            method="q" if model is None else "model",
+            policy=policy,
+            Q=np.asarray(q),
+            steps=learnt.steps,
             wall_s=wall_s,
-            gamma=gamma,
+            gamma=self.gamma,
             seed=seed,
-            settings=settings,
+            settings=self.settings,
             q_settings=q_settings,
             result=result,
-            model=None,
-            interrupted=False,
-            walked=trials.measure_gait(result.policy, settings),
+            model=model,
+            interrupted=interrupted,
+            walked=walked,
             reference=reference,
+            bodies=bodies,
         )
-        for seed, result in zip(seeds, results, strict=True)
-    ]
 
 
 def _bodies(
