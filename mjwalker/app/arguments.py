@@ -26,6 +26,7 @@ from mjwalker.lab.settings import (
 
 EXIT_USAGE = 2
 MAX_LEARNING_BODIES = 1000  # learn --bodies
+Commands = Any  # argparse's subparsers action
 
 
 class _Parser(argparse.ArgumentParser):
@@ -232,9 +233,13 @@ def _add_start(parser: argparse.ArgumentParser, default: int | None, what: str) 
     )
 
 
-def _add_policy_source(parser: argparse.ArgumentParser, verb: str, learn: str = "") -> None:
-    """Where the policy comes from: --reward (solved), --policy (a file) or, where ``learn``
-    says what it does, --learn (learnt while filming or watching), one at most."""
+def _policy_command(
+    commands: Commands, name: str, what: str, verb: str, learn: str = ""
+) -> argparse.ArgumentParser:
+    """A command that acts out a policy (its help: ``what``), and where the policy comes from:
+    --reward (solved), --policy (a file) or, where ``learn`` says what it does, --learn (learnt
+    while filming or watching), one at most."""
+    parser = commands.add_parser(name, help=what)
     source = parser.add_mutually_exclusive_group()
     source.add_argument(
         "--reward",
@@ -245,6 +250,14 @@ def _add_policy_source(parser: argparse.ArgumentParser, verb: str, learn: str = 
     source.add_argument("--policy", metavar="FILE", help="a policy JSON (from learn --out)")
     if learn:
         source.add_argument("--learn", action="store_true", help=learn)
+    return parser
+
+
+def _add_learn_settings(parser: argparse.ArgumentParser, steps_help: str) -> None:
+    """What --learn learns with: --gamma and Q-learning's options, unset unless given (the sim's
+    preset fills them in); ``steps_help`` says what --steps counts."""
+    _add_gamma(parser, None)
+    _add_q_settings(parser, steps_help=steps_help)
 
 
 def _add_plot(parser: argparse.ArgumentParser, what: str) -> None:
@@ -291,9 +304,6 @@ def _add_out_dir(parser: argparse.ArgumentParser, default: str) -> None:
         default=default,
         help=f"where to write (default: {default})",
     )
-
-
-Commands = Any  # argparse's subparsers action
 
 
 def _solve(commands: Commands) -> None:
@@ -347,8 +357,7 @@ def _check(commands: Commands) -> None:
 
 
 def _walk(commands: Commands) -> None:
-    walk = commands.add_parser("walk", help="run a policy in the sim, continuously")
-    _add_policy_source(walk, "walk")
+    walk = _policy_command(commands, "walk", "run a policy in the sim, continuously", "walk")
     walk.add_argument(
         "--cycles",
         type=_number(int, validate.positive_int_arg("cycles", validate.MAX_CYCLES)),
@@ -360,9 +369,10 @@ def _walk(commands: Commands) -> None:
 
 
 def _video(commands: Commands) -> None:
-    video = commands.add_parser("video", help="render a gait offscreen to MP4 or GIF")
-    _add_policy_source(
-        video,
+    video = _policy_command(
+        commands,
+        "video",
+        "render a gait offscreen to MP4 or GIF",
         "film",
         learn="a time-lapse of Q-learning in the sim (as learn --env sim learns): the first "
         "actions at 1x, then every 2nd, 4th, ... action, then the learnt gait walking at 1x",
@@ -383,15 +393,15 @@ def _video(commands: Commands) -> None:
             "--learn: of the learnt gait walking at the end, default 6.4)"
         },
     )
-    _add_gamma(video, None)
-    _add_q_settings(video, steps_help="with --learn: actions to learn (epsilon falls over them)")
+    _add_learn_settings(video, "with --learn: actions to learn (epsilon falls over them)")
     _add_sim(video)
 
 
 def _view(commands: Commands) -> None:
-    view = commands.add_parser("view", help="watch or drive the robot in MuJoCo's viewer")
-    _add_policy_source(
-        view,
+    view = _policy_command(
+        commands,
+        "view",
+        "watch or drive the robot in MuJoCo's viewer",
         "walk",
         learn="watch Q-learning in the sim, live, as learn --env sim learns (its reward: metres "
         "walked minus --fall-penalty); keys change epsilon, alpha, gamma and the speed, skip "
@@ -407,11 +417,10 @@ def _view(commands: Commands) -> None:
     _add_start(
         view, None, f"start state (default: {WALK_START} for a policy, 0 with --manual or --learn)"
     )
-    _add_gamma(view, None)
-    _add_q_settings(
+    _add_learn_settings(
         view,
-        steps_help="with --learn: actions over which epsilon falls to --epsilon-final (learning "
-        "goes on until the window closes)",
+        "with --learn: actions over which epsilon falls to --epsilon-final (learning goes on "
+        "until the window closes)",
     )
     _add_sim(view, json=False)
 
