@@ -4,7 +4,9 @@ single-body run bit for bit."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import inspect
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -18,29 +20,18 @@ from mjwalker.lab.qlearning import (
     _QRun,
     _random_streams,
     epsilon_greedy,
+    q_learning,
     q_update,
 )
 from mjwalker.lab.settings import GAMMA, LAB_Q_SETTINGS
 
 
 def q_learning_batch(
-    bodies: SupportsBatchGo,
-    steps: int = LAB_Q_SETTINGS.steps,
-    *,
-    eta: float = LAB_Q_SETTINGS.eta,
-    gamma: float = GAMMA,
-    epsilon: float = LAB_Q_SETTINGS.epsilon,
-    epsilon_final: float | None = LAB_Q_SETTINGS.epsilon_final,
-    seed: int | None = None,
-    q0: float = LAB_Q_SETTINGS.q0,
-    n_states: int | None = None,
-    n_actions: int | None = None,
-    on_progress: Callable[[int], None] | None = None,
-    progress_every: int = 1000,
-    stop_on_interrupt: bool = False,
+    bodies: SupportsBatchGo, steps: int = LAB_Q_SETTINGS.steps, **options: Any
 ) -> QLearningResult:
     """:func:`q_learning` with ``bodies.n`` bodies exploring into one Q table, for ``steps``
-    transitions (rounded up to whole rounds of ``n``).
+    transitions (rounded up to whole rounds of ``n``); ``options`` are :func:`q_learning`'s
+    keyword arguments (``eta``, ``gamma``, ``seed``, ``on_progress``, ...), with its defaults.
 
     Each round, every body picks its action from the table as it stands (epsilon-greedy, as in
     :func:`q_learning`), all act at once (``bodies.go(actions) -> (states, rewards)``), and then
@@ -52,14 +43,16 @@ def q_learning_batch(
     states). ``on_progress(k)`` is told after the round in which every ``progress_every``
     transitions end. Outcomes are checked as :func:`q_learning` checks them, naming the body.
     """
+    keywords = _q_learning_keywords(options)
+    seed, on_progress, progress_every, stop_on_interrupt = (
+        keywords.pop(key) for key in ("seed", "on_progress", "progress_every", "stop_on_interrupt")
+    )
     name = type(bodies).__name__
     if not callable(getattr(bodies, "go", None)) or not hasattr(bodies, "states"):
         raise TypeError(f"q_learning_batch needs bodies.states and bodies.go(actions); {name}")
     n = validate.positive_int(bodies.n, "bodies.n")
     rounds = -(-validate.steps(steps) // n)
-    run = _QRun.of(
-        name, bodies, rounds * n, eta, gamma, epsilon, epsilon_final, q0, n_states, n_actions
-    )
+    run = _QRun.of(name, bodies, rounds * n, **keywords)
     progress_every = validate.positive_int(progress_every, "progress_every")
     starts = states = run.starts(bodies)
     history = _QHistory(run.steps)
@@ -83,6 +76,14 @@ def q_learning_batch(
     if on_progress is not None and history.done > told:
         on_progress(history.done - told)
     return history.result(np.array(q), starts, interrupted)
+
+
+def _q_learning_keywords(options: dict[str, Any]) -> dict[str, Any]:
+    """``options`` as :func:`q_learning`'s keyword arguments, its defaults filled in for those
+    not given; one that it does not take is a TypeError, as it would be there."""
+    bound = inspect.signature(q_learning).bind(None, **options)  # None: the env
+    bound.apply_defaults()
+    return {key: value for key, value in bound.arguments.items() if key not in ("env", "steps")}
 
 
 def q_learning_each(
