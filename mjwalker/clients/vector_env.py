@@ -17,6 +17,7 @@ from mjwalker.clients.envs import WalkerSimEnv, _check_render_mode, step_info
 from mjwalker.clients.registration import SIM_ID
 from mjwalker.core import validate
 from mjwalker.core.errors import InvalidArgumentError, PhysicsError
+from mjwalker.core.keywords import keywords_of
 from mjwalker.lab import settings
 from mjwalker.physics import sim
 from mjwalker.physics.batch import WalkerBatch
@@ -46,20 +47,16 @@ class WalkerSimVectorEnv(gym.vector.VectorEnv):
         self,
         num_envs: int = 1,
         *,
-        render_mode: str | None = None,
         max_episode_steps: int | None = 200,
         nthread: int | None = None,
-        terminate_on_fall: bool = True,
-        start_state: int | str = 0,
-        width: int = render.VIDEO.width,
-        height: int = render.VIDEO.height,
-        camera: str = render.VIDEO.camera,
-        randomise: bool = False,
-        **sim_settings: Any,
+        **env_options: Any,
     ):
+        """``env_options``: :class:`WalkerSimEnv`'s keywords, each body's, with its defaults."""
+        options = keywords_of(WalkerSimEnv, env_options)
+        sim_settings = options["sim_settings"]
         self.num_envs = validate.integer(num_envs, "num_envs", 1, 100_000)
-        self.render_mode = _check_render_mode(render_mode, self.metadata["render_modes"])
-        self.start_state = sim.check_start(start_state)
+        self.render_mode = _check_render_mode(options["render_mode"], self.metadata["render_modes"])
+        self.start_state = sim.check_start(options["start_state"])
         self.max_episode_steps = (
             None
             if max_episode_steps is None
@@ -67,11 +64,12 @@ class WalkerSimVectorEnv(gym.vector.VectorEnv):
         )
         self.batch = WalkerBatch(self.num_envs, nthread=nthread, **sim_settings)
         self.settings = self.batch.sims[0].settings  # what randomise varies from
-        self.randomise, self.terminate_on_fall = bool(randomise), bool(terminate_on_fall)
+        self.randomise = bool(options["randomise"])
+        self.terminate_on_fall = bool(options["terminate_on_fall"])
         model = self.batch.sims[0].model
-        self.width = validate.integer(width, "width", 1, model.vis.global_.offwidth)
-        self.height = validate.integer(height, "height", 1, model.vis.global_.offheight)
-        self.camera = render.check_camera(model, camera)
+        self.width = validate.integer(options["width"], "width", 1, model.vis.global_.offwidth)
+        self.height = validate.integer(options["height"], "height", 1, model.vis.global_.offheight)
+        self.camera = render.check_camera(model, options["camera"])
         self._model_path = sim_settings.get("model_path")
         first = self.batch.sims[0]
         self.single_observation_space = spaces.Discrete(first.n_states)

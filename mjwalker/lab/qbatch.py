@@ -4,13 +4,13 @@ single-body run bit for bit."""
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from mjwalker.core import validate
+from mjwalker.core.keywords import keywords_of
 from mjwalker.lab.qlearning import (
     _CHUNK,
     QLearningResult,
@@ -43,7 +43,8 @@ def q_learning_batch(
     states). ``on_progress(k)`` is told after the round in which every ``progress_every``
     transitions end. Outcomes are checked as :func:`q_learning` checks them, naming the body.
     """
-    keywords = _q_learning_keywords(options)
+    keywords = keywords_of(q_learning, options, None, steps)  # None: the env, here bodies
+    del keywords["env"], keywords["steps"]
     seed, on_progress, progress_every, stop_on_interrupt = (
         keywords.pop(key) for key in ("seed", "on_progress", "progress_every", "stop_on_interrupt")
     )
@@ -76,14 +77,6 @@ def q_learning_batch(
     if on_progress is not None and history.done > told:
         on_progress(history.done - told)
     return history.result(np.array(q), starts, interrupted)
-
-
-def _q_learning_keywords(options: dict[str, Any]) -> dict[str, Any]:
-    """``options`` as :func:`q_learning`'s keyword arguments, its defaults filled in for those
-    not given; one that it does not take is a TypeError, as it would be there."""
-    bound = inspect.signature(q_learning).bind(None, **options)  # None: the env
-    bound.apply_defaults()
-    return {key: value for key, value in bound.arguments.items() if key not in ("env", "steps")}
 
 
 def q_learning_each(
