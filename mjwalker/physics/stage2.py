@@ -62,6 +62,41 @@ class ProbeRun:
         return self.physics_steps / self.wall_s
 
 
+def _probe_queue(walker, queue: list[tuple[int, int]]) -> list[Probe]:
+    """Take each ``(state, action)`` of ``queue`` from rest on ``walker``, each state's rest
+    read once."""
+    found, rest = [], {}
+    for state, action in queue:
+        walker.reset(state)
+        if state not in rest:
+            reading = walker.body.reading()
+            rest[state] = (not reading.down, reading.tilt, reading.torso_z, reading.torso_contact)
+        walker.go(action)
+        moved = walker.last
+        stood, rest_tilt, rest_z, rest_contact = rest[state]
+        found.append(
+            Probe(
+                state,
+                action,
+                moved.next_state,
+                moved.expected,
+                moved.split,
+                stood,
+                moved.fell,
+                moved.fallen,
+                moved.dx,
+                moved.reward,
+                moved.tilt,
+                moved.torso_z,
+                moved.torso_contact,
+                rest_tilt,
+                rest_z,
+                rest_contact,
+            )
+        )
+    return found
+
+
 def probe(
     pairs: Sequence[tuple[int, int]] | None = None,
     *,
@@ -86,41 +121,7 @@ def probe(
         n_substeps = batch.sims[0].n_substeps
 
         def run(i: int, walker) -> list[Probe]:
-            found, rest = [], {}
-            for state, action in queues[i]:
-                walker.reset(state)
-                if state not in rest:
-                    reading = walker.body.reading()
-                    rest[state] = (
-                        not reading.down,
-                        reading.tilt,
-                        reading.torso_z,
-                        reading.torso_contact,
-                    )
-                walker.go(action)
-                moved = walker.last
-                stood, rest_tilt, rest_z, rest_contact = rest[state]
-                found.append(
-                    Probe(
-                        state,
-                        action,
-                        moved.next_state,
-                        moved.expected,
-                        moved.split,
-                        stood,
-                        moved.fell,
-                        moved.fallen,
-                        moved.dx,
-                        moved.reward,
-                        moved.tilt,
-                        moved.torso_z,
-                        moved.torso_contact,
-                        rest_tilt,
-                        rest_z,
-                        rest_contact,
-                    )
-                )
-            return found
+            return _probe_queue(walker, queues[i])
 
         for found in batch.each(run):
             probes.extend(found)
