@@ -1,10 +1,10 @@
-"""The README's pictures of both bodies and the hexapod's walk, rendered offscreen.
+"""The README's pictures of every body and the hexapod's walk, rendered offscreen.
 
     MUJOCO_GL=egl python scripts/pictures.py            # writes docs/*.png (about 20 s)
     MUJOCO_GL=egl python scripts/pictures.py --out DIR
 
-- ``biped.png`` and ``hexapod.png``: each body mid-walk (the table's gait, four actions in), the
-  biped from its side camera, the hexapod from its perspective camera;
+- ``BODY.png`` for each body of the table (``biped.png``, ``hexapod.png``, ``dm_walker.png``, ...):
+  mid-walk (the table's gait, twelve actions in), from the body's own camera;
 - ``hexapod_walk.png``: the hexapod's table walk (160 actions) as it goes: sideways drift, yaw and
   tilt at every physics step against the distance walked, with the targets.
 """
@@ -89,8 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     for path in (
-        picture("biped", args.out / "biped.png"),
-        picture("hexapod", args.out / "hexapod.png"),
+        *(picture(body, args.out / f"{body}.png") for body in registry.table_bodies()),
         walk_figure(args.out / "hexapod_walk.png"),
     ):
         print(f"wrote {path}")

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from mjwalker.app import cli
-from mjwalker.bodies import hexapod
+from mjwalker.bodies import hexapod, registry
 from mjwalker.bodies.biped import BIPED
 from mjwalker.bodies.hexapod import HEXAPOD
 from mjwalker.bodies.layout import model_dir
@@ -282,7 +282,7 @@ def test_scripts_check_the_model_and_draw_the_pictures(tmp_path):
         check=True,
         capture_output=True,
     )
-    for name in ("biped.png", "hexapod.png", "hexapod_walk.png"):
+    for name in (*(f"{body}.png" for body in registry.table_bodies()), "hexapod_walk.png"):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
 
 

@@ -24,3 +24,5 @@ BIPED = Layout(
     camera="side",
     fall=FALL,
 )
+
+LAYOUTS = (BIPED,)

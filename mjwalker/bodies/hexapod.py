@@ -321,3 +321,5 @@ HEXAPOD = Layout(
 HEXAPOD_LEGS = replace(
     HEXAPOD, name="hexapod_legs", groups=tuple((leg,) for leg in range(len(LEGS))), leg_names=LEGS
 )
+
+LAYOUTS = (HEXAPOD, HEXAPOD_LEGS)

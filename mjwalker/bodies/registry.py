@@ -1,18 +1,32 @@
-"""The bodies by name: the package's own, every pose map shipped in its models folder, and any
-pose map file a user brings (:mod:`mjwalker.bodies.posemap`). A body is looked up, never sniffed
-from a model."""
+"""The bodies by name: the package's own (each module of :mod:`mjwalker.bodies` that defines
+``LAYOUTS``), every pose map shipped in its models folder, and any pose map file a user brings
+(:mod:`mjwalker.bodies.posemap`). A body is looked up, never sniffed from a model; adding one is
+a module or a pose map, and nothing here changes."""
 
 from __future__ import annotations
 
+import importlib
+import pkgutil
 from pathlib import Path
 
+import mjwalker.bodies
 from mjwalker.bodies import posemap
-from mjwalker.bodies.biped import BIPED
-from mjwalker.bodies.hexapod import HEXAPOD, HEXAPOD_LEGS
 from mjwalker.bodies.layout import Layout, model_dir
 from mjwalker.core.errors import InvalidArgumentError
 
-BUILT_IN = {layout.name: layout for layout in (BIPED, HEXAPOD, HEXAPOD_LEGS)}
+MACHINERY = {"compose", "layout", "posemap", "registry"}  # the modules that define no body
+
+
+def _built_in() -> dict[str, Layout]:
+    found: dict[str, Layout] = {}
+    for module in pkgutil.iter_modules(mjwalker.bodies.__path__):
+        if module.name not in MACHINERY:
+            imported = importlib.import_module(f"mjwalker.bodies.{module.name}")
+            found |= {layout.name: layout for layout in getattr(imported, "LAYOUTS", ())}
+    return found
+
+
+BUILT_IN = _built_in()
 
 
 def shipped_maps() -> dict[str, Path]:
