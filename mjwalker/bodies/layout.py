@@ -79,8 +79,9 @@ def linked_leg(name: str) -> Leg:
 @dataclass(frozen=True)
 class Layout:
     """One body: its scene, its legs, the table's legs made of them, its root, camera, fall rule
-    and statics. ``compose`` (for a body a pose map brings) builds its model from the user's
-    MJCF; the package's own bodies load their scene file as it is."""
+    and statics. ``compose``, where set, builds its model with ``mujoco.MjSpec`` (the hexapod
+    from the biped's files, a pose map's body from the user's MJCF); ``scene`` is then the file
+    it is written out as (or composed from); otherwise ``scene`` is loaded as it is."""
 
     name: str
     scene: str  # the MJCF scene: a file in mjwalker's models folder, or an absolute path

@@ -2,9 +2,9 @@
 
 ``WalkerSim`` holds a :class:`mjwalker.physics.measure.Body` and acts on it with
 :func:`mjwalker.physics.action.take_action`; its settings are a
-:class:`mjwalker.lab.settings.SimSettings`. The
-sensor model (:func:`read_state`) reads the joint angles, with Gaussian reading noise when
-``joint_noise`` is set, as a table state (:func:`mjwalker.lab.poses.discretise`).
+:class:`mjwalker.lab.settings.SimSettings`. The sensor model (:func:`read_state`) reads
+the joint angles, with Gaussian reading noise when ``joint_noise`` is set, as a table state
+(:meth:`mjwalker.bodies.layout.Layout.discretise`).
 """
 
 from __future__ import annotations
@@ -98,9 +98,11 @@ class WalkerSim(SettingsView):
             ``torso_mass_scale``, ``leg_mass_scale``, ``kp_scale`` (factors, default 1),
             ``slope`` (degrees, + uphill, as tilted gravity) and ``joint_noise`` (std in rad of
             Gaussian noise added to the joint reading before discretisation, drawn from
-            ``np_random``); and ``body``: "biped" (the default, on its planar rail), "hexapod"
-            (a free body, its tripods the table's two legs, :mod:`mjwalker.bodies.hexapod`) or
-            "hexapod_legs" (each leg its own table leg: 4096 states, 12 actions).
+            ``np_random``); and ``body``: a name of :func:`mjwalker.bodies.registry.names`
+            ("biped", the default, on its planar rail; "hexapod", a free body, its tripods the
+            table's two legs; "hexapod_legs", each leg its own table leg: 4096 states, 12
+            actions; every pose map in the models folder), or a pose map file (README: Your own
+            body).
     """
 
     n_states = table.N_STATES
