@@ -542,7 +542,7 @@ def main() -> None:
     sim_loop(transitions, repeats)
     batched_probing(repeats)
     many_bodies(max(2, transitions // 60), repeats)
-    fidelity_batch(*((4, 1) if args.quick else (20, 3)))
+    fidelity_batch(*((2, 1) if args.quick else (20, 3)))
     vector_env(max(2, transitions // 20), repeats)
     if not args.quick:
         fidelity_against_old(100, args.threads)

@@ -174,9 +174,12 @@ def reward_table(rows: list[list]) -> list[str]:
     return header + [f"| {' | '.join(map(str, row))} |" for row in rows]
 
 
-def simplest_rewards(out: Path, max_entries: int, reference: float) -> list[str]:
+def simplest_rewards(
+    out: Path, max_entries: int, reference: float, max_matrices: int | None = None
+) -> list[str]:
     """The reward matrices with fewest non-zero entries (each +1 or -1) whose policy-iteration
-    gait walks in the sim at least 90% as fast as the table's walk gait."""
+    gait walks in the sim at least 90% as fast as the table's walk gait; at most
+    ``max_matrices`` of them tried (all when None: --quick tries a few)."""
     cache = trials.GaitCache()
     found, tried = [], 0
     for k in range(1, max_entries + 1):
@@ -186,6 +189,8 @@ def simplest_rewards(out: Path, max_entries: int, reference: float) -> list[str]
             for signs in itertools.product((1.0, -1.0), repeat=k):
                 if max(signs) < 0:
                     continue  # with no positive entry, standing still is optimal
+                if max_matrices is not None and tried >= max_matrices:
+                    break
                 rew = np.zeros((table.N_STATES, table.N_ACTIONS))
                 for (s, a), sign in zip(pairs, signs, strict=True):
                     rew[s, a] = sign
@@ -257,9 +262,10 @@ def pruned_rewards(out: Path, orders: int, reference: float) -> list[str]:
     return [*lines, *reward_table(rows[:8]), ""]
 
 
-def faster_gait_search(out: Path, reference: float) -> list[str]:
+def faster_gait_search(out: Path, reference: float, max_tries: int | None = None) -> list[str]:
     """Hill-climbing on walked speed (the moonshot): starting from the table's walk gait, change
-    one visited state's action at a time and keep any change that walks faster with no falls."""
+    one visited state's action at a time and keep any change that walks faster with no falls;
+    at most ``max_tries`` changes tried (no limit when None: --quick tries a few)."""
     cache = trials.GaitCache()
     policy = trials.table_walk_policy().copy()
     speed, tried, improved = walk_speed(policy, cache)[0], 0, True
@@ -270,6 +276,9 @@ def faster_gait_search(out: Path, reference: float) -> list[str]:
             for action in range(table.N_ACTIONS):
                 if action == policy[state]:
                     continue
+                if max_tries is not None and tried >= max_tries:
+                    improved = False
+                    break
                 trial = policy.copy()
                 trial[state] = action
                 tried += 1
@@ -463,11 +472,13 @@ def main() -> None:
     if args.quick:
         sizes = dict(seeds=2, table_steps=500, sim_steps=60, sim_seeds=1, max_entries=1, orders=1)
         sizes.update(weight_seeds=1, energy_weights=[0.0, 0.01], flight_weights=[0.0, 1.0])
+        sizes.update(max_matrices=6, climb_tries=4)
     else:
         sizes = dict(
             seeds=20, table_steps=10_000, sim_steps=3000, sim_seeds=5, max_entries=2, orders=30
         )
         sizes.update(weight_seeds=10, energy_weights=ENERGY_WEIGHTS, flight_weights=FLIGHT_WEIGHTS)
+        sizes.update(max_matrices=None, climb_tries=None)
     reference = trials.measure_gait(trials.table_walk_policy()).speed
     summary = ["# mjwalker experiments", ""]
     summary += learning_curves(
@@ -487,9 +498,9 @@ def main() -> None:
         reference,
         args.threads,
     )
-    summary += simplest_rewards(out, sizes["max_entries"], reference)
+    summary += simplest_rewards(out, sizes["max_entries"], reference, sizes["max_matrices"])
     summary += pruned_rewards(out, sizes["orders"], reference)
-    summary += faster_gait_search(out, reference)
+    summary += faster_gait_search(out, reference, sizes["climb_tries"])
     summary += reward_weights(
         out,
         sizes["weight_seeds"],

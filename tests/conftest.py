@@ -10,3 +10,16 @@ from hypothesis import settings
 settings.register_profile("ci", derandomize=True, print_blob=True)
 if os.environ.get("CI"):
     settings.load_profile("ci")
+
+
+def pytest_collection_modifyitems(items):
+    """Under pytest-xdist (pyproject's addopts: -n auto --dist loadgroup), the tests that share a
+    module-scoped fixture run on one worker, so that the fixture (a walk, a check, a probe) is
+    built once rather than once a worker; the other tests go to whichever worker is free."""
+    import pytest
+
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)
+        defs = getattr(info, "name2fixturedefs", {}) if info is not None else {}
+        if any(d.scope == "module" for chain in defs.values() for d in chain):
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from mjwalker.physics.sim import WalkerSim
 
@@ -37,18 +38,20 @@ def test_experiments_run_end_to_end_on_tiny_settings(tmp_path):
     assert "simplest reward" in summary and "Pruning the walk preset" in summary
 
 
-def test_benchmarks_run_on_tiny_settings(tmp_path):
-    for script in ("bench.py", "bench_learning.py", "bench_clients.py"):
-        out = tmp_path / f"{script}.json"
-        result = subprocess.run(
-            [sys.executable, str(SCRIPTS / script), "--quick", "--json", str(out)],
-            check=True,
-            capture_output=True,
-            text=True,
-        )
-        assert "target" in result.stdout and out.stat().st_size > 0, script
-    figures = json.loads((tmp_path / "bench.py.json").read_text())
-    assert {"sim loop: go() vs raw mj_step", "rendering: lean vs default"} <= set(figures)
+# One test a script, so that pytest-xdist's workers can run them side by side.
+@pytest.mark.parametrize("script", ["bench.py", "bench_learning.py", "bench_clients.py"])
+def test_benchmarks_run_on_tiny_settings(tmp_path, script):
+    out = tmp_path / f"{script}.json"
+    result = subprocess.run(
+        [sys.executable, str(SCRIPTS / script), "--quick", "--json", str(out)],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    assert "target" in result.stdout and out.stat().st_size > 0, script
+    if script == "bench.py":
+        figures = json.loads(out.read_text())
+        assert {"sim loop: go() vs raw mj_step", "rendering: lean vs default"} <= set(figures)
 
 
 def load_script(name):
