@@ -97,13 +97,11 @@ def support_margin(com: np.ndarray, feet: np.ndarray) -> float:
     hull = _convex_hull(feet)
     if len(hull) < 3:
         return -math.inf
-    com = np.asarray(com, dtype=float)
-    margins = []
-    for a, b in zip(hull, np.roll(hull, -1, axis=0), strict=True):
-        edge = b - a
-        normal = np.array([-edge[1], edge[0]]) / np.linalg.norm(edge)  # inward: hull is CCW
-        margins.append(float(normal @ (com - a)))
-    return min(margins)
+    edges = np.concatenate([hull[1:], hull[:1]]) - hull
+    length = np.sqrt(edges[:, 0] * edges[:, 0] + edges[:, 1] * edges[:, 1])
+    inward = np.stack([-edges[:, 1], edges[:, 0]], axis=1) / length[:, None]  # the hull is CCW
+    to_com = np.asarray(com, dtype=float) - hull
+    return float((inward[:, 0] * to_com[:, 0] + inward[:, 1] * to_com[:, 1]).min())
 
 
 def _convex_hull(points: np.ndarray) -> np.ndarray:
