@@ -1,21 +1,24 @@
 """The six-legged body: its geometry, its tripods, its MJCF model and the statics of its feet.
 
 The hexapod is the lab's robot with three legs per "leg": six copies of the biped's leg
-(:mod:`mjwalker.lab.poses`) on a long torso, hips at ``HIP_X`` along it and ``+-HIP_Y`` across, each
-leg splayed ``SPLAY`` outward. Its legs move in two tripods, A (front-left, middle-right,
+(:mod:`mjwalker.lab.poses`) on a long torso, hips at ``HIP_X`` along it and ``+-HIP_Y`` across,
+each leg splayed ``SPLAY`` outward. Its legs move in two tripods, A (front-left, middle-right,
 rear-left) and B (the other three); a tripod is the table's leg ``0`` (A) or ``1`` (B), so the
 lab's 16 states, 4 actions and transition table carry over unchanged, and a tripod keeps the body
 up on three feet where the biped needs a planar rail. Nothing but its feet holds it up: its root
 is a free joint.
 
 - :data:`LEGS` and :data:`TRIPODS`: the legs by name and the tripods as groups of them.
-- :func:`model_xml` and :func:`scene_xml`: the MJCF text of ``models/hexapod.xml`` and
-  ``models/hexapod_scene.xml`` (``python scripts/make_hexapod.py`` writes them; a test checks that
-  the committed files are what these functions give).
+- :func:`compose_scene` and :func:`compose_robot`: its model, composed with ``mujoco.MjSpec``
+  from the biped's ``models/scene.xml`` and ``walker.xml`` (the sim compiles the scene;
+  ``python scripts/make_hexapod.py`` writes both out as ``models/hexapod_scene.xml`` and
+  ``models/hexapod.xml``, and a test checks that the committed files are what they give).
+- :data:`HEXAPOD` and :data:`HEXAPOD_LEGS`: its layouts, the tripods and (stage 2) each leg on
+  its own as the table's legs.
 - :func:`support_margin`: the statics of a stance, the centre of mass's distance inside the
   support polygon of the down feet, for the one-leg-at-a-time fall rule (stage 2).
 
-Nothing here imports MuJoCo.
+Importing this module loads no MuJoCo: the composition imports it when it runs.
 """
 
 from __future__ import annotations
