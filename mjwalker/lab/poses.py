@@ -11,6 +11,10 @@ a stroke instead of vaulting over a stiff leg.
 ``discretise(joint_angles)`` maps any joint configuration to one of the 16 states: a leg is
 *forward* when ``th > 0`` and *up* when ``a > UP_THRESHOLD``. :mod:`mjwalker.physics.sim` drives the
 MuJoCo body with these targets and :mod:`mjwalker.lab.cartoon` draws the same geometry.
+
+A body's legs are :data:`Leg` shapes: :class:`LinkedLeg` is this geometry (the biped's and the
+hexapod's legs), :class:`MappedLeg` a leg a pose map gives as four joint vectors. Both give a
+pose's targets, ease between poses (:func:`ease_schedule`) and read angles back as a pose.
 """
 
 from __future__ import annotations
