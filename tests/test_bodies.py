@@ -177,3 +177,14 @@ def _exit_code(argv: list[str]) -> int:
 def test_a_missing_pose_map_is_one_line(tmp_path, capsys):
     assert _exit_code(["walk", "--body", str(tmp_path / "none.toml")]) == 2
     assert "pose map not found" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", registry.names())
+def test_a_pickled_sim_keeps_its_body_and_model_when_configured(name):
+    import pickle
+
+    restored = pickle.loads(pickle.dumps(WalkerSim(body=name, seed=0)))
+    assert restored.layout == registry.get(name)
+    nominal = restored._nominal
+    restored.configure(fall_penalty=2.0)  # the same body: nothing to load again
+    assert restored._nominal is nominal

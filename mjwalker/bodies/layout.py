@@ -9,6 +9,7 @@ by name (the sensors on the feet, the torso and the joints) is derived from it, 
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cache
@@ -132,7 +133,7 @@ class Layout:
     def feet(self) -> list[str]:
         return [leg.foot for leg in self.legs]
 
-    @property
+    @functools.cached_property  # read at every state reading: derived once per layout
     def joint_slices(self) -> tuple[slice, ...]:
         """Each physical leg's joints in :attr:`joints` (and so in a joint-angle reading)."""
         return _slices(tuple(len(leg.joints) for leg in self.legs))

@@ -136,6 +136,9 @@ class LinkedLeg:
     def pose_of(self, angles: np.ndarray) -> table.Pose:
         return leg_pose(angles[0], angles[1])
 
+    def __reduce__(self) -> str:
+        return "LINKED_LEG"  # the one instance, also after a pickle (layouts compare equal)
+
 
 LINKED_LEG = LinkedLeg()
 

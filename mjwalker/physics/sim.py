@@ -144,7 +144,7 @@ class WalkerSim(SettingsView):
         keep their current values) and reset the sim into its start state. A new ``body`` loads
         its model and starts it in state 0 if the start state is not one of its states."""
         settings = SimSettings.of(settings or getattr(self, "settings", None), **changes)
-        if registry.get(settings.body) is not self.layout:
+        if registry.get(settings.body) != self.layout:  # equal also in a pickled sim
             with self._using():
                 self._load(settings.body)
             if self.start_state >= self.n_states:
