@@ -27,6 +27,7 @@ threaded probing and rendering). Prints each ratio with its target and writes th
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import gc
 import json
 import os
@@ -169,7 +170,7 @@ def batched_probing(repeats: int) -> None:
 # -- many bodies ---------------------------------------------------------------------------------
 
 
-def many_bodies(actions: int, repeats: int, bodies: int = 64) -> None:
+def many_bodies(actions: int, repeats: int, bodies: int = 64, memory_bodies: int = 1000) -> None:
     from mjwalker.physics.batch import WalkerBatch
 
     plan = np.random.default_rng(1).integers(4, size=(actions, bodies))
@@ -189,14 +190,19 @@ def many_bodies(actions: int, repeats: int, bodies: int = 64) -> None:
         f"{actions * bodies / two_time:.0f} vs {actions * bodies / one_time:.0f} actions/s",
     )
     rollout_ceiling(repeats, bodies)
-    per_sim = resident_growth("[sim.WalkerSim() for _ in range(20)]") / 20
-    batch_mb = resident_growth("WalkerBatch(1000, nthread=2, seed=0).go([1] * 1000)")
+    sims = max(2, memory_bodies // 50)
+    per_sim = resident_growth(f"[sim.WalkerSim() for _ in range({sims})]") / sims
+    batch_mb = resident_growth(
+        f"WalkerBatch({memory_bodies}, nthread=2, seed=0).go([1] * {memory_bodies})"
+    )
+    budget = 0.3 * memory_bodies  # MB: 300 kB a body
     report(
-        "memory: 300 MB / 1000 batch bodies",
-        300 / batch_mb,
+        f"memory: {budget:.0f} MB / {memory_bodies} batch bodies",
+        budget / batch_mb,
         1.0,
-        f"1000 bodies in {batch_mb:.0f} MB ({batch_mb:.0f} kB each, {per_sim:.1f} MB a sim: "
-        f"{per_sim * 1000 / batch_mb:.0f}x less), resident, in a fresh process",
+        f"{memory_bodies} bodies in {batch_mb:.0f} MB ({batch_mb * 1000 / memory_bodies:.0f} kB "
+        f"each, {per_sim:.1f} MB a sim: {per_sim * memory_bodies / batch_mb:.0f}x less), "
+        "resident, in a fresh process",
     )
 
 
@@ -255,10 +261,14 @@ def resident_growth(statement: str) -> float:
     return float(done.stdout.split()[-1])
 
 
-def fidelity_batch(variations: int, rounds: int) -> None:
+def fidelity_batch(variations: int, rounds: int, steps: int | None = None) -> None:
+    """``variations`` random variations (each a check and a walk of ``steps`` actions, the
+    fidelity command's length when None) on 2 threads against 1."""
     from mjwalker.physics import variations as physics_variations
 
     runs = physics_variations.random_runs(variations)
+    if steps is not None:
+        runs = [dataclasses.replace(run, steps=steps) for run in runs]
     one, two = median_times(
         lambda: physics_variations.gait_runs(runs, nthread=1),
         lambda: physics_variations.gait_runs(runs, nthread=2),
@@ -541,8 +551,8 @@ def main() -> None:
     )
     sim_loop(transitions, repeats)
     batched_probing(repeats)
-    many_bodies(max(2, transitions // 60), repeats)
-    fidelity_batch(*((2, 1) if args.quick else (20, 3)))
+    many_bodies(max(2, transitions // 60), repeats, *((16, 100) if args.quick else (64, 1000)))
+    fidelity_batch(*((1, 1, 16) if args.quick else (20, 3)))
     vector_env(max(2, transitions // 20), repeats)
     if not args.quick:
         fidelity_against_old(100, args.threads)

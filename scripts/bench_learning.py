@@ -91,7 +91,9 @@ def bodies_comparison(seeds: int, steps: int, reference: trials.WalkReport, nthr
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=10)
-    parser.add_argument("--quick", action="store_true", help="2 seeds, 300 steps: a smoke test")
+    parser.add_argument(
+        "--quick", action="store_true", help="1 seed, 100 steps, gamma 0.9: a smoke test"
+    )
     parser.add_argument("--json", default="bench_learning.json")
     parser.add_argument(
         "--threads", type=int, default=os.cpu_count() or 1, help="threads stepping the bodies"
@@ -99,14 +101,15 @@ def main() -> None:
     args = parser.parse_args()
     if args.threads < 1:
         parser.error(f"--threads must be at least 1, got {args.threads}")
-    seeds, steps = (2, 300) if args.quick else (args.seeds, SIM_Q_SETTINGS.steps)
+    seeds, steps = (1, 100) if args.quick else (args.seeds, SIM_Q_SETTINGS.steps)
+    gammas = (0.9,) if args.quick else (0.9, 0.99)
 
     walked = trials.measure_gait(trials.table_walk_policy())
     reference = walked.speed
     report: dict = {"table_walk_speed": reference, "q_learning": {}, "model": {}}
     print(f"table 'walk' gait walked in the sim: {reference:.3f} m/s")
 
-    for gamma in (0.9, 0.99):
+    for gamma in gammas:
         runs = q_learning_runs(seeds, steps, gamma, walked, args.threads)
         median = statistics.median(r["speed"] for r in runs) / reference
         report["q_learning"][str(gamma)] = {
@@ -125,7 +128,7 @@ def main() -> None:
             )
         )
 
-    for gamma in (0.9, 0.99):
+    for gamma in gammas:
         model = learning.learn_in_sim("model", gamma=gamma, reference=walked)
         from_rest = learning.learn_in_sim("model", gamma=gamma, walk_budget=0, reference=walked)
         report["model"][str(gamma)] = {

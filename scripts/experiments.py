@@ -470,9 +470,9 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     if args.quick:
-        sizes = dict(seeds=2, table_steps=500, sim_steps=60, sim_seeds=1, max_entries=1, orders=1)
-        sizes.update(weight_seeds=1, energy_weights=[0.0, 0.01], flight_weights=[0.0, 1.0])
-        sizes.update(max_matrices=6, climb_tries=4)
+        sizes = dict(seeds=2, table_steps=500, sim_steps=30, sim_seeds=1, max_entries=1, orders=1)
+        sizes.update(weight_seeds=1, energy_weights=[0.01], flight_weights=[1.0])
+        sizes.update(max_matrices=2, climb_tries=2)
     else:
         sizes = dict(
             seeds=20, table_steps=10_000, sim_steps=3000, sim_seeds=5, max_entries=2, orders=30

@@ -3,7 +3,7 @@
 import json
 import subprocess
 import sys
-from dataclasses import asdict
+from dataclasses import asdict, replace
 
 import pytest
 
@@ -131,7 +131,15 @@ def test_sim_settings_are_options_of_every_sim_command(capsys):
         assert "--friction" in out and "--joint-noise" in out, command
 
 
-def test_demo_writes_what_it_says(capsys, tmp_path):
+def test_demo_writes_what_it_says(capsys, tmp_path, monkeypatch):
+    # Its learning and films shortened (snapshot.py records the demo as shipped); its check and
+    # its walks are the demo's own.
+    from mjwalker.app import demo
+
+    monkeypatch.setattr(demo, "DEMO_SIM_Q", replace(demo.DEMO_SIM_Q, steps=200))
+    monkeypatch.setattr(demo, "DEMO_LAPSE", replace(demo.DEMO_LAPSE, steps=40))
+    monkeypatch.setattr(demo, "DEMO_FILM", replace(demo.DEMO_FILM, seconds=1.6))
+    monkeypatch.setattr(demo, "DEMO_LAPSE_FILM", replace(demo.DEMO_LAPSE_FILM, seconds=0.8))
     code, out, _ = run(capsys, "demo", "--out-dir", str(tmp_path))
     assert code == 0
     for name in (

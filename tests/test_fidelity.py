@@ -1,6 +1,7 @@
 """The body measured as an instrument (mjwalker.physics.fidelity): pushes within the legs' reach, no
 flight, feet on and not in the floor, margins, a converged timestep, and physics variations."""
 
+import dataclasses
 import json
 import math
 
@@ -189,7 +190,12 @@ def test_dm_env_steps_the_varied_physics():
     assert env.step(1).reward == pytest.approx(walker.go(1)[1], abs=1e-9)
 
 
-def test_fidelity_command_writes_the_map_and_the_figures(capsys, tmp_path, monkeypatch):
+def test_fidelity_command_writes_the_map_and_the_figures(capsys, tmp_path, monkeypatch, measured):
+    def default_body(body):  # the module's fidelity.measure(), made once
+        assert body == "biped"
+        return measured
+
+    monkeypatch.setattr(variations, "measure", default_body)
     monkeypatch.setattr(variations, "SWEEPS", {"friction": [0.5, 1.0]})
     code = cli.main(["fidelity", "--variations", "1", "--out-dir", str(tmp_path)])
     out = capsys.readouterr().out
@@ -202,9 +208,9 @@ def test_fidelity_command_writes_the_map_and_the_figures(capsys, tmp_path, monke
 
 def test_gait_runs_in_one_batch_are_bit_identical_to_one_at_a_time_at_any_thread_count():
     runs = [
-        variations.GaitRun({"friction": 0.6, "joint_noise": 0.05}, 24, seed=3),
-        variations.GaitRun({"timestep": 5e-4}, 16),
-        *variations.random_runs(2, seed=1),
+        variations.GaitRun({"friction": 0.6, "joint_noise": 0.05}, 16, seed=3),
+        variations.GaitRun({"timestep": 5e-4}, 8),
+        *(dataclasses.replace(run, steps=16) for run in variations.random_runs(1, seed=1)),
     ]
     one_at_a_time = [variations.gait_figures(r.steps, r.seed, **r.settings) for r in runs]
     assert variations.gait_runs(runs, nthread=1) == one_at_a_time

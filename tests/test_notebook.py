@@ -21,8 +21,29 @@ def test_the_notebook_is_stored_without_outputs(stored):
             assert cell.outputs == [] and cell.execution_count is None, cell.source[:60]
 
 
-def test_the_notebook_runs_top_to_bottom_and_shows_the_videos(stored, tmp_path):
+# Small budgets, injected after the cell tagged "parameters" as papermill injects them: the claim is
+# that every cell runs and shows its pictures and films, not what the lab's full budgets learn.
+SMALL = """\
+sim_q_settings = dataclasses.replace(sim_q_settings, steps=200)
+energy_weights = [0.01]
+lapse_steps = 40
+film_seconds, lapse_walk_seconds = 1.6, 0.8
+body_walk_actions = 16
+"""
+
+
+def with_small_budgets(stored):
     notebook = nbformat.from_dict(stored)
+    tagged = [
+        i for i, cell in enumerate(notebook.cells) if "parameters" in cell.metadata.get("tags", [])
+    ]
+    assert len(tagged) == 1
+    notebook.cells.insert(tagged[0] + 1, nbformat.v4.new_code_cell(SMALL))
+    return notebook
+
+
+def test_the_notebook_runs_top_to_bottom_and_shows_the_videos(stored, tmp_path):
+    notebook = with_small_budgets(stored)
     # any error in any cell raises CellExecutionError, naming the cell
     NotebookClient(
         notebook, timeout=300, kernel_name="python3", resources={"metadata": {"path": tmp_path}}

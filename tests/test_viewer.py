@@ -398,13 +398,14 @@ def test_view_learn_learns_and_its_keys_change_it(display):
 
 @needs_x
 def test_view_learn_seeded_with_speed_and_skips_ends_with_a_named_gait(display):
-    viewer = start_view(display, "--learn", "--seed", "0", "--seconds", "300")
+    # epsilon falls over 1500 actions (--steps): three skips of 500 take it to 0
+    viewer = start_view(display, "--learn", "--seed", "0", "--steps", "1500", "--seconds", "300")
     lines = Lines(viewer)
     try:
         press(display, *["Home"] * 8)  # to full speed
         assert lines.wait_for(r"faster: .*; full speed$")
-        press(display, *["Insert"] * 6)
-        for _ in range(6):
+        press(display, *["Insert"] * 3)
+        for _ in range(3):
             lines.wait_for(r"skipped 500 actions", timeout=120)
         viewer.send_signal(2)
         closing = lines.wait_for(CLOSING)
@@ -412,7 +413,7 @@ def test_view_learn_seeded_with_speed_and_skips_ends_with_a_named_gait(display):
         err = ended(viewer)
     assert viewer.returncode == 130, err
     actions, epsilon = int(closing.group(1)), float(closing.group(2))
-    assert actions >= 3000 and epsilon == 0.0  # epsilon has fallen to 0 over 3000 actions
+    assert actions >= 1500 and epsilon == 0.0
     # the gait the sim's reward pays most for (README: Learning in physics), or the table's walk
     assert closing.group(5) in ("the 4-step scoot", "the 8-step walk"), closing.group(0)
     assert float(closing.group(7)) > 0.1

@@ -27,6 +27,7 @@ from mjwalker.lab.settings import (
 # The demo's lengths and sizes, chosen to keep it under a minute.
 DEMO_SEED = 0
 DEMO_CYCLES = 20  # gait cycles the table's gait walks in physics
+DEMO_SIM_Q = SIM_Q_SETTINGS  # Q-learning in the sim (step 5)
 DEMO_FILM = VideoSettings(seconds=6.4, width=480, height=360)  # 8 actions of the learnt gait
 DEMO_LAPSE = replace(SIM_Q_SETTINGS, steps=300)  # the time-lapse's Q-learning
 DEMO_LAPSE_FILM = VideoSettings(seconds=4.8, width=400, height=300)  # its closing walk
@@ -81,7 +82,9 @@ def _demo_learning_in_physics() -> tuple[Any, Any]:
         f"{model.wall_s:.2f} s) learns {learning.gait_line(model.gait, model.walked)}; "
         f"{model.speed_ratio:.0%} of the table gait's speed"
     )
-    in_sim = learning.learn_in_sim("q", seed=DEMO_SEED, reference=model.reference)
+    in_sim = learning.learn_in_sim(
+        "q", q_settings=DEMO_SIM_Q, seed=DEMO_SEED, reference=model.reference
+    )
     print(
         f"   Q-learning in the sim ({in_sim.steps} transitions, seed {DEMO_SEED}, "
         f"{in_sim.wall_s:.1f} s) learns {learning.gait_line(in_sim.gait, in_sim.walked)}; "

@@ -94,24 +94,29 @@ def support_margin(com: np.ndarray, feet: np.ndarray) -> float:
     """How far (m) the ``(x, y)`` centre of mass ``com`` lies inside the convex hull of the down
     feet's ``(n, 2)`` contact points: + inside, - outside; -inf for fewer than three feet (no
     polygon: a line or a point cannot hold a rigid body up against a tip)."""
-    feet = np.asarray(feet, dtype=float).reshape(-1, 2)
-    if len(feet) < 3:
+    # Plain floats: stage 2 asks this half a million times of at most six points, where numpy's
+    # per-call cost would be most of the time (the same IEEE operations, so the same margins).
+    points = np.asarray(feet, dtype=float).reshape(-1, 2).tolist()
+    if len(points) < 3:
         return -math.inf
-    hull = _convex_hull(feet)
+    hull = _convex_hull(points)
     if len(hull) < 3:
         return -math.inf
-    edges = np.concatenate([hull[1:], hull[:1]]) - hull
-    length = np.sqrt(edges[:, 0] * edges[:, 0] + edges[:, 1] * edges[:, 1])
-    inward = np.stack([-edges[:, 1], edges[:, 0]], axis=1) / length[:, None]  # the hull is CCW
-    to_com = np.asarray(com, dtype=float) - hull
-    return float((inward[:, 0] * to_com[:, 0] + inward[:, 1] * to_com[:, 1]).min())
+    x, y = (float(c) for c in com)
+    margin = math.inf
+    for (x0, y0), (x1, y1) in zip(hull, hull[1:] + hull[:1], strict=True):
+        ex, ey = x1 - x0, y1 - y0
+        length = math.sqrt(ex * ex + ey * ey)
+        # the edge's inward normal, (-ey, ex) / length: the hull is counter-clockwise
+        margin = min(margin, -ey / length * (x - x0) + ex / length * (y - y0))
+    return margin
 
 
-def _convex_hull(points: np.ndarray) -> np.ndarray:
-    """The convex hull of ``(n, 2)`` points, counter-clockwise (Andrew's monotone chain)."""
-    pts = sorted(map(tuple, points.tolist()))
+def _convex_hull(points: list[list[float]]) -> list[tuple[float, float]]:
+    """The convex hull of ``(x, y)`` points, counter-clockwise (Andrew's monotone chain)."""
+    pts = sorted(map(tuple, points))
     if len(pts) <= 2:
-        return np.array(pts)
+        return pts
 
     def cross(o, a, b) -> float:
         return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
@@ -126,7 +131,7 @@ def _convex_hull(points: np.ndarray) -> np.ndarray:
         while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 1e-12:
             upper.pop()
         upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
+    return lower[:-1] + upper[:-1]
 
 
 # -- the model -------------------------------------------------------------------------------------

@@ -124,24 +124,31 @@ class StepLog:
 
     def __init__(self, walker: WalkerSim):
         self.walker = walker
-        self._radius = walker.model.geom_size[walker.body.feet, 0]
+        self._feet = walker.body.feet.tolist()
+        self._radius = walker.model.geom_size[walker.body.feet, 0].tolist()
         self._velocity = np.zeros(6)
-        self.on_floor: list[tuple[bool, bool]] = []
-        self.slip_speed: list[tuple[float, float]] = []  # m/s, signed, 0 for a foot in the air
+        self.on_floor: list[tuple[bool, ...]] = []
+        self.slip_speed: list[tuple[float, ...]] = []  # m/s, signed, 0 for a foot in the air
         self.penetration: list[float] = []  # m, deepest foot below the floor surface (>= 0)
         self.torso_z: list[float] = []
         self.tilt: list[float] = []  # rad, the torso's up axis from the vertical (free bodies)
 
     def __call__(self) -> None:
+        # Plain Python over the few contacts: at every physics step, numpy's per-call cost on
+        # arrays this small would be most of the trial's time.
         model, data, body = self.walker.model, self.walker.data, self.walker.body
-        pairs = data.contact.geom[: data.ncon]
-        with_floor = (pairs == body.floor).any(axis=1)
-        on_floor, slip, depth = [], [], 0.0
-        for foot, radius in zip(body.feet.tolist(), self._radius, strict=True):
-            touching = with_floor & (pairs == foot).any(axis=1)
-            on_floor.append(bool(touching.any()))
-            if touching.any():
-                depth = max(depth, -float(data.contact.dist[: data.ncon][touching].min()))
+        ncon, floor = data.ncon, body.floor
+        nearest: dict[int, float] = {}  # foot geom -> its deepest contact's distance
+        for (geom1, geom2), dist in zip(
+            data.contact.geom[:ncon].tolist(), data.contact.dist[:ncon].tolist(), strict=True
+        ):
+            other = geom2 if geom1 == floor else geom1 if geom2 == floor else None
+            if other is not None and dist < nearest.get(other, math.inf):
+                nearest[other] = dist
+        slip, depth = [], 0.0
+        for foot, radius in zip(self._feet, self._radius, strict=True):
+            if foot in nearest:
+                depth = max(depth, -nearest[foot])
                 # the foot's velocity at its lowest point: centre velocity + omega x (0, 0, -r)
                 mujoco.mj_objectVelocity(
                     model, data, mujoco.mjtObj.mjOBJ_GEOM, foot, self._velocity, 0
@@ -149,7 +156,7 @@ class StepLog:
                 slip.append(float(self._velocity[3] - radius * self._velocity[1]))
             else:
                 slip.append(0.0)
-        self.on_floor.append(tuple(on_floor))
+        self.on_floor.append(tuple(foot in nearest for foot in self._feet))
         self.slip_speed.append(tuple(slip))
         self.penetration.append(depth)
         self.torso_z.append(body.torso_z())

@@ -49,18 +49,23 @@ class StaticsTable:
     trans: tuple[tuple[int, ...], ...]  # the poses' transition table (the table's)
 
 
-def _centre_and_feet(body: Body, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+class _Stance:
     """The body's centre of mass ``(x, y)`` and each foot's ``(n, 2)`` with the torso level at
-    the origin and the legs at ``joint_angles``."""
-    model, data = body.model, body.data
-    data.qpos[:] = model.qpos0
-    data.qpos[body.rootx : body.rootz + 1] = 0.0
-    data.qpos[body.root_quat] = (1.0, 0.0, 0.0, 0.0)
-    data.qpos[body.leg_qpos] = joint_angles
-    mujoco.mj_kinematics(model, data)
-    mujoco.mj_comPos(model, data)
-    torso = model.body("torso").id
-    return data.subtree_com[torso, :2].copy(), data.geom_xpos[body.feet, :2].copy()
+    the origin and the legs at given joint angles, by MuJoCo's kinematics."""
+
+    def __init__(self, body: Body):
+        self.body, self.torso = body, body.model.body("torso").id
+        self.level = body.model.qpos0.copy()
+        self.level[body.rootx : body.rootz + 1] = 0.0
+        self.level[body.root_quat] = (1.0, 0.0, 0.0, 0.0)
+
+    def __call__(self, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        model, data, body = self.body.model, self.body.data, self.body
+        data.qpos[:] = self.level
+        data.qpos[body.leg_qpos] = joint_angles
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        return data.subtree_com[self.torso, :2].copy(), data.geom_xpos[body.feet, :2]
 
 
 def derive(
@@ -70,7 +75,7 @@ def derive(
     slide: str = poses.DEFAULT_SLIDE,
 ) -> StaticsTable:
     """The statics-derived table of ``model`` (the hexapod) with each leg on its own."""
-    body = Body(model, mujoco.MjData(model), plan)
+    stance = _Stance(Body(model, mujoco.MjData(model), plan))
     n_legs = plan.n_legs
     n_states, n_actions = plan.n_states, plan.n_actions
     rest = np.full(n_states, -np.inf)
@@ -81,7 +86,7 @@ def derive(
         legs = table.decode(state, n_legs)
         down = [leg for leg, pose in enumerate(legs) if not pose.up]
         angles = np.concatenate([targets[pose] for pose in legs])
-        com, feet = _centre_and_feet(body, angles)
+        com, feet = stance(angles)
         rest[state] = margin_of(com, feet[down])
         for action in range(n_actions):
             leg, start, end = plan.leg_moves[state][action]
@@ -95,7 +100,7 @@ def derive(
             for point in (targets[start], *schedule):
                 moved = angles.copy()
                 moved[plan.joint_slices[leg]] = point
-                com_t, feet_t = _centre_and_feet(body, moved)
+                com_t, feet_t = stance(moved)
                 worst = min(worst, margin_of(com_t, feet_t[support]))
             along[state, action] = worst
     standing = rest >= margin
