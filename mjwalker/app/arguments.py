@@ -10,6 +10,7 @@ from collections.abc import Callable
 from dataclasses import Field, fields
 from typing import Any, TypeVar
 
+from mjwalker.app import sweeping
 from mjwalker.bodies import registry
 from mjwalker.core import validate
 from mjwalker.core.errors import MjwalkerError
@@ -451,7 +452,7 @@ def _demo(commands: Commands) -> None:
     _add_out_dir(demo, "mjwalker-out")
 
 
-COMMANDS = (_solve, _learn, _check, _walk, _video, _view, _fidelity, _demo)
+COMMANDS = (_solve, _learn, _check, _walk, _video, _view, _fidelity, _demo, sweeping.add_parser)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from mjwalker.app import arguments, demo, reports
+from mjwalker.app import arguments, demo, reports, sweeping
 from mjwalker.app.arguments import EXIT_USAGE
 from mjwalker.clients import live
 from mjwalker.core import figures, files, signals, validate
@@ -356,6 +356,7 @@ COMMANDS = {
     "view": cmd_view,
     "fidelity": cmd_fidelity,
     "demo": demo.cmd_demo,
+    "sweep": sweeping.cmd_sweep,
 }
 
 

@@ -1,0 +1,224 @@
+"""Sweeps as specs: a TOML file names a grid of runs; each run is one learner on one body with
+its settings and seed, and reports its figures.
+
+A spec::
+
+    # what each energy weight learns (README: Learning in physics)
+    [defaults]
+    body = "biped"
+    steps = 3000
+
+    [[grid]]              # every list in a grid is crossed with the others
+    learner = "model"
+    energy_cost_weight = [0.0, 0.01, 0.05]
+
+    [[grid]]              # the runs of all grids, in order
+    learner = "q"
+    energy_cost_weight = [0.0, 0.01, 0.05]
+    seed = { range = 3 }  # 0, 1, 2
+
+A run's keys are :data:`RUN_KEYS`: the ``body`` (a registry name, or a pose map's path relative to
+the spec), the ``learner`` (:data:`LEARNERS`), the ``seed``, the discount ``gamma``, Q-learning's
+settings (``steps``, ``eta``, ...) and the sim's (``energy_cost_weight``, ``slide``, ``friction``,
+...); a ``variation`` run walks the table's gait under its settings (``variation = "random"`` draws
+them from the seed) for ``walk_steps`` actions. A run without a seed is seeded from its key, so a
+run's figures depend on nothing but the spec: not the backend, the workers or the order.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+import socket
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+from mjwalker.core.errors import InvalidFileError, MjwalkerError
+from mjwalker.lab.settings import GAMMA, QSettings, SimSettings, q_settings
+
+LEARNERS = {
+    "q": "Q-learning in the sim (learn --env sim)",
+    "model": "model identification: probes, a walk, policy iteration (learn --method model)",
+    "probes": "policy iteration on the 64 probes from rest alone (no walk)",
+    "variation": "the table's gait checked and walked under the run's settings (fidelity)",
+}
+Q_KEYS = tuple(field.name for field in dataclasses.fields(QSettings))
+SIM_KEYS = tuple(field.name for field in dataclasses.fields(SimSettings))
+RUN_KEYS = ("learner", "seed", "gamma", "variation", "walk_steps", *Q_KEYS, *SIM_KEYS)
+FIGURES = {  # what each learner reports
+    "q": ("gait", "speed", "speed_ratio", "cost_of_transport", "flight_fraction", "peak", "falls"),
+    "variation": ("check_agree", "walk_agree", "walk_steps", "falls", "speed", "distance_per_push"),
+}
+FIGURES["model"] = FIGURES["probes"] = FIGURES["q"]
+
+
+@dataclass(frozen=True)
+class Spec:
+    """A parsed spec: its runs, each a dict of :data:`RUN_KEYS`, and its digest."""
+
+    path: Path
+    runs: tuple[dict[str, Any], ...]
+
+    @property
+    def digest(self) -> str:
+        """sha256 of the runs: what a results database is tied to (comments do not count)."""
+        return hashlib.sha256(json.dumps(self.runs, sort_keys=True).encode()).hexdigest()
+
+    def to_json(self) -> str:
+        return json.dumps({"spec": str(self.path), "runs": self.runs}, sort_keys=True)
+
+
+def run_key(run: dict[str, Any]) -> str:
+    """A run's identity: its settings as canonical JSON."""
+    return json.dumps(run, sort_keys=True, separators=(",", ":"))
+
+
+def run_seed(run: dict[str, Any]) -> int:
+    """The run's own seed, or one drawn from its key (the same wherever and whenever it runs)."""
+    if "seed" in run:
+        return run["seed"]
+    return int.from_bytes(hashlib.sha256(run_key(run).encode()).digest()[:4], "big")
+
+
+def load_spec(path: str | Path) -> Spec:
+    """Read and check a spec; a bad one raises InvalidFileError naming the problem."""
+    path = Path(path)
+    try:
+        spec = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise InvalidFileError(f"no spec {path}: give a sweep spec's TOML file") from None
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as error:
+        raise InvalidFileError(f"spec {path} is not readable TOML ({error})") from None
+    unknown = set(spec) - {"defaults", "grid"}
+    if unknown or not isinstance(spec.get("grid"), list) or not spec["grid"]:
+        raise InvalidFileError(
+            f"spec {path}: expected a [defaults] table and one or more [[grid]] tables"
+            + (f", not {sorted(unknown)}" if unknown else "")
+        )
+    runs = []
+    for grid in spec["grid"]:
+        runs += _grid_runs(path, {**spec.get("defaults", {}), **grid})
+    keys = [run_key(run) for run in runs]
+    if len(set(keys)) != len(keys):
+        twice = next(key for key in keys if keys.count(key) > 1)
+        raise InvalidFileError(f"spec {path}: the run {twice} is listed twice; list it once")
+    return Spec(path, tuple(runs))
+
+
+def _grid_runs(path: Path, grid: dict[str, Any]) -> list[dict[str, Any]]:
+    unknown = sorted(set(grid) - {"body", *RUN_KEYS})
+    if unknown:
+        raise InvalidFileError(
+            f"spec {path}: unknown run keys {unknown}; a run takes {', '.join(('body', *RUN_KEYS))}"
+        )
+    if "learner" not in grid:
+        raise InvalidFileError(f"spec {path}: each grid needs a learner: {', '.join(LEARNERS)}")
+    names = list(grid)
+    values = [_values(path, name, value) for name, value in grid.items()]
+    runs = [dict(zip(names, combo, strict=True)) for combo in itertools.product(*values)]
+    for run in runs:
+        _check_run(path, run)
+    return runs
+
+
+def _values(path: Path, name: str, value: Any) -> list:
+    """A grid entry's values: a list, ``{ range = N }`` for 0 .. N - 1, or one value."""
+    if isinstance(value, dict):
+        if set(value) != {"range"} or not isinstance(value["range"], int) or value["range"] < 1:
+            raise InvalidFileError(
+                f"spec {path}: {name} = {value}: a table here is {{ range = N }}, N >= 1"
+            )
+        return list(range(value["range"]))
+    return value if isinstance(value, list) else [value]
+
+
+def _check_run(path: Path, run: dict[str, Any]) -> None:
+    """Every setting of ``run`` as the sim and the learners would take it, before any runs."""
+    from mjwalker.bodies import registry
+
+    if run["learner"] not in LEARNERS:
+        raise InvalidFileError(
+            f"spec {path}: unknown learner {run['learner']!r}; use one of {', '.join(LEARNERS)}"
+        )
+    if "body" in run and run["body"] not in registry.names():  # a pose map, beside the spec
+        run["body"] = str((path.parent / run["body"]).resolve())
+    try:
+        registry.get(run.get("body", SimSettings().body))
+        SimSettings(**{key: run[key] for key in SIM_KEYS if key in run})
+        run_q_settings(run)
+    except MjwalkerError as error:
+        raise InvalidFileError(f"spec {path}: run {run_key(run)}: {error}") from None
+
+
+def run_q_settings(run: dict[str, Any]) -> QSettings:
+    """The run's Q-learning settings: the sim's defaults, with ``epsilon_final = "constant"`` for
+    an epsilon that does not fall."""
+    changes = {key: run[key] for key in Q_KEYS if key in run}
+    if changes.get("epsilon_final") == "constant":
+        constant = {**changes, "epsilon_final": None}  # None keeps the sim's default: set it after
+        return QSettings.of(q_settings("sim", **constant), epsilon_final=None)
+    return q_settings("sim", **changes)
+
+
+def execute(run: dict[str, Any]) -> dict[str, Any]:
+    """One run, from its settings alone (Dask workers call it): its figures, where it ran and
+    how long it took."""
+    started = time.perf_counter()
+    figures = _figures(run, run_seed(run))
+    return {
+        "figures": figures,
+        "host": socket.gethostname(),
+        "wall_s": time.perf_counter() - started,
+    }
+
+
+def _figures(run: dict[str, Any], seed: int) -> dict[str, Any]:
+    import numpy as np
+
+    from mjwalker.app import learning
+    from mjwalker.lab import gaits
+    from mjwalker.lab.settings import draw_variation
+    from mjwalker.physics import variations
+    from mjwalker.physics.fidelity import WALK_STEPS
+
+    sim = {key: run[key] for key in SIM_KEYS if key in run}
+    if run["learner"] == "variation":
+        if run.get("variation") == "random":
+            sim.update(draw_variation(np.random.default_rng(seed)))
+        return variations.gait_figures(run.get("walk_steps", WALK_STEPS), seed, **sim)
+    learnt = learning.learn_in_sim(
+        "q" if run["learner"] == "q" else "model",
+        gamma=run.get("gamma", GAMMA),
+        q_settings=run_q_settings(run),
+        seed=seed,
+        settings=SimSettings(**sim),
+        walk_budget=0 if run["learner"] == "probes" else 64,
+    )
+    walked = learnt.walked
+    return {
+        "gait": gaits.story(learnt.gait),
+        "cycle": list(learnt.gait.cycle),
+        "steps": learnt.steps,
+        "speed": walked.speed,
+        "speed_ratio": learnt.speed_ratio,
+        "cost_of_transport": _finite(walked.cost_of_transport),
+        "flight_fraction": walked.flight_fraction,
+        "peak": walked.peak,
+        "falls": walked.falls,
+    }
+
+
+def _finite(value: float) -> float | None:
+    """JSON has no infinity: a gait that goes nowhere has no cost of transport."""
+    return value if math.isfinite(value) else None
