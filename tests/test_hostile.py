@@ -234,6 +234,11 @@ CLI_CASES = [
     ("view --start 16", "state must be in 0..15"),
     ("view --policy {tmp}/policy-nan.json --seconds 1", "NaN is not a finite number"),
     # demo: the output folder
+    ("sweep {tmp}/missing.toml", "no spec"),
+    ("sweep {tmp}/big.json", "not readable TOML"),
+    ("sweep one.toml two.toml", "give one spec"),
+    ("sweep report {tmp}/missing.db", "no sweep database"),
+    ("sweep report {tmp}/big.json", "not a sweep database"),
     ("demo --out-dir {tmp}/file.txt", "exists and is not a folder"),
     ("demo --out-dir {tmp}/file.txt/sub", "cannot create the folder"),
     ("demo --out-dir {tmp}/" + LONG, "File name too long"),

@@ -14,7 +14,7 @@ from pathlib import Path
 import psutil
 import pytest
 
-from mjwalker.app import cli, sweep, sweeping
+from mjwalker.app import cli, cluster, sweep, sweeping
 from mjwalker.core.errors import InvalidFileError
 
 SPEC = """\
@@ -351,3 +351,21 @@ def test_the_sweep_benchmark_runs_and_compares_the_backends(tmp_path):
     figures = json.loads(out.read_text())
     assert figures["runs"] == 2 and figures["rows_identical"] is True
     assert figures["overhead_per_task_s"] > 0 and "target <= 1.10" in done.stdout
+
+
+@pytest.mark.parametrize(
+    "option, says",
+    [
+        (["--dask", "nowhere"], "tcp://HOST:PORT"),
+        (["--dask", "local:0"], "1 to 256 workers"),
+        (["--dask", "tcp://127.0.0.1:9"], "no Dask scheduler answers"),
+        (["--threads", "0"], "--threads must be 1 to 1024"),
+    ],
+)
+def test_a_bad_backend_is_one_line_and_exit_code_2(tmp_path, capsys, monkeypatch, option, says):
+    monkeypatch.setattr(cluster, "CONNECT_S", 1)
+    spec_path = write_spec(tmp_path)
+    assert cli.main(["sweep", str(spec_path), *option]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and says in err, err
+    assert not (tmp_path / "tiny.db").exists()  # refused before any database was made

@@ -58,18 +58,20 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def run(spec: sweep.Spec, db: Path, dask: str | None = None, threads: int | None = None) -> tuple:
     """The spec's runs not yet in ``db``, each committed as it finishes; how many are done."""
+    if dask:
+        cluster.check_address(dask)
+    if threads is not None and not 1 <= threads <= 1024:
+        raise InvalidArgumentError(f"--threads must be 1 to 1024, not {threads}")
     keys = [sweep.run_key(run) for run in spec.runs]
-    with results.Results(db, spec.digest, spec.to_json()) as store:
+    with (
+        cluster.backend(dask, threads) as mapped,
+        results.Results(db, spec.digest, spec.to_json()) as store,
+    ):
         done = store.done()
         todo = [index for index, key in enumerate(keys) if key not in done]
         runs = [spec.runs[index] for index in todo]
-        mapped = (
-            cluster.dask_map(sweep.execute, runs, dask, [keys[i] for i in todo])
-            if dask
-            else cluster.local_map(sweep.execute, runs, threads)
-        )
         progress = Progress(len(keys), len(keys) - len(todo))
-        for position, outcome in mapped:
+        for position, outcome in mapped(sweep.execute, runs, [keys[i] for i in todo]):
             run = runs[position]
             store.add(keys[todo[position]], run, sweep.run_seed(run), outcome)
             progress.step()
