@@ -44,6 +44,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
+from mjwalker.core import validate
 from mjwalker.core.errors import InvalidFileError, MjwalkerError
 from mjwalker.lab.settings import GAMMA, QSettings, SimSettings, q_settings
 
@@ -56,11 +57,6 @@ LEARNERS = {
 Q_KEYS = tuple(field.name for field in dataclasses.fields(QSettings))
 SIM_KEYS = tuple(field.name for field in dataclasses.fields(SimSettings))
 RUN_KEYS = ("learner", "seed", "gamma", "variation", "walk_steps", *Q_KEYS, *SIM_KEYS)
-FIGURES = {  # what each learner reports
-    "q": ("gait", "speed", "speed_ratio", "cost_of_transport", "flight_fraction", "peak", "falls"),
-    "variation": ("check_agree", "walk_agree", "walk_steps", "falls", "speed", "distance_per_push"),
-}
-FIGURES["model"] = FIGURES["probes"] = FIGURES["q"]
 
 
 @dataclass(frozen=True)
@@ -117,10 +113,10 @@ def load_spec(path: str | Path) -> Spec:
 
 
 def _grid_runs(path: Path, grid: dict[str, Any]) -> list[dict[str, Any]]:
-    unknown = sorted(set(grid) - {"body", *RUN_KEYS})
+    unknown = sorted(set(grid) - set(RUN_KEYS))
     if unknown:
         raise InvalidFileError(
-            f"spec {path}: unknown run keys {unknown}; a run takes {', '.join(('body', *RUN_KEYS))}"
+            f"spec {path}: unknown run keys {unknown}; a run takes {', '.join(RUN_KEYS)}"
         )
     if "learner" not in grid:
         raise InvalidFileError(f"spec {path}: each grid needs a learner: {', '.join(LEARNERS)}")
@@ -154,6 +150,10 @@ def _check_run(path: Path, run: dict[str, Any]) -> None:
     if "body" in run and run["body"] not in registry.names():  # a pose map, beside the spec
         run["body"] = str((path.parent / run["body"]).resolve())
     try:
+        validate.seed(run.get("seed"))
+        validate.integer(run.get("walk_steps", 1), "walk_steps", 1, 16 * validate.MAX_CYCLES)
+        if run.get("variation", "random") != "random":
+            raise InvalidFileError(f'variation = {run["variation"]!r}: the one kind is "random"')
         registry.get(run.get("body", SimSettings().body))
         SimSettings(**{key: run[key] for key in SIM_KEYS if key in run})
         run_q_settings(run)

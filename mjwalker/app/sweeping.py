@@ -140,7 +140,7 @@ def grouped(flat: list[dict]) -> dict[tuple, list[dict]]:
 
 
 def _varying(flat: list[dict]) -> list[str]:
-    settings = [name for name in (*sweep.RUN_KEYS, "body") if name != "seed"]
+    settings = [name for name in sweep.RUN_KEYS if name != "seed"]
     return [name for name in settings if len({json.dumps(r.get(name)) for r in flat}) > 1]
 
 
