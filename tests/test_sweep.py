@@ -373,3 +373,26 @@ def test_a_bad_backend_is_one_line_and_exit_code_2(tmp_path, capsys, monkeypatch
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and says in err, err
     assert not (tmp_path / "tiny.db").exists()  # refused before any database was made
+
+
+def test_a_stage2_run_probes_its_chunk_of_states_against_the_statics(monkeypatch):
+    import numpy as np
+
+    from mjwalker.physics import stage2
+    from mjwalker.physics.statics import StaticsTable
+
+    legs = stage2.HEXAPOD_LEGS
+    # a stand-in for the 12 s derivation: nothing falls, every state stands
+    table = StaticsTable(
+        0.01,
+        np.ones(legs.n_states),
+        np.ones((legs.n_states, legs.n_actions)),
+        np.ones(legs.n_states, bool),
+        np.zeros((legs.n_states, legs.n_actions), bool),
+        legs.trans,
+    )
+    monkeypatch.setattr(sweep, "hexapod_statics", lambda: table)
+    figures = sweep.execute({"learner": "stage2", "chunks": 1024, "chunk": 1000})["figures"]
+    pairs = [(state, action) for state in (1000, 2024, 3048, 4072) for action in range(12)]
+    direct = stage2.compare(stage2.probe(pairs, nthread=1, bodies=1), table)
+    assert figures["pairs"] == 48 and figures == {name: direct[name] for name in figures}

@@ -28,6 +28,7 @@ run's figures depend on nothing but the spec: not the backend, the workers or th
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import itertools
 import json
@@ -53,10 +54,17 @@ LEARNERS = {
     "model": "model identification: probes, a walk, policy iteration (learn --method model)",
     "probes": "policy iteration on the 64 probes from rest alone (no walk)",
     "variation": "the table's gait checked and walked under the run's settings (fidelity)",
+    "stage2": "the hexapod one leg at a time: chunk k of n of its 4096 states' 49,152 probes "
+    "from rest, against statics (scripts/hexapod_stage2.py)",
 }
 Q_KEYS = tuple(field.name for field in dataclasses.fields(QSettings))
 SIM_KEYS = tuple(field.name for field in dataclasses.fields(SimSettings))
-RUN_KEYS = ("learner", "seed", "gamma", "variation", "walk_steps", *Q_KEYS, *SIM_KEYS)
+RUN_KEYS = (
+    *("learner", "seed", "gamma", "variation", "walk_steps", "chunk", "chunks"),
+    *(*Q_KEYS, *SIM_KEYS),
+)
+STAGE2_FIGURES = ("pairs", "agree", "failures", "rest_states_agree", "rest_states")
+STAGE2_FIGURES += ("statics_falls", "physics_falls")
 
 
 @dataclass(frozen=True)
@@ -152,6 +160,8 @@ def _check_run(path: Path, run: dict[str, Any]) -> None:
     try:
         validate.seed(run.get("seed"))
         validate.integer(run.get("walk_steps", 1), "walk_steps", 1, 16 * validate.MAX_CYCLES)
+        chunks = validate.integer(run.get("chunks", 1), "chunks", 1, 4096)
+        validate.integer(run.get("chunk", 0), "chunk", 0, chunks - 1)
         if run.get("variation", "random") != "random":
             raise InvalidFileError(f'variation = {run["variation"]!r}: the one kind is "random"')
         registry.get(run.get("body", SimSettings().body))
@@ -193,6 +203,8 @@ def _figures(run: dict[str, Any], seed: int) -> dict[str, Any]:
     from mjwalker.physics.fidelity import WALK_STEPS
 
     sim = {key: run[key] for key in SIM_KEYS if key in run}
+    if run["learner"] == "stage2":
+        return _stage2(run.get("chunk", 0), run.get("chunks", 1))
     if run["learner"] == "variation":
         if run.get("variation") == "random":
             sim.update(draw_variation(np.random.default_rng(seed)))
@@ -217,6 +229,26 @@ def _figures(run: dict[str, Any], seed: int) -> dict[str, Any]:
         "peak": walked.peak,
         "falls": walked.falls,
     }
+
+
+def _stage2(chunk: int, chunks: int) -> dict[str, Any]:
+    """Every action of the hexapod_legs states ``chunk, chunk + chunks, ...``, each from rest, set
+    against the statics-derived table (stage 2's figures, the run's share of them)."""
+    from mjwalker.physics import stage2
+
+    states = range(stage2.HEXAPOD_LEGS.n_states)[chunk::chunks]
+    pairs = [(state, action) for state in states for action in range(stage2.HEXAPOD_LEGS.n_actions)]
+    found = stage2.compare(stage2.probe(pairs, nthread=1, bodies=1), hexapod_statics())
+    return {name: found[name] for name in STAGE2_FIGURES}
+
+
+@functools.cache
+def hexapod_statics():
+    """The hexapod's statics-derived table, derived once a process (12 s)."""
+    from mjwalker.physics import statics
+    from mjwalker.physics.model import load_model
+
+    return statics.derive(load_model(body="hexapod", textures=False))
 
 
 def _finite(value: float) -> float | None:
