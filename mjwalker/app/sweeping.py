@@ -145,8 +145,8 @@ def _varying(flat: list[dict]) -> list[str]:
 
 
 def table(flat: list[dict]) -> list[str]:
-    """A Markdown table: one line per setting, its figures the median over its seeds (the most
-    common gait)."""
+    """A Markdown table: one line per setting, its figures the median over its seeds, and its
+    most common gait with how many seeds learnt it."""
     if not flat:
         return ["no runs yet"]
     varying = _varying(flat)
@@ -168,7 +168,9 @@ def table(flat: list[dict]) -> list[str]:
     lines.append("|" + "---|" * (len(varying) + 2 + len(numbers)))
     for setting, group in grouped(flat).items():
         gaits = [r.get("gait", "") for r in group]
-        cells = [*map(str, setting), str(len(group)), max(set(gaits), key=gaits.count)]
+        common = max(set(gaits), key=gaits.count)
+        counted = f"{common} x{gaits.count(common)}" if common and len(group) > 1 else common
+        cells = [*map(str, setting), str(len(group)), counted]
         for name in numbers:
             values = [r[name] for r in group if r.get(name) is not None]
             cells.append(f"{statistics.median(values):.3f}" if values else "")
