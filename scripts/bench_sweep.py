@@ -1,6 +1,6 @@
 """A sweep on the local backend against a Dask cluster on this machine, side by side.
 
-    python scripts/bench_sweep.py [specs/energy.toml] [--workers 2] [--json bench_sweep.json]
+    python scripts/bench_sweep.py [specs/energy.toml] [--workers 2] [--tasks 2000] [--json FILE]
 
 Runs the spec twice into fresh databases, first on the local backend (threads) and then with
 ``--dask local:N`` (N worker processes on 127.0.0.1), checks that both give the same rows bit for
@@ -58,6 +58,7 @@ def main() -> None:
     parser.add_argument("spec", nargs="?", default="specs/energy.toml")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--json", default="bench_sweep.json")
+    parser.add_argument("--tasks", type=int, default=2000, help="empty tasks timing the scheduler")
     args = parser.parse_args()
     spec = sweep.load_spec(args.spec)
     with tempfile.TemporaryDirectory(prefix="mjwalker-bench-sweep-") as folder:
@@ -66,7 +67,7 @@ def main() -> None:
         dask_s = timed_sweep(spec, dask_db, f"local:{args.workers}")
         identical = rows(local_db) == rows(dask_db)
         costs = run_costs(local_db)
-    overhead = overhead_per_task(args.workers)
+    overhead = overhead_per_task(args.workers, args.tasks)
     cores, cost = args.workers, statistics.mean(costs)
     figures = {
         "spec": str(args.spec),

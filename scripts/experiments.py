@@ -117,10 +117,11 @@ def epsilon_study(
     sim_seeds: int,
     reference: float,
     nthread: int,
+    walk_steps: int = EVALUATION_STEPS,
 ) -> list[str]:
     """How often Q-learning finds the optimal gait, by epsilon (the lab's question)."""
     rows = []
-    cache = trials.GaitCache()
+    cache = trials.GaitCache(steps=walk_steps)
     for epsilon in (0.0, 0.05, 0.1, 0.3):
         table_hits = 0
         for seed in range(seeds):
@@ -175,12 +176,16 @@ def reward_table(rows: list[list]) -> list[str]:
 
 
 def simplest_rewards(
-    out: Path, max_entries: int, reference: float, max_matrices: int | None = None
+    out: Path,
+    max_entries: int,
+    reference: float,
+    max_matrices: int | None = None,
+    walk_steps: int = EVALUATION_STEPS,
 ) -> list[str]:
     """The reward matrices with fewest non-zero entries (each +1 or -1) whose policy-iteration
     gait walks in the sim at least 90% as fast as the table's walk gait; at most
     ``max_matrices`` of them tried (all when None: --quick tries a few)."""
-    cache = trials.GaitCache()
+    cache = trials.GaitCache(steps=walk_steps)
     found, tried = [], 0
     for k in range(1, max_entries + 1):
         for pairs in itertools.combinations(
@@ -219,10 +224,12 @@ def simplest_rewards(
     return [*lines, *reward_table(rows[:10]), ""]
 
 
-def pruned_rewards(out: Path, orders: int, reference: float) -> list[str]:
+def pruned_rewards(
+    out: Path, orders: int, reference: float, walk_steps: int = EVALUATION_STEPS
+) -> list[str]:
     """A local search from the "walk" preset: drop its non-zero entries one at a time, in random
     orders, keeping each drop whose policy-iteration gait still walks at 90% with no falls."""
-    cache = trials.GaitCache()
+    cache = trials.GaitCache(steps=walk_steps)
     rng = np.random.default_rng(0)
     base = np.array(table.REWARDS["walk"])
 
@@ -262,11 +269,13 @@ def pruned_rewards(out: Path, orders: int, reference: float) -> list[str]:
     return [*lines, *reward_table(rows[:8]), ""]
 
 
-def faster_gait_search(out: Path, reference: float, max_tries: int | None = None) -> list[str]:
+def faster_gait_search(
+    out: Path, reference: float, max_tries: int | None = None, walk_steps: int = EVALUATION_STEPS
+) -> list[str]:
     """Hill-climbing on walked speed (the moonshot): starting from the table's walk gait, change
     one visited state's action at a time and keep any change that walks faster with no falls;
     at most ``max_tries`` changes tried (no limit when None: --quick tries a few)."""
-    cache = trials.GaitCache()
+    cache = trials.GaitCache(steps=walk_steps)
     policy = trials.table_walk_policy().copy()
     speed, tried, improved = walk_speed(policy, cache)[0], 0, True
     while improved:
@@ -472,14 +481,15 @@ def main() -> None:
     if args.quick:
         sizes = dict(seeds=2, table_steps=500, sim_steps=30, sim_seeds=1, max_entries=1, orders=1)
         sizes.update(weight_seeds=1, energy_weights=[0.01], flight_weights=[1.0])
-        sizes.update(max_matrices=2, climb_tries=2)
+        sizes.update(max_matrices=2, climb_tries=2, walk_steps=16)
     else:
         sizes = dict(
             seeds=20, table_steps=10_000, sim_steps=3000, sim_seeds=5, max_entries=2, orders=30
         )
         sizes.update(weight_seeds=10, energy_weights=ENERGY_WEIGHTS, flight_weights=FLIGHT_WEIGHTS)
-        sizes.update(max_matrices=None, climb_tries=None)
-    reference = trials.measure_gait(trials.table_walk_policy()).speed
+        sizes.update(max_matrices=None, climb_tries=None, walk_steps=EVALUATION_STEPS)
+    walk_steps = sizes["walk_steps"]
+    reference = trials.measure_gait(trials.table_walk_policy(), steps=walk_steps).speed
     summary = ["# mjwalker experiments", ""]
     summary += learning_curves(
         out,
@@ -497,10 +507,13 @@ def main() -> None:
         sizes["sim_seeds"],
         reference,
         args.threads,
+        walk_steps,
     )
-    summary += simplest_rewards(out, sizes["max_entries"], reference, sizes["max_matrices"])
-    summary += pruned_rewards(out, sizes["orders"], reference)
-    summary += faster_gait_search(out, reference, sizes["climb_tries"])
+    summary += simplest_rewards(
+        out, sizes["max_entries"], reference, sizes["max_matrices"], walk_steps
+    )
+    summary += pruned_rewards(out, sizes["orders"], reference, walk_steps)
+    summary += faster_gait_search(out, reference, sizes["climb_tries"], walk_steps)
     summary += reward_weights(
         out,
         sizes["weight_seeds"],

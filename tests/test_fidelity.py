@@ -197,6 +197,8 @@ def test_fidelity_command_writes_the_map_and_the_figures(capsys, tmp_path, monke
 
     monkeypatch.setattr(variations, "measure", default_body)
     monkeypatch.setattr(variations, "SWEEPS", {"friction": [0.5, 1.0]})
+    shorter = variations.convergence_runs  # the three timesteps, with 16-action walks
+    monkeypatch.setattr(variations, "convergence_runs", lambda: shorter(steps=16))
     code = cli.main(["fidelity", "--variations", "1", "--out-dir", str(tmp_path)])
     out = capsys.readouterr().out
     assert code == 0 and "kinematic stroke" in out and "random variations: 1/1" in out

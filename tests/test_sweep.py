@@ -18,7 +18,7 @@ from mjwalker.app import cli, cluster, sweep, sweeping
 from mjwalker.core.errors import InvalidFileError
 
 SPEC = """\
-# six short runs: Q-learning at two energy weights and two seeds, and two random variations
+# six short runs: Q-learning at two energy weights, and four random variations
 [defaults]
 body = "biped"
 steps = 20
@@ -26,13 +26,13 @@ steps = 20
 [[grid]]
 learner = "q"
 energy_cost_weight = [0.0, 0.01]
-seed = [0, 1]
+seed = 0
 
 [[grid]]
 learner = "variation"
 variation = "random"
 walk_steps = 8
-seed = [3, 4]
+seed = [3, 4, 5, 6]
 """
 RUNS = 6
 
@@ -126,10 +126,9 @@ def local(local_db):
 def test_a_spec_is_its_grids_crossed_and_each_run_is_seeded_by_its_key(tmp_path):
     spec = sweep.load_spec(write_spec(tmp_path))
     assert len(spec.runs) == RUNS
-    assert [run["learner"] for run in spec.runs] == ["q"] * 4 + ["variation"] * 2
-    assert {(r["energy_cost_weight"], r["seed"]) for r in spec.runs[:4]} == {
-        (w, s) for w in (0.0, 0.01) for s in (0, 1)
-    }
+    assert [run["learner"] for run in spec.runs] == ["q"] * 2 + ["variation"] * 4
+    assert [(r["energy_cost_weight"], r["seed"]) for r in spec.runs[:2]] == [(0.0, 0), (0.01, 0)]
+    assert [r["seed"] for r in spec.runs[2:]] == [3, 4, 5, 6]
     unseeded = {"learner": "q", "steps": 20}
     assert sweep.run_seed(unseeded) == sweep.run_seed(dict(reversed(unseeded.items())))
     assert sweep.run_seed(unseeded) != sweep.run_seed({**unseeded, "steps": 21})
@@ -304,7 +303,7 @@ def test_the_report_tables_the_runs_and_draws_them(local_db, tmp_path, capsys):
     assert table[0].startswith("| learner |") and len(table) == 2 + 3  # q at 2 weights, variation
     assert cli.main(["sweep", "report", str(tmp_path / "tiny.db"), "--json"]) == 0
     flat = json.loads(capsys.readouterr().out)
-    assert len(flat) == RUNS and {row["seed"] for row in flat} == {0, 1, 3, 4}
+    assert len(flat) == RUNS and {row["seed"] for row in flat} == {0, 3, 4, 5, 6}
     assert cli.main(["sweep", "report", str(tmp_path / "tiny.db"), "--csv"]) == 0
     assert len(capsys.readouterr().out.splitlines()) == 1 + RUNS
     plot = tmp_path / "sweep.png"
@@ -345,15 +344,16 @@ def test_the_sweep_benchmark_runs_and_compares_the_backends(tmp_path):
     spec = write_spec(tmp_path, SPEC.split("[[grid]]")[0] + "[[grid]]" + SPEC.split("[[grid]]")[2])
     out = tmp_path / "bench_sweep.json"
     script = Path(__file__).resolve().parent.parent / "scripts" / "bench_sweep.py"
+    argv = [str(script), str(spec), "--workers", "2", "--tasks", "200", "--json", str(out)]
     done = subprocess.run(
-        [sys.executable, str(script), str(spec), "--workers", "2", "--json", str(out)],
+        [sys.executable, *argv],
         capture_output=True,
         text=True,
         timeout=300,
     )
     assert done.returncode == 0, done.stderr
     figures = json.loads(out.read_text())
-    assert figures["runs"] == 2 and figures["rows_identical"] is True
+    assert figures["runs"] == 4 and figures["rows_identical"] is True
     assert figures["overhead_per_task_s"] > 0 and "target <= 1.10" in done.stdout
 
 

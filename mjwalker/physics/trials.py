@@ -216,11 +216,14 @@ def table_walk_policy() -> np.ndarray:
 
 
 def measure_gait(
-    policy: object, settings: SimSettings | None = None, seed: int | None = 0
+    policy: object,
+    settings: SimSettings | None = None,
+    seed: int | None = 0,
+    steps: int = EVALUATION_STEPS,
 ) -> WalkReport:
-    """Walk ``policy`` EVALUATION_STEPS actions from WALK_START in a fresh sim (seeded with
-    ``seed``, so that gaits are compared under the same reading noise)."""
-    return walk(WalkerSim(settings=settings, seed=seed), policy, EVALUATION_STEPS, WALK_START)
+    """Walk ``policy`` ``steps`` actions from WALK_START in a fresh sim (seeded with ``seed``, so
+    that gaits are compared under the same reading noise)."""
+    return walk(WalkerSim(settings=settings, seed=seed), policy, steps, WALK_START)
 
 
 class GaitCache:
@@ -228,8 +231,8 @@ class GaitCache:
     the table (100% agreement in the soak), so policies that differ only in states off that path
     walk the same. For searches that walk thousands of policies."""
 
-    def __init__(self, settings: SimSettings | None = None):
-        self.settings = settings
+    def __init__(self, settings: SimSettings | None = None, steps: int = EVALUATION_STEPS):
+        self.settings, self.steps = settings, steps
         self._walks: dict[tuple[int, ...], WalkReport] = {}
 
     def __len__(self) -> int:
@@ -238,5 +241,5 @@ class GaitCache:
     def measure(self, policy: object) -> WalkReport:
         path = tuple(solvers.rollout(policy, table.TRANS, WALK_START, 24))
         if path not in self._walks:
-            self._walks[path] = measure_gait(policy, self.settings)
+            self._walks[path] = measure_gait(policy, self.settings, steps=self.steps)
         return self._walks[path]
