@@ -125,7 +125,7 @@ def _csv(flat: list[dict]) -> str:
     writer = csv.DictWriter(out, columns)
     writer.writeheader()
     writer.writerows(
-        {k: json.dumps(v) if isinstance(v, list) else v for k, v in r.items()} for r in flat
+        {k: json.dumps(v) if isinstance(v, list | dict) else v for k, v in r.items()} for r in flat
     )
     return out.getvalue()
 
@@ -161,6 +161,10 @@ def table(flat: list[dict]) -> list[str]:
             "falls",
             "check_agree",
             "walk_agree",
+            "pairs",
+            "agree",
+            "physics_falls",
+            "statics_falls",
         )
         if any(n in r for r in flat)
     ]
