@@ -175,6 +175,12 @@ def test_the_cluster_gives_the_local_backends_rows_and_a_rerun_skips_them(
     spec = sweep.load_spec(write_spec(tmp_path))
     assert sweeping.run(spec, tmp_path / "dask.db", dask=address) == (RUNS, RUNS)
     assert rows(tmp_path / "dask.db") == local  # figures bit for bit, whatever the backend
+    import mujoco
+
+    import mjwalker
+
+    _, recorded = sweeping.results.read(tmp_path / "dask.db")
+    assert {(r.version, r.mujoco) for r in recorded} == {(mjwalker.__version__, mujoco.__version__)}
 
     def no_run(run):
         raise AssertionError("a run done before ran again")

@@ -79,9 +79,7 @@ def _locked(path: Path) -> str:
 
 
 def _connect(target: str | Path, **options: Any) -> sqlite3.Connection:
-    connection = sqlite3.connect(target, timeout=BUSY_MS / 1000, isolation_level=None, **options)
-    connection.execute(f"PRAGMA busy_timeout = {BUSY_MS}")
-    return connection
+    return sqlite3.connect(target, timeout=BUSY_MS / 1000, isolation_level=None, **options)
 
 
 class Results:
@@ -121,12 +119,10 @@ class Results:
         return {key for (key,) in self.db.execute("SELECT key FROM runs")}
 
     def add(self, key: str, run: dict, seed: int, done: dict[str, Any]) -> None:
-        """One finished run, in a transaction of its own; a run recorded already is kept as it
-        was (a run that Dask retried after its worker died is recorded once)."""
-        import mujoco
-
-        import mjwalker
-
+        """One finished run (:func:`mjwalker.app.sweep.execute`'s result: its figures, and the
+        versions, host and time of the worker that ran it), in a transaction of its own; a run
+        recorded already is kept as it was (a run that Dask retried after its worker died is
+        recorded once)."""
         with self.db:
             self.db.execute("BEGIN IMMEDIATE")
             self.db.execute(
@@ -137,8 +133,8 @@ class Results:
                     json.dumps(run, sort_keys=True),
                     seed,
                     json.dumps(done["figures"], sort_keys=True),
-                    mjwalker.__version__,
-                    mujoco.__version__,
+                    done["version"],
+                    done["mujoco"],
                     done["host"],
                     done["wall_s"],
                 ),

@@ -182,12 +182,18 @@ def run_q_settings(run: dict[str, Any]) -> QSettings:
 
 
 def execute(run: dict[str, Any]) -> dict[str, Any]:
-    """One run, from its settings alone (Dask workers call it): its figures, where it ran and
-    how long it took."""
+    """One run, from its settings alone (Dask workers call it): its figures, and the versions,
+    host and time it ran with."""
+    import mujoco
+
+    import mjwalker
+
     started = time.perf_counter()
     figures = _figures(run, run_seed(run))
     return {
         "figures": figures,
+        "version": mjwalker.__version__,
+        "mujoco": mujoco.__version__,
         "host": socket.gethostname(),
         "wall_s": time.perf_counter() - started,
     }
