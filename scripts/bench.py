@@ -154,11 +154,11 @@ def sim_loop(transitions: int, repeats: int) -> None:
         )
 
 
-def batched_probing(repeats: int) -> None:
+def batched_probing(rounds: int) -> None:
     walker = sim.WalkerSim()
     with identify.BatchProber(walker, 1) as single, identify.BatchProber(walker, 2) as double:
         single.probe(), double.probe()  # rest states and controls made, as in repeated use
-        one, two = median_times(single.probe, double.probe, 3 * repeats, time.perf_counter)
+        one, two = median_times(single.probe, double.probe, rounds, time.perf_counter)
     report(
         "batched probing: 2 threads vs 1",
         one / two,
@@ -550,7 +550,7 @@ def main() -> None:
         f"Python {platform.python_version()}, MuJoCo {mujoco.__version__}"
     )
     sim_loop(transitions, repeats)
-    batched_probing(repeats)
+    batched_probing(1 if args.quick else 3 * repeats)
     many_bodies(max(2, transitions // 60), repeats, *((16, 100) if args.quick else (64, 1000)))
     fidelity_batch(*((1, 1, 16) if args.quick else (20, 3)))
     vector_env(max(2, transitions // 20), repeats)

@@ -136,10 +136,13 @@ def test_demo_writes_what_it_says(capsys, tmp_path, monkeypatch):
     # its walks are the demo's own.
     from mjwalker.app import demo
 
+    small = {"width": 160, "height": 120}
+    lapse_film = replace(demo.DEMO_LAPSE_FILM, seconds=0.8, **small)
     monkeypatch.setattr(demo, "DEMO_SIM_Q", replace(demo.DEMO_SIM_Q, steps=200))
-    monkeypatch.setattr(demo, "DEMO_LAPSE", replace(demo.DEMO_LAPSE, steps=40))
-    monkeypatch.setattr(demo, "DEMO_FILM", replace(demo.DEMO_FILM, seconds=1.6))
-    monkeypatch.setattr(demo, "DEMO_LAPSE_FILM", replace(demo.DEMO_LAPSE_FILM, seconds=0.8))
+    monkeypatch.setattr(demo, "DEMO_LAPSE", replace(demo.DEMO_LAPSE, steps=12))
+    monkeypatch.setattr(demo, "DEMO_LAPSE_FIRST", 1)
+    monkeypatch.setattr(demo, "DEMO_FILM", replace(demo.DEMO_FILM, seconds=1.6, **small))
+    monkeypatch.setattr(demo, "DEMO_LAPSE_FILM", lapse_film)
     code, out, _ = run(capsys, "demo", "--out-dir", str(tmp_path))
     assert code == 0
     for name in (

@@ -66,9 +66,9 @@ def test_an_energy_cost_makes_model_identification_learn_the_table_walk(referenc
 
 
 def test_q_learning_in_the_sim_finds_a_walking_gait_on_a_small_budget(reference):
-    settings = q_settings("sim", steps=1500, epsilon_final=0.1)  # constant epsilon
+    settings = q_settings("sim", steps=600, epsilon_final=0.1)  # constant epsilon
     learnt = learning.learn_in_sim("q", q_settings=settings, seed=3, reference=reference)
-    assert learnt.steps == 1500 and learnt.result.steps == 1500
+    assert learnt.steps == 600 and learnt.result.steps == 600
     assert learnt.walked.falls == 0 and learnt.walked.speed > 0.9 * reference.speed
     assert learnt.reference is reference
 

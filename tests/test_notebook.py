@@ -26,8 +26,9 @@ def test_the_notebook_is_stored_without_outputs(stored):
 SMALL = """\
 sim_q_settings = dataclasses.replace(sim_q_settings, steps=200)
 energy_weights = [0.01]
-lapse_steps = 40
+lapse_steps = 12
 film_seconds, lapse_walk_seconds = 1.6, 0.8
+walk_actions = 16
 body_walk_actions = 16
 """
 

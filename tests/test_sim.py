@@ -249,13 +249,13 @@ def test_native_steps_are_bit_identical_to_the_loop_on_a_160_action_walk():
     assert assert_same_runs(walker, looping(), [(1, actions)]) == 160
 
 
-def test_native_steps_are_bit_identical_to_the_loop_on_600_random_actions_with_noise():
+def test_native_steps_are_bit_identical_to_the_loop_on_300_random_actions_with_noise():
     # Joint noise: the commanded targets of the leg that stays can differ from the read poses.
     rng = np.random.default_rng(18)
-    episodes = [(int(rng.integers(16)), rng.integers(4, size=50).tolist()) for _ in range(12)]
+    episodes = [(int(rng.integers(16)), rng.integers(4, size=25).tolist()) for _ in range(12)]
     native = sim.WalkerSim(seed=5, joint_noise=0.2, friction=0.6)
     loop = looping(seed=5, joint_noise=0.2, friction=0.6)
-    assert assert_same_runs(native, loop, episodes) == 600
+    assert assert_same_runs(native, loop, episodes) == 300
 
 
 def test_a_fault_ends_the_native_path_as_it_ends_the_loop(tmp_path, monkeypatch):

@@ -4,6 +4,7 @@ import colorsys
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -54,6 +55,10 @@ def display():
 def start_view(display, *argv):
     """``mjwalker view`` on ``display``, once it says its window is open. The tests' MUJOCO_GL
     (egl) is passed on: view has to pick GLFW itself."""
+    # A shell that starts the tests in the background ignores SIGINT in them, and a process that
+    # starts with SIGINT ignored ignores Ctrl-C for good: handled here, it starts at its default.
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     viewer = subprocess.Popen(
         [sys.executable, "-m", "mjwalker", "view", *argv],
         stdout=subprocess.PIPE,
@@ -387,7 +392,7 @@ def test_view_learn_learns_and_its_keys_change_it(display):
         skipped = lines.wait_for(r"skipped (\d+) actions in [\d.]+ s: " + ACTIONS, timeout=60)
         assert time.monotonic() - asked < 30  # within seconds, on a busy 2-core machine too
         assert int(skipped.group(1)) == 500 and int(skipped.group(2)) >= going_on + 500
-        viewer.send_signal(2)  # Ctrl-C: the window closes, and the closing line says it all
+        viewer.send_signal(signal.SIGINT)  # Ctrl-C: the window closes; the closing line says it all
         closing = lines.wait_for(CLOSING)
     finally:
         err = ended(viewer)
@@ -397,23 +402,23 @@ def test_view_learn_learns_and_its_keys_change_it(display):
 
 
 @needs_x
-def test_view_learn_seeded_with_speed_and_skips_ends_with_a_named_gait(display):
-    # epsilon falls over 1500 actions (--steps): three skips of 500 take it to 0
-    viewer = start_view(display, "--learn", "--seed", "0", "--steps", "1500", "--seconds", "300")
+def test_view_learn_seeded_at_full_speed_with_a_skip_ends_with_a_named_gait(display):
+    # epsilon falls over 500 actions (--steps): one skip of 500 takes it to 0 (queued skips:
+    # test_live)
+    viewer = start_view(display, "--learn", "--seed", "0", "--steps", "500", "--seconds", "300")
     lines = Lines(viewer)
     try:
         press(display, *["Home"] * 8)  # to full speed
         assert lines.wait_for(r"faster: .*; full speed$")
-        press(display, *["Insert"] * 3)
-        for _ in range(3):
-            lines.wait_for(r"skipped 500 actions", timeout=120)
-        viewer.send_signal(2)
+        press(display, "Insert")
+        lines.wait_for(r"skipped 500 actions", timeout=120)
+        viewer.send_signal(signal.SIGINT)
         closing = lines.wait_for(CLOSING)
     finally:
         err = ended(viewer)
     assert viewer.returncode == 130, err
     actions, epsilon = int(closing.group(1)), float(closing.group(2))
-    assert actions >= 1500 and epsilon == 0.0
+    assert actions >= 500 and epsilon == 0.0
     # the gait the sim's reward pays most for (README: Learning in physics), or the table's walk
     assert closing.group(5) in ("the 4-step scoot", "the 8-step walk"), closing.group(0)
     assert float(closing.group(7)) > 0.1

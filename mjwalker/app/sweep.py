@@ -215,13 +215,15 @@ def _figures(run: dict[str, Any], seed: int) -> dict[str, Any]:
         if run.get("variation") == "random":
             sim.update(draw_variation(np.random.default_rng(seed)))
         return variations.gait_figures(run.get("walk_steps", WALK_STEPS), seed, **sim)
+    settings = SimSettings(**sim)
     learnt = learning.learn_in_sim(
         "q" if run["learner"] == "q" else "model",
         gamma=run.get("gamma", GAMMA),
         q_settings=run_q_settings(run),
         seed=seed,
-        settings=SimSettings(**sim),
+        settings=settings,
         walk_budget=0 if run["learner"] == "probes" else 64,
+        reference=table_walk(settings),
     )
     walked = learnt.walked
     return {
@@ -246,6 +248,15 @@ def _stage2(chunk: int, chunks: int) -> dict[str, Any]:
     pairs = [(state, action) for state in states for action in range(stage2.HEXAPOD_LEGS.n_actions)]
     found = stage2.compare(stage2.probe(pairs, nthread=1, bodies=1), hexapod_statics())
     return {name: found[name] for name in STAGE2_FIGURES}
+
+
+@functools.lru_cache(maxsize=64)
+def table_walk(settings: SimSettings):
+    """The table's walk gait walked under ``settings``, once a process: what every run of those
+    settings would walk again to set its learnt gait's speed against."""
+    from mjwalker.physics import trials
+
+    return trials.measure_gait(trials.table_walk_policy(), settings)
 
 
 @functools.cache
