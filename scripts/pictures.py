@@ -5,8 +5,8 @@
 
 - ``BODY.png`` for each body of the table (``biped.png``, ``hexapod.png``, ``dm_walker.png``, ...):
   mid-walk (the table's gait, twelve actions in), from the body's own camera;
-- ``hexapod_walk.png``: the hexapod's table walk (160 actions) as it goes: sideways drift, yaw and
-  tilt at every physics step against the distance walked, with the targets.
+- ``hexapod_walk.png``: the hexapod's table walk (160 actions, --walk-actions) as it goes: sideways
+  drift, yaw and tilt at every physics step against the distance walked, with the targets.
 """
 
 from __future__ import annotations
@@ -30,6 +30,7 @@ from mjwalker.physics.sim import WalkerSim
 DOCS = Path(__file__).resolve().parent.parent / "docs"
 SIZE = (640, 400)  # px
 MID_WALK = 12  # actions of the table's gait before the picture: state 4, one tripod swinging
+WALK_ACTIONS = 160  # the hexapod walk's
 
 
 def picture(body: str, path: Path) -> Path:
@@ -49,7 +50,7 @@ def picture(body: str, path: Path) -> Path:
     return path
 
 
-def walk_figure(path: Path) -> Path:
+def walk_figure(path: Path, actions: int = WALK_ACTIONS) -> Path:
     walker = WalkerSim(body="hexapod", seed=0)
     rows: list[tuple[float, float, float, float]] = []
 
@@ -58,7 +59,7 @@ def walk_figure(path: Path) -> Path:
         rows.append((walker.body.x_position(), walker.body.y_position(), yaw, tilt))
 
     walker.watch(watch, 10 * walker.model.opt.timestep)
-    walked = trials.walk(walker, trials.table_walk_policy(), 160, WALK_START)
+    walked = trials.walk(walker, trials.table_walk_policy(), actions, WALK_START)
     walker.watch(None)
     x, y, yaw, tilt = np.array(rows).T
     fig = figures.figure(9.0, 6.0)
@@ -75,7 +76,7 @@ def walk_figure(path: Path) -> Path:
     for ax in axes:
         ax.legend(loc="upper left", fontsize=7)
     fig.suptitle(
-        f"the hexapod's tripod walk, 160 actions: {walked.distance:.2f} m at "
+        f"the hexapod's tripod walk, {actions} actions: {walked.distance:.2f} m at "
         f"{walked.speed:.3f} m/s, {walked.falls} falls",
         fontsize=10,
     )
@@ -86,11 +87,16 @@ def walk_figure(path: Path) -> Path:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=DOCS, help="folder (default: docs/)")
+    parser.add_argument(
+        "--walk-actions", type=int, default=WALK_ACTIONS, help="the hexapod walk's (default: 160)"
+    )
     args = parser.parse_args(argv)
+    if args.walk_actions < 1:
+        parser.error(f"--walk-actions must be at least 1, got {args.walk_actions}")
     args.out.mkdir(parents=True, exist_ok=True)
     for path in (
         *(picture(body, args.out / f"{body}.png") for body in registry.table_bodies()),
-        walk_figure(args.out / "hexapod_walk.png"),
+        walk_figure(args.out / "hexapod_walk.png", args.walk_actions),
     ):
         print(f"wrote {path}")
     return 0

@@ -278,7 +278,14 @@ def test_scripts_check_the_model_and_draw_the_pictures(tmp_path):
     done = subprocess.run([sys.executable, str(SCRIPTS / "make_hexapod.py"), "--check"])
     assert done.returncode == 0
     subprocess.run(
-        [sys.executable, str(SCRIPTS / "pictures.py"), "--out", str(tmp_path)],
+        [
+            sys.executable,
+            str(SCRIPTS / "pictures.py"),
+            "--out",
+            str(tmp_path),
+            "--walk-actions",
+            "16",
+        ],
         check=True,
         capture_output=True,
     )

@@ -18,10 +18,12 @@ from mjwalker.app import cli, cluster, sweep, sweeping
 from mjwalker.core.errors import InvalidFileError
 
 SPEC = """\
-# six short runs: Q-learning at two energy weights, and four random variations
+# six short runs: Q-learning at two energy weights, and four random variations, every walk 8
+# actions long
 [defaults]
 body = "biped"
 steps = 20
+walk_steps = 8
 
 [[grid]]
 learner = "q"
@@ -31,7 +33,6 @@ seed = 0
 [[grid]]
 learner = "variation"
 variation = "random"
-walk_steps = 8
 seed = [3, 4, 5, 6]
 """
 RUNS = 6
@@ -342,8 +343,15 @@ def test_a_run_is_the_learner_it_names(tmp_path):
     assert drawn["figures"] == variations.gait_figures(8, 3, **settings)
     constant = {"learner": "q", "steps": 20, "epsilon": 0.2, "epsilon_final": "constant", "seed": 1}
     assert sweep.run_q_settings(constant).epsilon_final is None
-    learnt = learning.learn_in_sim("q", q_settings=sweep.run_q_settings(constant), seed=1)
-    assert sweep.execute(constant)["figures"]["speed"] == learnt.walked.speed
+    q_settings = sweep.run_q_settings(constant)
+    for walk_steps in (None, 8):  # the learnt gait and the table's walked 80 actions, or 8
+        run = constant if walk_steps is None else {**constant, "walk_steps": walk_steps}
+        learnt = learning.learn_in_sim(
+            "q", q_settings=q_settings, seed=1, evaluation_steps=walk_steps or 80
+        )
+        figures = sweep.execute(run)["figures"]
+        assert figures["speed"] == learnt.walked.speed and learnt.walked.steps == (walk_steps or 80)
+        assert figures["speed_ratio"] == learnt.speed_ratio
 
 
 def test_the_sweep_benchmark_runs_and_compares_the_backends(tmp_path):

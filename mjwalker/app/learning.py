@@ -20,6 +20,7 @@ from mjwalker.core import validate
 from mjwalker.core.errors import InvalidArgumentError
 from mjwalker.lab import gaits, solvers, table
 from mjwalker.lab.settings import (
+    EVALUATION_STEPS,
     GAMMA,
     LAB_Q_SETTINGS,
     SIM_Q_SETTINGS,
@@ -208,6 +209,7 @@ def learn_in_sim(
     stop_on_interrupt: bool = False,
     bodies: int = 1,
     nthread: int | None = None,
+    evaluation_steps: int = EVALUATION_STEPS,
 ) -> SimLearning:
     """Learn a policy in a fresh sim from ``start``, then measure it walking.
 
@@ -216,8 +218,9 @@ def learn_in_sim(
     :class:`mjwalker.physics.batch.WalkerBatch` of that many bodies (seeded from ``seed``, stepped
     on ``nthread`` threads, which never change the result) exploring into one table for
     ``q_settings.steps`` transitions in all. "model" runs :func:`mjwalker.physics.identify.identify`
-    (``walk_budget`` transitions of walking after the 64 probes). ``reference`` is the table walk
-    gait's measurement, when already made (it does not depend on the method).
+    (``walk_budget`` transitions of walking after the 64 probes). The learnt gait and the table's
+    walk gait are each walked ``evaluation_steps`` actions to measure them; ``reference`` is the
+    table walk gait's measurement, when already made (it does not depend on the method).
     """
     if method not in METHODS:
         raise InvalidArgumentError(f"unknown method {method!r}: use q (Q-learning) or model")
@@ -225,6 +228,7 @@ def learn_in_sim(
     if bodies > 1 and method != "q":
         raise InvalidArgumentError("several bodies learn by Q-learning: use method q, or 1 body")
     gamma = validate.gamma(gamma)
+    evaluation_steps = validate.positive_int(evaluation_steps, "evaluation_steps")
     with _bodies(bodies, nthread, start, settings, seed) as env:
         started = time.perf_counter()
         if method == "model":
@@ -233,7 +237,7 @@ def learn_in_sim(
             learnt = _q_learn(env, q_settings, gamma, seed, on_progress, stop_on_interrupt)
         wall_s = time.perf_counter() - started
         settings = env.sims[0].settings if bodies > 1 else env.settings
-    run = _SimRun(gamma, q_settings, settings, reference)
+    run = _SimRun(gamma, q_settings, settings, reference, evaluation_steps)
     return run.measured(learnt, seed, wall_s, bodies)
 
 
@@ -246,11 +250,13 @@ def learn_seeds_in_sim(
     settings: SimSettings | None = None,
     nthread: int | None = None,
     reference: trials.WalkReport | None = None,
+    evaluation_steps: int = EVALUATION_STEPS,
 ) -> list[SimLearning]:
     """One Q-learning run per seed, the runs stepped together as the bodies of one WalkerBatch
     (on ``nthread`` threads): run ``i`` is ``learn_in_sim("q", seed=seeds[i], ...)``'s bit for
     bit, but its ``wall_s``, which is the batch's time shared out evenly."""
     gamma = validate.gamma(gamma)
+    evaluation_steps = validate.positive_int(evaluation_steps, "evaluation_steps")
     changes = {} if settings is None else asdict(settings)
     seeds = [validate.seed(seed) for seed in seeds]
     with WalkerBatch(len(seeds), nthread=nthread, seeds=seeds, state=start, **changes) as batch:
@@ -261,8 +267,10 @@ def learn_seeds_in_sim(
         wall_s = (time.perf_counter() - started) / len(seeds)
         settings = batch.sims[0].settings
     if reference is None:
-        reference = trials.measure_gait(trials.table_walk_policy(), settings)
-    run = _SimRun(gamma, q_settings, settings, reference)
+        reference = trials.measure_gait(
+            trials.table_walk_policy(), settings, steps=evaluation_steps
+        )
+    run = _SimRun(gamma, q_settings, settings, reference, evaluation_steps)
     return [run.measured(result, seed, wall_s) for seed, result in zip(seeds, results, strict=True)]
 
 
@@ -274,6 +282,7 @@ class _SimRun:
     q_settings: QSettings
     settings: SimSettings  # the sim's, as its bodies were made
     reference: trials.WalkReport | None  # the table's walk gait walked, when already measured
+    evaluation_steps: int = EVALUATION_STEPS  # actions each gait is walked to measure it
 
     def measured(
         self,
@@ -290,10 +299,11 @@ class _SimRun:
         else:
             model, result, q_settings, q = None, learnt, self.q_settings, learnt.Q
         policy, interrupted = learnt.policy, result is not None and result.interrupted
-        walked = None if interrupted else trials.measure_gait(policy, self.settings)
+        steps = self.evaluation_steps
+        walked = None if interrupted else trials.measure_gait(policy, self.settings, steps=steps)
         reference = self.reference
         if reference is None and not interrupted:
-            reference = trials.measure_gait(trials.table_walk_policy(), self.settings)
+            reference = trials.measure_gait(trials.table_walk_policy(), self.settings, steps=steps)
         return SimLearning(
             method="q" if model is None else "model",
             policy=policy,

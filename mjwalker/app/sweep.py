@@ -21,8 +21,9 @@ A run's keys are :data:`RUN_KEYS`: the ``body`` (a registry name, or a pose map'
 the spec), the ``learner`` (:data:`LEARNERS`), the ``seed``, the discount ``gamma``, Q-learning's
 settings (``steps``, ``eta``, ...) and the sim's (``energy_cost_weight``, ``slide``, ``friction``,
 ...); a ``variation`` run walks the table's gait under its settings (``variation = "random"`` draws
-them from the seed) for ``walk_steps`` actions. A run without a seed is seeded from its key, so a
-run's figures depend on nothing but the spec: not the backend, the workers or the order.
+them from the seed) for ``walk_steps`` actions (160), and a learner walks its learnt gait and the
+table's ``walk_steps`` actions (80) to measure them. A run without a seed is seeded from its key,
+so a run's figures depend on nothing but the spec: not the backend, the workers or the order.
 """
 
 from __future__ import annotations
@@ -47,7 +48,7 @@ else:  # pragma: no cover
 
 from mjwalker.core import validate
 from mjwalker.core.errors import InvalidFileError, MjwalkerError
-from mjwalker.lab.settings import GAMMA, QSettings, SimSettings, q_settings
+from mjwalker.lab.settings import EVALUATION_STEPS, GAMMA, QSettings, SimSettings, q_settings
 
 LEARNERS = {
     "q": "Q-learning in the sim (learn --env sim)",
@@ -215,7 +216,7 @@ def _figures(run: dict[str, Any], seed: int) -> dict[str, Any]:
         if run.get("variation") == "random":
             sim.update(draw_variation(np.random.default_rng(seed)))
         return variations.gait_figures(run.get("walk_steps", WALK_STEPS), seed, **sim)
-    settings = SimSettings(**sim)
+    settings, steps = SimSettings(**sim), run.get("walk_steps", EVALUATION_STEPS)
     learnt = learning.learn_in_sim(
         "q" if run["learner"] == "q" else "model",
         gamma=run.get("gamma", GAMMA),
@@ -223,7 +224,8 @@ def _figures(run: dict[str, Any], seed: int) -> dict[str, Any]:
         seed=seed,
         settings=settings,
         walk_budget=0 if run["learner"] == "probes" else 64,
-        reference=table_walk(settings),
+        reference=table_walk(settings, steps),
+        evaluation_steps=steps,
     )
     walked = learnt.walked
     return {
@@ -251,12 +253,12 @@ def _stage2(chunk: int, chunks: int) -> dict[str, Any]:
 
 
 @functools.lru_cache(maxsize=64)
-def table_walk(settings: SimSettings):
-    """The table's walk gait walked under ``settings``, once a process: what every run of those
-    settings would walk again to set its learnt gait's speed against."""
+def table_walk(settings: SimSettings, steps: int):
+    """The table's walk gait walked ``steps`` actions under ``settings``, once a process: what
+    every run of those settings would walk again to set its learnt gait's speed against."""
     from mjwalker.physics import trials
 
-    return trials.measure_gait(trials.table_walk_policy(), settings)
+    return trials.measure_gait(trials.table_walk_policy(), settings, steps=steps)
 
 
 @functools.cache
