@@ -1,13 +1,21 @@
-"""Learning experiments: learning curves, the epsilon question, and the simplest reward matrix.
+"""Learning experiments: learning curves, the epsilon question, the simplest reward matrix, and
+what each reward weight learns in physics.
 
 Writes PNG plots, CSV tables and a Markdown summary into --out (default: experiments-out/).
 Every gait is measured by walking it continuously in the sim, never by adding up probes.
 
-    python scripts/experiments.py                 # the full study (several minutes)
+    python scripts/experiments.py                 # the full study (its specs: 161 runs)
     python scripts/experiments.py --quick         # tiny settings, for a smoke test
+    python scripts/experiments.py --dask local:2  # the specs' runs on a Dask cluster
 
-The sim's seeds run together, as the bodies of one WalkerBatch on --threads threads (default: the
-machine's cores); each is the run it would be alone, so the figures do not depend on it.
+The grid studies are the specs in specs/ (epsilon.toml, energy.toml, flight.toml), run as
+``mjwalker sweep`` runs them into SQLite databases in --out: a kill loses only the runs in flight,
+running again goes on from there, and --dask runs them on a cluster. This script runs and tables
+them; it computes itself only what a grid of independent runs cannot express: the learning curves
+(every transition's reward), the table's side of the epsilon question (seconds), and the reward
+searches, each of whose tries depends on the last. The learning curves' seeds in the sim run
+together, as the bodies of one WalkerBatch on --threads threads (default: the machine's cores); each
+is the run it would be alone, so the figures do not depend on it.
 """
 
 from __future__ import annotations
@@ -15,18 +23,20 @@ from __future__ import annotations
 import argparse
 import collections
 import csv
+import dataclasses
 import functools
 import itertools
+import math
 import os
 import time
 from pathlib import Path
 
 import numpy as np
 
-from mjwalker.app import learning
+from mjwalker.app import sweep, sweeping
 from mjwalker.core import files
-from mjwalker.lab import gaits, solvers, table
-from mjwalker.lab.settings import EVALUATION_STEPS, SIM_Q_SETTINGS, QSettings, SimSettings
+from mjwalker.lab import solvers, table
+from mjwalker.lab.settings import EVALUATION_STEPS, SIM_Q_SETTINGS, SimSettings
 from mjwalker.physics import fidelity, trials
 from mjwalker.physics.batch import WalkerBatch
 from mjwalker.physics.sim import WalkerSim
@@ -51,16 +61,11 @@ def save_figure(fig, path: Path) -> None:
         fig.savefig(temporary, format="png", dpi=110)
 
 
-def sim_options(**changes) -> dict:
-    """Q-learning's settings for the sim (all but the step count), with ``changes``."""
-    return {**SIM_Q_SETTINGS.options(), **changes}
-
-
-def sim_runs(seeds: int, steps: int, nthread: int, **changes) -> list[solvers.QLearningResult]:
+def sim_runs(seeds: int, steps: int, nthread: int) -> list[solvers.QLearningResult]:
     """Q-learning in the sim for seeds ``0 .. seeds - 1``, each run a body of one WalkerBatch
     (``solvers.q_learning_each``): run ``s`` is ``q_learning(WalkerSim(seed=s), seed=s)``."""
     with WalkerBatch(seeds, nthread=nthread, seeds=range(seeds)) as bodies:
-        options = sim_options(**changes)
+        options = SIM_Q_SETTINGS.options()
         return solvers.q_learning_each(bodies, steps, seeds=range(seeds), **options)
 
 
@@ -110,18 +115,11 @@ def learning_curves(
 
 
 def epsilon_study(
-    out: Path,
-    seeds: int,
-    table_steps: int,
-    sim_steps: int,
-    sim_seeds: int,
-    reference: float,
-    nthread: int,
-    walk_steps: int = EVALUATION_STEPS,
+    out: Path, seeds: int, table_steps: int, sim_rows: list[dict], sim_steps: int
 ) -> list[str]:
-    """How often Q-learning finds the optimal gait, by epsilon (the lab's question)."""
+    """How often Q-learning finds the optimal gait, by epsilon (the lab's question): on the table
+    here, in the sim from specs/epsilon.toml's rows."""
     rows = []
-    cache = trials.GaitCache(steps=walk_steps)
     for epsilon in (0.0, 0.05, 0.1, 0.3):
         table_hits = 0
         for seed in range(seeds):
@@ -130,17 +128,9 @@ def epsilon_study(
             )
             gait = solvers.gait_cycle(result.policy, table.TRANS, 0, table.REWARDS["walk"])
             table_hits += abs(gait.reward_per_step - 0.25) < 1e-9
-        sim_hits = []
-        for q0 in (0.0, 1.0):
-            hits = 0
-            runs = sim_runs(
-                sim_seeds, sim_steps, nthread, epsilon=epsilon, epsilon_final=None, q0=q0
-            )
-            for result in runs:
-                speed, falls = walk_speed(result.policy, cache)
-                hits += speed >= 0.9 * reference and falls == 0
-            sim_hits.append(hits)
-        rows.append([epsilon, table_hits, seeds, *sim_hits, sim_seeds])
+        sim = [[r for r in sim_rows if r["epsilon"] == epsilon and r["q0"] == q0] for q0 in (0, 1)]
+        hits = [sum(walks_as_well(r) for r in runs) for runs in sim]
+        rows.append([epsilon, table_hits, seeds, *hits, len(sim[0])])
     write_csv(
         out / "epsilon.csv",
         ["epsilon", "table_optimal", "table_runs", "sim_walks_q0_0", "sim_walks_q0_1", "sim_runs"],
@@ -159,6 +149,11 @@ def epsilon_study(
     ]
     lines += [f"| {e} | {t}/{n} | {a}/{m} | {b}/{m} |" for e, t, n, a, b, m in rows]
     return [*lines, ""]
+
+
+def walks_as_well(row: dict) -> bool:
+    """A sweep row's learnt gait walks at least 90% of the table gait's speed, without a fall."""
+    return row["speed_ratio"] >= 0.9 and row["falls"] == 0
 
 
 def describe_rewards(pairs, signs) -> str:
@@ -312,59 +307,13 @@ def default_body() -> WalkerSim:
     return WalkerSim()
 
 
-ENERGY_WEIGHTS = [0.0, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05]  # reward per J of actuator work
-FLIGHT_WEIGHTS = [0.0, 0.1, 0.3, 1.0]  # reward per action spent wholly in the air
+def is_sound(row: dict) -> bool:
+    """A sweep row's learnt gait meets the soundness targets and never fell."""
+    sound = fidelity.sound(row["flight_fraction"], row["peak"], default_body())
+    return sound and row["falls"] == 0
 
 
-def learnt_row(name: str, weight: float, learner: str, seed, learnt) -> list:
-    walked = learnt.walked
-    return [
-        name,
-        weight,
-        learner,
-        seed,
-        gaits.story(learnt.gait),
-        gaits.is_table_gait(learnt.gait),
-        round(walked.speed, 5),
-        round(walked.cost_of_transport, 4),
-        round(walked.flight_fraction, 4),
-        round(walked.peak, 3),
-        walked.falls,
-        fidelity.walk_is_sound(walked, default_body()),
-    ]
-
-
-def weight_sweep(
-    name: str, weights, q_seeds: int, sim_steps: int, reference, nthread: int, **fixed
-) -> list:
-    """Model identification and ``q_seeds`` Q-learning seeds at each weight of the reward term
-    ``name`` (a SimSettings field), each learnt gait walked in the sim; the seeds of a weight
-    run as the bodies of one WalkerBatch on ``nthread`` threads."""
-    q = QSettings.of(SIM_Q_SETTINGS, steps=sim_steps)
-    rows = []
-    for weight in weights:
-        settings = SimSettings(**fixed, **{name: weight})
-        model = learning.learn_in_sim("model", settings=settings, reference=reference)
-        rows.append(learnt_row(name, weight, "model", None, model))
-        seeds = list(range(q_seeds))
-        runs = (
-            learning.learn_seeds_in_sim(
-                seeds, q_settings=q, settings=settings, nthread=nthread, reference=reference
-            )
-            if seeds
-            else []
-        )
-        rows += [learnt_row(name, weight, "q", s, run) for s, run in zip(seeds, runs, strict=True)]
-    return rows
-
-
-SWEEP_HEADER = [
-    "term", "weight", "learner", "seed", "gait", "is_table_gait", "speed", "cost_of_transport",
-    "flight", "peak_accel", "falls", "sound",
-]  # fmt: skip
-
-
-def sweep_table(rows: list[list], reference: trials.WalkReport) -> list[str]:
+def sweep_table(rows: list[dict], reference: trials.WalkReport) -> list[str]:
     """A Markdown table: per weight, model identification's gait and the Q-learning seeds'."""
     lines = [
         "| weight | model identification | Q-learning seeds: gaits | sound, no fall, >= 0.9x the"
@@ -372,26 +321,34 @@ def sweep_table(rows: list[list], reference: trials.WalkReport) -> list[str]:
         " transport |",
         "|---|---|---|---|---|---|",
     ]
-    for weight in sorted({row[1] for row in rows}):
-        model = next(row for row in rows if row[1] == weight and row[2] == "model")
-        seeds = [row for row in rows if row[1] == weight and row[2] == "q"]
-        names = collections.Counter(row[4].split(":")[0] for row in seeds)
+    for weight in sorted({row["energy_cost_weight"] for row in rows}):
+        at = [row for row in rows if row["energy_cost_weight"] == weight]
+        model = next(row for row in at if row["learner"] == "model")
+        seeds = [row for row in at if row["learner"] == "q"]
+        names = collections.Counter(row["gait"].split(":")[0] for row in seeds)
         good = sum(
-            row[11]
-            and row[6] >= 0.9 * reference.speed
-            and row[7] <= 1.05 * reference.cost_of_transport
+            is_sound(row)
+            and row["speed"] >= 0.9 * reference.speed
+            and cost(row) <= 1.05 * reference.cost_of_transport
             for row in seeds
         )
         lines.append(
-            f"| {weight:g} | {model[4].split(':')[0]} ({model[6]:.3f} m/s, {model[7]:.2f}) | "
+            f"| {weight:g} | {model['gait'].split(':')[0]} ({model['speed']:.3f} m/s, "
+            f"{cost(model):.2f}) | "
             + ", ".join(f"{n} x{c}" for n, c in names.most_common())
-            + f" | {good}/{len(seeds)} | {np.median([r[6] for r in seeds]):.3f} | "
-            f"{np.median([r[7] for r in seeds]):.2f} |"
+            + f" | {good}/{len(seeds)} | {np.median([r['speed'] for r in seeds]):.3f} | "
+            f"{np.median([cost(r) for r in seeds]):.2f} |"
         )
     return lines
 
 
-def plot_sweep(rows: list[list], reference: trials.WalkReport, term: str, path: Path) -> None:
+def cost(row: dict) -> float:
+    """A sweep row's cost of transport: JSON's None for a gait that goes nowhere is infinite."""
+    value = row["cost_of_transport"]
+    return math.inf if value is None else value
+
+
+def plot_sweep(rows: list[dict], reference: trials.WalkReport, term: str, path: Path) -> None:
     """Speed and cost of transport of the learnt gaits against the weight."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -399,24 +356,24 @@ def plot_sweep(rows: list[list], reference: trials.WalkReport, term: str, path: 
     fig = Figure(figsize=(10, 3.6))
     FigureCanvasAgg(fig)
     axes = fig.subplots(1, 2)
-    weights = sorted({row[1] for row in rows})
+    weights = sorted({row[term] for row in rows})
     position = {w: i for i, w in enumerate(weights)}  # the weights on an even axis
-    for ax, column, label, best in (
-        (axes[0], 6, "speed of the learnt gait (m/s)", reference.speed),
-        (axes[1], 7, "cost of transport E / (m g d)", reference.cost_of_transport),
+    for ax, value, label, best in (
+        (axes[0], lambda row: row["speed"], "speed of the learnt gait (m/s)", reference.speed),
+        (axes[1], cost, "cost of transport E / (m g d)", reference.cost_of_transport),
     ):
         for learner, marker, colour in (("q", "o", "#1f77b4"), ("model", "s", "#d62728")):
-            chosen = [row for row in rows if row[2] == learner and np.isfinite(row[column])]
+            chosen = [row for row in rows if row["learner"] == learner and np.isfinite(value(row))]
             jitter = 0.12 if learner == "q" else 0.0
             ax.scatter(
-                [position[r[1]] + jitter for r in chosen],
-                [r[column] for r in chosen],
+                [position[r[term]] + jitter for r in chosen],
+                [value(r) for r in chosen],
                 marker=marker,
                 color=colour,
                 alpha=0.6,
                 label="Q-learning seeds" if learner == "q" else "model identification",
             )
-        for weight in sorted({r[1] for r in rows if not np.isfinite(r[column])}):
+        for weight in sorted({r[term] for r in rows if not np.isfinite(value(r))}):
             ax.annotate("no distance:\ninfinite", (position[weight], best), fontsize=7, ha="center")
         ax.axhline(best, color="0.3", linestyle="--", linewidth=1, label="the table's walk")
         ax.set_xticks(range(len(weights)), [f"{w:g}" for w in weights])
@@ -428,25 +385,24 @@ def plot_sweep(rows: list[list], reference: trials.WalkReport, term: str, path: 
 
 
 def reward_weights(
-    out: Path, q_seeds: int, sim_steps: int, energy_weights, flight_weights, nthread: int
+    out: Path, energy: list[dict], flight: list[dict], walk_steps: int = EVALUATION_STEPS
 ) -> list[str]:
-    """How simple can the reward be, asked in physics: the energy weight swept for model
-    identification and Q-learning; the flight weight swept with the plain sweep slide, whose
-    hops it can see."""
-    reference = trials.measure_gait(trials.table_walk_policy())
-    energy = weight_sweep(
-        "energy_cost_weight", energy_weights, q_seeds, sim_steps, reference, nthread
-    )
-    flight = weight_sweep(
-        "flight_cost_weight", flight_weights, 0, sim_steps, reference, nthread, slide="sweep"
-    )
-    write_csv(out / "reward_weights.csv", SWEEP_HEADER, energy + flight)
+    """How simple can the reward be, asked in physics: specs/energy.toml's rows (the energy
+    weight swept for model identification and Q-learning) and specs/flight.toml's (the flight
+    weight, with the plain sweep slide, whose hops it can see)."""
+    reference = trials.measure_gait(trials.table_walk_policy(), steps=walk_steps)
+    tagged = [{**row, "sound": is_sound(row)} for row in energy + flight]
+    with files.open_output(out / "reward_weights.csv") as handle:
+        handle.write(sweeping.to_csv(tagged))
     plot_sweep(energy, reference, "energy_cost_weight", out / "energy_weight.png")
+    models = sorted(
+        (row for row in flight if row["learner"] == "model"), key=lambda r: r["flight_cost_weight"]
+    )
     return [
         "## How simple can the reward be, asked in physics",
         "",
         f"The table's walk in the sim: {reference.speed:.3f} m/s, cost of transport "
-        f"{reference.cost_of_transport:.2f}. Each learnt gait is walked {EVALUATION_STEPS}"
+        f"{reference.cost_of_transport:.2f}. Each learnt gait is walked {walk_steps}"
         " actions; sound means at most 1% of the time in the air and torso peaks of at most "
         "1.5 x friction x g.",
         "",
@@ -458,11 +414,49 @@ def reward_weights(
         "",
         "| weight | gait | speed (m/s) | in the air | peak (m/s^2) |",
         "|---|---|---|---|---|",
-        *(f"| {r[1]:g} | {r[4]} | {r[6]:.3f} | {r[8]:.1%} | {r[9]:.1f} |" for r in flight),
+        *(
+            f"| {r['flight_cost_weight']:g} | {r['gait']} | {r['speed']:.3f} | "
+            f"{r['flight_fraction']:.1%} | {r['peak']:.1f} |"
+            for r in models
+        ),
         "",
         "![speed and cost of transport against the energy weight](energy_weight.png)",
         "",
     ]
+
+
+SPECS = Path(__file__).resolve().parent.parent / "specs"
+
+
+def swept(name: str, out: Path, quick: dict | None, dask: str | None, threads: int) -> list[dict]:
+    """specs/NAME.toml run into out/NAME.db, skipping the runs already there (``quick``: its runs
+    :func:`shortened` by it, into out/NAME-quick.db); the database's rows."""
+    spec = sweep.load_spec(SPECS / f"{name}.toml")
+    if quick is not None:
+        spec = dataclasses.replace(spec, runs=tuple(shortened(spec.runs, quick)))
+    db = out / f"{name}{'' if quick is None else '-quick'}.db"
+    sweeping.run(spec, db, dask, threads)
+    return sweeping.flat_rows(db)
+
+
+QUICK_STEPS, QUICK_WALK = 30, 16
+
+
+def shortened(runs, match: dict):
+    """The runs whose every setting named in ``match`` has one of its values (None: the run does
+    not set it), Q-learning's cut to QUICK_STEPS transitions and every walk to QUICK_WALK
+    actions."""
+    for run in runs:
+        if all(run.get(key) in values for key, values in match.items()):
+            steps = {"steps": QUICK_STEPS} if run["learner"] == "q" else {}
+            yield {**run, **steps, "walk_steps": QUICK_WALK}
+
+
+QUICK = {  # the specs' runs --quick keeps: a value of each listed setting
+    "epsilon": {"seed": (0,)},
+    "energy": {"energy_cost_weight": (0.01,), "seed": (None, 0)},
+    "flight": {"flight_cost_weight": (1.0,), "learner": ("model",)},
+}
 
 
 def main() -> None:
@@ -472,6 +466,9 @@ def main() -> None:
     parser.add_argument(
         "--threads", type=int, default=os.cpu_count() or 1, help="threads stepping the bodies"
     )
+    parser.add_argument(
+        "--dask", metavar="tcp://HOST:PORT | local:N", help="run the specs' runs on Dask"
+    )
     args = parser.parse_args()
     if args.threads < 1:
         parser.error(f"--threads must be at least 1, got {args.threads}")
@@ -479,16 +476,17 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     if args.quick:
-        sizes = dict(seeds=2, table_steps=500, sim_steps=30, sim_seeds=1, max_entries=1, orders=1)
-        sizes.update(weight_seeds=1, energy_weights=[0.01], flight_weights=[1.0])
-        sizes.update(max_matrices=2, climb_tries=2, walk_steps=16)
+        sizes = dict(seeds=2, table_steps=500, sim_steps=QUICK_STEPS, max_entries=1, orders=1)
+        sizes.update(max_matrices=2, climb_tries=2, walk_steps=QUICK_WALK)
     else:
-        sizes = dict(
-            seeds=20, table_steps=10_000, sim_steps=3000, sim_seeds=5, max_entries=2, orders=30
-        )
-        sizes.update(weight_seeds=10, energy_weights=ENERGY_WEIGHTS, flight_weights=FLIGHT_WEIGHTS)
+        sizes = dict(seeds=20, table_steps=10_000, sim_steps=3000, max_entries=2, orders=30)
         sizes.update(max_matrices=None, climb_tries=None, walk_steps=EVALUATION_STEPS)
     walk_steps = sizes["walk_steps"]
+
+    def spec_rows(name: str) -> list[dict]:
+        quick = QUICK[name] if args.quick else None
+        return swept(name, out, quick, args.dask, args.threads)
+
     reference = trials.measure_gait(trials.table_walk_policy(), steps=walk_steps).speed
     summary = ["# mjwalker experiments", ""]
     summary += learning_curves(
@@ -500,28 +498,14 @@ def main() -> None:
         args.threads,
     )
     summary += epsilon_study(
-        out,
-        sizes["seeds"],
-        sizes["table_steps"],
-        sizes["sim_steps"],
-        sizes["sim_seeds"],
-        reference,
-        args.threads,
-        walk_steps,
+        out, sizes["seeds"], sizes["table_steps"], spec_rows("epsilon"), sizes["sim_steps"]
     )
     summary += simplest_rewards(
         out, sizes["max_entries"], reference, sizes["max_matrices"], walk_steps
     )
     summary += pruned_rewards(out, sizes["orders"], reference, walk_steps)
     summary += faster_gait_search(out, reference, sizes["climb_tries"], walk_steps)
-    summary += reward_weights(
-        out,
-        sizes["weight_seeds"],
-        sizes["sim_steps"],
-        sizes["energy_weights"],
-        sizes["flight_weights"],
-        args.threads,
-    )
+    summary += reward_weights(out, spec_rows("energy"), spec_rows("flight"), walk_steps)
     summary.append(f"Took {time.perf_counter() - started:.0f} s.")
     with files.open_output(out / "summary.md") as handle:
         handle.write("\n".join(summary) + "\n")

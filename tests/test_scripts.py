@@ -30,7 +30,10 @@ def test_experiments_run_end_to_end_on_tiny_settings(tmp_path):
         "simplest_rewards.csv",
         "pruned_rewards.csv",
         "fastest_policy.json",
+        "reward_weights.csv",
+        "energy_weight.png",
         "summary.md",
+        *(f"{spec}-quick.db" for spec in ("epsilon", "energy", "flight")),  # the specs' runs
     ):
         assert (tmp_path / name).stat().st_size > 0, name
     summary = (tmp_path / "summary.md").read_text()

@@ -104,13 +104,18 @@ def _duration(seconds: float) -> str:
     return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.0f} min"
 
 
-def _report(db: Path, args: argparse.Namespace) -> int:
+def flat_rows(db: Path) -> list[dict]:
+    """The database's runs, each its settings, seed and figures in one dict."""
     _, rows = results.read(db)
-    flat = [{**row.settings, "seed": row.seed, **row.figures} for row in rows]
+    return [{**row.settings, "seed": row.seed, **row.figures} for row in rows]
+
+
+def _report(db: Path, args: argparse.Namespace) -> int:
+    flat = flat_rows(db)
     if args.json:
         print(json.dumps(flat, indent=1))
     elif args.csv:
-        print(_csv(flat), end="")
+        print(to_csv(flat), end="")
     else:
         print("\n".join(table(flat)))
     if args.plot:
@@ -119,7 +124,8 @@ def _report(db: Path, args: argparse.Namespace) -> int:
     return 0
 
 
-def _csv(flat: list[dict]) -> str:
+def to_csv(flat: list[dict]) -> str:
+    """The rows as CSV, their lists and tables as JSON."""
     columns = list(dict.fromkeys(name for row in flat for name in row))
     out = io.StringIO()
     writer = csv.DictWriter(out, columns)
