@@ -31,7 +31,12 @@ def q_learning_runs(
 ) -> list:
     settings = dataclasses.replace(SIM_Q_SETTINGS, steps=steps)
     runs = learning.learn_seeds_in_sim(
-        range(seeds), gamma=gamma, q_settings=settings, nthread=nthread, reference=reference
+        range(seeds),
+        gamma=gamma,
+        q_settings=settings,
+        nthread=nthread,
+        reference=reference,
+        evaluation_steps=reference.steps,
     )
     return [
         {
@@ -61,6 +66,7 @@ def bodies_runs(
             bodies=bodies,
             nthread=nthread,
             reference=reference,
+            evaluation_steps=reference.steps,
         )
         for seed in range(seeds)
     ]
@@ -92,7 +98,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument(
-        "--quick", action="store_true", help="1 seed, 100 steps, gamma 0.9: a smoke test"
+        "--quick",
+        action="store_true",
+        help="1 seed, 100 steps, gamma 0.9, 16-action walks: a smoke test",
     )
     parser.add_argument("--json", default="bench_learning.json")
     parser.add_argument(
@@ -104,7 +112,7 @@ def main() -> None:
     seeds, steps = (1, 100) if args.quick else (args.seeds, SIM_Q_SETTINGS.steps)
     gammas = (0.9,) if args.quick else (0.9, 0.99)
 
-    walked = trials.measure_gait(trials.table_walk_policy())
+    walked = trials.measure_gait(trials.table_walk_policy(), steps=16 if args.quick else 80)
     reference = walked.speed
     report: dict = {"table_walk_speed": reference, "q_learning": {}, "model": {}}
     print(f"table 'walk' gait walked in the sim: {reference:.3f} m/s")
@@ -129,8 +137,9 @@ def main() -> None:
         )
 
     for gamma in gammas:
-        model = learning.learn_in_sim("model", gamma=gamma, reference=walked)
-        from_rest = learning.learn_in_sim("model", gamma=gamma, walk_budget=0, reference=walked)
+        same = {"gamma": gamma, "reference": walked, "evaluation_steps": walked.steps}
+        model = learning.learn_in_sim("model", **same)
+        from_rest = learning.learn_in_sim("model", walk_budget=0, **same)
         report["model"][str(gamma)] = {
             "steps": model.steps,
             "wall_s": model.wall_s,

@@ -26,8 +26,9 @@ def test_the_notebook_is_stored_without_outputs(stored):
 SMALL = """\
 sim_q_settings = dataclasses.replace(sim_q_settings, steps=200)
 energy_weights = [0.01]
-lapse_steps = 12
+lapse_steps, lapse_first = 12, 1
 film_seconds, lapse_walk_seconds = 1.6, 0.8
+film_size = (240, 180)
 walk_actions = 16
 body_walk_actions = 16
 """

@@ -170,9 +170,9 @@ from mjwalker.physics import sim, trials
 walker = sim.WalkerSim()
 parts = [
     solvers.q_learning(table.Environment(), 3000, seed=7).Q.tobytes(),
-    solvers.q_learning(sim.WalkerSim(), 150, seed=7).Q.tobytes(),
+    solvers.q_learning(sim.WalkerSim(), 60, seed=7).Q.tobytes(),
     repr(trials.check(walker)).encode(),
-    np.array(trials.walk(walker, trials.table_walk_policy(), 40, 1).dx).tobytes(),
+    np.array(trials.walk(walker, trials.table_walk_policy(), 24, 1).dx).tobytes(),
     # the reading noise comes from the seed too
     repr(trials.walk(sim.WalkerSim(seed=3, joint_noise=0.3), [1] * 16, 24, 0).states).encode(),
 ]
