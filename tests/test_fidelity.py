@@ -197,8 +197,18 @@ def test_fidelity_command_writes_the_map_and_the_figures(capsys, tmp_path, monke
 
     monkeypatch.setattr(variations, "measure", default_body)
     monkeypatch.setattr(variations, "SWEEPS", {"friction": [0.5, 1.0]})
-    shorter = variations.convergence_runs  # the three timesteps, with 16-action walks
-    monkeypatch.setattr(variations, "convergence_runs", lambda: shorter(steps=16))
+    convergence, swept, drawn = (
+        variations.convergence_runs,
+        variations.sweep_runs,
+        variations.random_runs,
+    )  # each with 16-action walks: the three timesteps, the two frictions, the one variation
+    monkeypatch.setattr(variations, "convergence_runs", lambda: convergence(steps=16))
+    monkeypatch.setattr(variations, "sweep_runs", lambda: swept(steps=16))
+    monkeypatch.setattr(
+        variations,
+        "random_runs",
+        lambda count, seed: [dataclasses.replace(r, steps=16) for r in drawn(count, seed)],
+    )
     code = cli.main(["fidelity", "--variations", "1", "--out-dir", str(tmp_path)])
     out = capsys.readouterr().out
     assert code == 0 and "kinematic stroke" in out and "random variations: 1/1" in out

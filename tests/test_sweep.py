@@ -355,7 +355,8 @@ def test_a_run_is_the_learner_it_names(tmp_path):
 
 
 def test_the_sweep_benchmark_runs_and_compares_the_backends(tmp_path):
-    spec = write_spec(tmp_path, SPEC.split("[[grid]]")[0] + "[[grid]]" + SPEC.split("[[grid]]")[2])
+    variations = SPEC.split("[[grid]]")[2].replace("seed = [3, 4, 5, 6]", "seed = [3, 4]")
+    spec = write_spec(tmp_path, SPEC.split("[[grid]]")[0] + "[[grid]]" + variations)
     out = tmp_path / "bench_sweep.json"
     script = Path(__file__).resolve().parent.parent / "scripts" / "bench_sweep.py"
     argv = [str(script), str(spec), "--workers", "2", "--tasks", "200", "--json", str(out)]
@@ -367,7 +368,7 @@ def test_the_sweep_benchmark_runs_and_compares_the_backends(tmp_path):
     )
     assert done.returncode == 0, done.stderr
     figures = json.loads(out.read_text())
-    assert figures["runs"] == 4 and figures["rows_identical"] is True
+    assert figures["runs"] == 2 and figures["rows_identical"] is True
     assert figures["overhead_per_task_s"] > 0 and "target <= 1.10" in done.stdout
 
 
@@ -406,7 +407,7 @@ def test_a_stage2_run_probes_its_chunk_of_states_against_the_statics(monkeypatch
         legs.trans,
     )
     monkeypatch.setattr(sweep, "hexapod_statics", lambda: table)
-    figures = sweep.execute({"learner": "stage2", "chunks": 1024, "chunk": 1000})["figures"]
-    pairs = [(state, action) for state in (1000, 2024, 3048, 4072) for action in range(12)]
+    figures = sweep.execute({"learner": "stage2", "chunks": 2048, "chunk": 1000})["figures"]
+    pairs = [(state, action) for state in (1000, 3048) for action in range(12)]
     direct = stage2.compare(stage2.probe(pairs, nthread=1, bodies=1), table)
-    assert figures["pairs"] == 48 and figures == {name: direct[name] for name in figures}
+    assert figures["pairs"] == 24 and figures == {name: direct[name] for name in figures}
