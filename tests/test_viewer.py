@@ -387,6 +387,8 @@ def test_view_learn_learns_and_its_keys_change_it(display):
         press(display, "Return")
         going_on = int(lines.wait_for(r"pause / go on: " + ACTIONS + r".*x$").group(1))
         assert going_on == paused  # nothing learnt while paused
+        press(display, *["Home"] * 8)  # 1x, 2x, ... 64x, then as fast as the machine steps
+        assert lines.wait_for(r"faster: .*; full speed$")
         asked = time.monotonic()
         press(display, "Insert")
         skipped = lines.wait_for(r"skipped (\d+) actions in [\d.]+ s: " + ACTIONS, timeout=60)
@@ -402,23 +404,22 @@ def test_view_learn_learns_and_its_keys_change_it(display):
 
 
 @needs_x
-def test_view_learn_seeded_at_full_speed_with_a_skip_ends_with_a_named_gait(display):
-    # epsilon falls over 500 actions (--steps): one skip of 500 takes it to 0 (queued skips:
-    # test_live)
-    viewer = start_view(display, "--learn", "--seed", "0", "--steps", "500", "--seconds", "300")
+def test_view_learn_seeded_with_a_skip_ends_with_a_named_gait(display):
+    # epsilon falls over 500 actions (--steps). The skip of 500, asked for during the first action
+    # (3.2 s at a quarter speed), follows it, and Ctrl-C comes during the next: 501 actions take
+    # epsilon to 0, whatever the machine's load. (Queued skips: test_live; full speed: above.)
+    argv = ("--learn", "--seed", "0", "--steps", "500", "--speed", "0.25", "--seconds", "300")
+    viewer = start_view(display, *argv)
     lines = Lines(viewer)
     try:
-        press(display, *["Home"] * 8)  # to full speed
-        assert lines.wait_for(r"faster: .*; full speed$")
         press(display, "Insert")
-        lines.wait_for(r"skipped 500 actions", timeout=120)
+        skipped = lines.wait_for(r"skipped 500 actions in [\d.]+ s: " + ACTIONS, timeout=120)
         viewer.send_signal(signal.SIGINT)
         closing = lines.wait_for(CLOSING)
     finally:
         err = ended(viewer)
     assert viewer.returncode == 130, err
-    actions, epsilon = int(closing.group(1)), float(closing.group(2))
-    assert actions >= 500 and epsilon == 0.0
+    assert int(skipped.group(1)) == int(closing.group(1)) == 501 and float(closing.group(2)) == 0.0
     # the gait the sim's reward pays most for (README: Learning in physics), or the table's walk
     assert closing.group(5) in ("the 4-step scoot", "the 8-step walk"), closing.group(0)
     assert float(closing.group(7)) > 0.1
