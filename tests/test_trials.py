@@ -96,3 +96,22 @@ def test_gait_cache_walks_each_table_path_once():
     first = gaits.measure(policy)
     assert gaits.measure(other) is first and len(gaits) == 1
     assert first == trials.measure_gait(policy)
+
+
+def test_the_table_walk_is_walked_once_a_process_unless_the_body_is_a_users_file():
+    from mjwalker.bodies import registry
+    from mjwalker.lab.settings import SimSettings
+
+    settings = SimSettings(friction=0.9)
+    fresh = trials.measure_gait(trials.table_walk_policy(), settings, steps=16)
+    reference = trials.table_walk(settings, 16)
+    assert (reference.states, reference.dx, reference.energy) == (
+        fresh.states,
+        fresh.dx,
+        fresh.energy,
+    )
+    assert (
+        trials.table_walk(settings, 16) is reference and trials.table_walk(settings, 8).steps == 8
+    )
+    user_file = SimSettings(body=str(registry.shipped_maps()["dm_walker"]))  # it may be edited
+    assert trials.table_walk(user_file, 8) is not trials.table_walk(user_file, 8)

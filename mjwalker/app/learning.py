@@ -267,9 +267,7 @@ def learn_seeds_in_sim(
         wall_s = (time.perf_counter() - started) / len(seeds)
         settings = batch.sims[0].settings
     if reference is None:
-        reference = trials.measure_gait(
-            trials.table_walk_policy(), settings, steps=evaluation_steps
-        )
+        reference = trials.table_walk(settings, evaluation_steps)
     run = _SimRun(gamma, q_settings, settings, reference, evaluation_steps)
     return [run.measured(result, seed, wall_s) for seed, result in zip(seeds, results, strict=True)]
 
@@ -303,7 +301,7 @@ class _SimRun:
         walked = None if interrupted else trials.measure_gait(policy, self.settings, steps=steps)
         reference = self.reference
         if reference is None and not interrupted:
-            reference = trials.measure_gait(trials.table_walk_policy(), self.settings, steps=steps)
+            reference = trials.table_walk(self.settings, steps)
         return SimLearning(
             method="q" if model is None else "model",
             policy=policy,

@@ -224,7 +224,6 @@ def _figures(run: dict[str, Any], seed: int) -> dict[str, Any]:
         seed=seed,
         settings=settings,
         walk_budget=0 if run["learner"] == "probes" else 64,
-        reference=table_walk(settings, steps),
         evaluation_steps=steps,
     )
     walked = learnt.walked
@@ -250,15 +249,6 @@ def _stage2(chunk: int, chunks: int) -> dict[str, Any]:
     pairs = [(state, action) for state in states for action in range(stage2.HEXAPOD_LEGS.n_actions)]
     found = stage2.compare(stage2.probe(pairs, nthread=1, bodies=1), hexapod_statics())
     return {name: found[name] for name in STAGE2_FIGURES}
-
-
-@functools.lru_cache(maxsize=64)
-def table_walk(settings: SimSettings, steps: int):
-    """The table's walk gait walked ``steps`` actions under ``settings``, once a process: what
-    every run of those settings would walk again to set its learnt gait's speed against."""
-    from mjwalker.physics import trials
-
-    return trials.measure_gait(trials.table_walk_policy(), settings, steps=steps)
 
 
 @functools.cache

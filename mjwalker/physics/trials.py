@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from mjwalker.bodies import registry
 from mjwalker.core import validate
 from mjwalker.lab import solvers, table
 from mjwalker.lab.settings import EVALUATION_STEPS, GAMMA, WALK_START, SimSettings
@@ -224,6 +226,21 @@ def measure_gait(
     """Walk ``policy`` ``steps`` actions from WALK_START in a fresh sim (seeded with ``seed``, so
     that gaits are compared under the same reading noise)."""
     return walk(WalkerSim(settings=settings, seed=seed), policy, steps, WALK_START)
+
+
+def table_walk(settings: SimSettings | None = None, steps: int = EVALUATION_STEPS) -> WalkReport:
+    """:func:`measure_gait` of the table's walk gait: the reference that learnt gaits are set
+    against. A fresh sim walks it bit for bit the same each time, so it is walked once a process
+    for each settings and length, unless the body is a pose map file of the user's (which may
+    change). Shared: treat it as read-only."""
+    if settings is not None and str(settings.body) not in registry.names():
+        return measure_gait(table_walk_policy(), settings, steps=steps)
+    return _table_walk(settings, steps)
+
+
+@functools.lru_cache(maxsize=64)
+def _table_walk(settings: SimSettings | None, steps: int) -> WalkReport:
+    return measure_gait(table_walk_policy(), settings, steps=steps)
 
 
 class GaitCache:
