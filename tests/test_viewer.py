@@ -406,9 +406,9 @@ def test_view_learn_learns_and_its_keys_change_it(display):
 @needs_x
 def test_view_learn_seeded_with_a_skip_ends_with_a_named_gait(display):
     # epsilon falls over 500 actions (--steps). The skip of 500, asked for during the first action
-    # (3.2 s at a quarter speed), follows it, and Ctrl-C comes during the next: 501 actions take
-    # epsilon to 0, whatever the machine's load. (Queued skips: test_live; full speed: above.)
-    argv = ("--learn", "--seed", "0", "--steps", "500", "--speed", "0.25", "--seconds", "300")
+    # (1.6 s at half speed), follows it, and Ctrl-C comes during the next: 501 actions take epsilon
+    # to 0, whatever the machine's load. (Queued skips: test_live; full speed: above.)
+    argv = ("--learn", "--seed", "0", "--steps", "500", "--speed", "0.5", "--seconds", "300")
     viewer = start_view(display, *argv)
     lines = Lines(viewer)
     try:
