@@ -54,7 +54,7 @@ def test_learn_saves_a_policy_that_reads_back(capsys, tmp_path):
         (["learn", "--eta", "0"], "eta must be in (0, 1]"),
         (["learn", "--epsilon", "1.5"], "epsilon must be in [0, 1]"),
         (["learn", "--steps", "0"], "steps must be in 1..100000000"),
-        (["learn", "--seed", "-3"], "seed must be in >= 0"),
+        (["learn", "--seed", "-3"], "seed must be >= 0, got -3"),
         (["learn", "--env", "sim", "--steps", "-5"], "steps must be in 1..100000000"),
         (["learn", "--q0", "inf"], "q0 must be in"),
         (["learn", "--method", "model"], "--method model learns from the sim: add --env sim"),
@@ -217,7 +217,7 @@ def test_help_loads_no_physics():
     code = (
         "import sys\n"
         "from mjwalker.app import cli\n"
-        "for argv in (['--help'], *([name, '--help'] for name in cli.COMMANDS)):\n"
+        "for argv in (['--help'], ['--version'], *([name, '--help'] for name in cli.COMMANDS)):\n"
         "    try:\n"
         "        cli.main(argv)\n"
         "    except SystemExit:\n"
@@ -226,6 +226,20 @@ def test_help_loads_no_physics():
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.splitlines()[-1] == "False False"
+
+
+def test_version_names_mjwalker_and_the_mujoco_it_steps(capsys):
+    import mujoco
+
+    import mjwalker
+
+    with pytest.raises(SystemExit) as ended:
+        cli.main(["--version"])
+    assert ended.value.code == 0
+    assert (
+        capsys.readouterr().out
+        == f"mjwalker {mjwalker.__version__} (MuJoCo {mujoco.__version__})\n"
+    )
 
 
 def test_learn_with_bodies_gives_one_table_whatever_the_threads(capsys):

@@ -47,3 +47,10 @@ def test_the_constraints_satisfy_pyprojects_bounds():
         assert name in pinned, f"{name} is not in constraints.txt: refresh it"
         version = pinned_version(pinned[name])
         assert requirement.specifier.contains(version), (requirement, version)
+
+
+def test_the_license_file_is_the_mit_license_pyproject_names():
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    text = (ROOT / "LICENSE").read_text()
+    assert project["license"] == "MIT" and text.startswith("MIT License\n")
+    assert "Permission is hereby granted, free of charge" in text and 'PROVIDED "AS IS"' in text

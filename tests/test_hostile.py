@@ -153,7 +153,7 @@ CLI_CASES = [
     ("learn --epsilon-final 2", "epsilon must be in [0, 1]"),
     ("learn --q0 inf", "q0 must be in"),
     ("learn --q0 1e7", "q0 must be in"),
-    ("learn --seed -1", "seed must be in >= 0"),
+    ("learn --seed -1", "seed must be >= 0, got -1"),
     ("learn --seed 1.5", "not an integer"),
     ("learn --gamma 1", "gamma must be in (0, 1)"),
     ("learn --start 16", "state must be in 0..15"),

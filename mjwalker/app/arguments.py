@@ -455,11 +455,22 @@ def _demo(commands: Commands) -> None:
 COMMANDS = (_solve, _learn, _check, _walk, _video, _view, _fidelity, _demo, sweeping.add_parser)
 
 
+def version_line() -> str:
+    """mjwalker's version and the MuJoCo it steps (read from the installed packages, with nothing
+    imported)."""
+    from importlib import metadata
+
+    import mjwalker
+
+    return f"mjwalker {mjwalker.__version__} (MuJoCo {metadata.version('mujoco')})"
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The parser of every command; it imports no physics, so --help answers at once."""
     parser = _Parser(
         prog="mjwalker", description="Teach a two-legged robot to walk with tabular RL."
     )
+    parser.add_argument("--version", action="version", version=version_line())
     commands = parser.add_subparsers(
         dest="command", required=True, metavar="COMMAND", parser_class=_Parser
     )

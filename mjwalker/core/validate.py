@@ -50,8 +50,8 @@ def integer(value: object, name: str, low: int, high: int | None = None) -> int:
         )
     number = int(value)
     if number < low or (high is not None and number > high):
-        bounds = f"{low}..{high}" if high is not None else f">= {low}"
-        raise InvalidArgumentError(f"{name} must be in {bounds}, got {number}")
+        bounds = f"in {low}..{high}" if high is not None else f">= {low}"
+        raise InvalidArgumentError(f"{name} must be {bounds}, got {number}")
     return number
 
 
