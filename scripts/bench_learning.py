@@ -112,7 +112,7 @@ def main() -> None:
     seeds, steps = (1, 100) if args.quick else (args.seeds, SIM_Q_SETTINGS.steps)
     gammas = (0.9,) if args.quick else (0.9, 0.99)
 
-    walked = trials.measure_gait(trials.table_walk_policy(), steps=16 if args.quick else 80)
+    walked = trials.table_walk(steps=16 if args.quick else 80)
     reference = walked.speed
     report: dict = {"table_walk_speed": reference, "q_learning": {}, "model": {}}
     print(f"table 'walk' gait walked in the sim: {reference:.3f} m/s")

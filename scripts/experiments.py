@@ -390,7 +390,7 @@ def reward_weights(
     """How simple can the reward be, asked in physics: specs/energy.toml's rows (the energy
     weight swept for model identification and Q-learning) and specs/flight.toml's (the flight
     weight, with the plain sweep slide, whose hops it can see)."""
-    reference = trials.measure_gait(trials.table_walk_policy(), steps=walk_steps)
+    reference = trials.table_walk(steps=walk_steps)
     tagged = [{**row, "sound": is_sound(row)} for row in energy + flight]
     with files.open_output(out / "reward_weights.csv") as handle:
         handle.write(sweeping.to_csv(tagged))
@@ -487,7 +487,7 @@ def main() -> None:
         quick = QUICK[name] if args.quick else None
         return swept(name, out, quick, args.dask, args.threads)
 
-    reference = trials.measure_gait(trials.table_walk_policy(), steps=walk_steps).speed
+    reference = trials.table_walk(steps=walk_steps).speed
     summary = ["# mjwalker experiments", ""]
     summary += learning_curves(
         out,

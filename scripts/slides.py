@@ -24,7 +24,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--energy-cost-weight", type=float, default=0.01)
     args = parser.parse_args()
-    reference = trials.measure_gait(trials.table_walk_policy())
+    reference = trials.table_walk()
     print(
         f"the table's walk: {reference.speed:.4f} m/s, cost of transport "
         f"{reference.cost_of_transport:.2f}\n"

@@ -266,8 +266,6 @@ def learn_seeds_in_sim(
         )
         wall_s = (time.perf_counter() - started) / len(seeds)
         settings = batch.sims[0].settings
-    if reference is None:
-        reference = trials.table_walk(settings, evaluation_steps)
     run = _SimRun(gamma, q_settings, settings, reference, evaluation_steps)
     return [run.measured(result, seed, wall_s) for seed, result in zip(seeds, results, strict=True)]
 
