@@ -37,6 +37,21 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
+class _Given(argparse.Action):
+    """Stores the option's value, and its name in ``args.given``: the options the command line
+    gave, whatever their values (see :func:`given`)."""
+
+    def __call__(self, parser: Any, namespace: Any, values: Any, option: Any = None) -> None:
+        setattr(namespace, self.dest, values)
+        namespace.given = [*getattr(namespace, "given", []), self.option_strings[0]]
+
+
+def given(args: argparse.Namespace, options: list[str]) -> list[str]:
+    """Those of ``options`` that the command line gave, in their order there."""
+    shown = getattr(args, "given", [])
+    return [option for option in dict.fromkeys(shown) if option in options]
+
+
 def _checked(check: Callable[[Any], Any], value: Any) -> Any:
     """``check(value)``, its error an argparse one (a one-line usage error, exit code 2)."""
     try:
@@ -100,6 +115,7 @@ def _add_settings(
         parser.add_argument(
             _option(item.name),
             type=_parse(item),
+            action=_Given,
             default=default,
             help=what if "(default" in what else f"{what} (default: {_shown(default)})",
         )
@@ -184,18 +200,28 @@ def refuse_learn_only(args: argparse.Namespace) -> None:
         raise validate.InvalidArgumentError(f"{', '.join(given)}: only with --learn")
 
 
+SIM_ONLY = [*(_option(item.name) for item in fields(SimSettings)), "--bodies", "--threads"]
+
+
 def check_learn(args: argparse.Namespace) -> None:
     """Refuse ``learn`` options that do not go together."""
     if args.env == "table" and args.method == "model":
         raise validate.InvalidArgumentError("--method model learns from the sim: add --env sim")
+    sim_only = given(args, SIM_ONLY)
+    if args.env == "table" and sim_only:  # once ignored without a word
+        are = "is a sim option" if len(sim_only) == 1 else "are sim options"
+        raise validate.InvalidArgumentError(
+            f"{', '.join(sim_only)} {are}, unused on the table: add --env sim, or drop "
+            f"{'it' if len(sim_only) == 1 else 'them'}"
+        )
     if args.env == "sim" and args.reward is not None:  # once ignored without a word
         raise validate.InvalidArgumentError(
             "--reward is the table's: in the sim the reward is metres walked minus "
             "--fall-penalty (drop --reward, or learn with --env table)"
         )
-    if args.bodies > 1 and (args.env, args.method) != ("sim", "q"):
+    if args.bodies > 1 and args.method != "q":
         raise validate.InvalidArgumentError(
-            "--bodies is for Q-learning in the sim: add --env sim (and --method q)"
+            "--bodies is for Q-learning in the sim: drop --method model, or --bodies"
         )
 
 
@@ -292,6 +318,7 @@ def _add_threads(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--threads",
         type=_number(int, lambda n: validate.integer(n, "threads", 1, 256)),
+        action=_Given,
         default=None,
         help="threads stepping the bodies (default: the machine's cores); results do not "
         "depend on it",
@@ -342,6 +369,7 @@ def _learn(commands: Commands) -> None:
     learn.add_argument(
         "--bodies",
         type=_number(int, lambda n: validate.integer(n, "bodies", 1, MAX_LEARNING_BODIES)),
+        action=_Given,
         default=1,
         help="sim bodies exploring into the one Q table, --steps transitions in all, each "
         "round's in body order (--env sim, Q-learning) (default: 1)",
