@@ -119,6 +119,33 @@ def test_bad_input_is_one_line_and_exit_code_2(capsys, argv, message):
     assert err.count("\n") == 1 and message in err and "Traceback" not in err
 
 
+@pytest.mark.parametrize(
+    ("argv", "line"),
+    [
+        (
+            ["learn", "--stpes", "5"],
+            "mjwalker learn: error: unknown option --stpes; did you mean --steps? "
+            "(see mjwalker learn --help)",
+        ),
+        (["learn", "--stpes=5"], "unknown option --stpes; did you mean --steps?"),
+        (["learn", "--zzzzzz"], "mjwalker learn: error: unknown option --zzzzzz (see"),
+        (["lern"], "mjwalker: error: unknown command 'lern'; did you mean learn? (see mjwalker"),
+        (["learn", "--reward", "wlak"], "unknown reward preset 'wlak': use one of minimal, walk"),
+        (["learn", "--reward", "wlak"], "16 rows of 4 numbers; did you mean walk?"),
+        (["learn", "--env", "tabel"], "invalid choice: 'tabel'; did you mean table?"),
+        (["walk", "--body", "hexapd"], "pose map file (.toml); did you mean hexapod?"),
+        (["walk", "--slide", "swep"], "not 'swep'; did you mean sweep?"),
+    ],
+)
+def test_a_typo_gets_the_nearest_name_suggested(capsys, argv, line):
+    try:
+        code = cli.main(argv)
+    except SystemExit as stop:
+        code = stop.code
+    _, err = capsys.readouterr()
+    assert code == 2 and err.count("\n") == 1 and line in err
+
+
 def test_module_entry_point_runs_without_traceback():
     result = subprocess.run(
         [sys.executable, "-m", "mjwalker", "solve", "--gamma", "2"],

@@ -36,6 +36,39 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # type: ignore[override]
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
+    def parse_args(self, args: Any = None, namespace: Any = None) -> argparse.Namespace:  # type: ignore[override]
+        """As argparse's, but an unknown option is named by the command it was given to, with
+        the nearest of that command's options."""
+        parsed, unknown = self.parse_known_args(args, namespace)
+        if unknown:
+            command = self._command(parsed)
+            option = unknown[0].split("=", 1)[0]
+            if not option.startswith("-"):
+                command.error(f"unrecognized arguments: {' '.join(unknown)}")
+            known = [name for action in command._actions for name in action.option_strings]
+            command.error(f"unknown option {option}{validate.did_you_mean(option, known)}")
+        return parsed
+
+    def _command(self, parsed: argparse.Namespace) -> argparse.ArgumentParser:
+        """The parser of the command ``parsed`` runs (this one if it has no commands)."""
+        for action in self._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                return action.choices[getattr(parsed, action.dest)]
+        return self
+
+    def _check_value(self, action: argparse.Action, value: Any) -> None:
+        """As argparse's, but a misspelt choice or command gets the nearest one suggested."""
+        choices = action.choices
+        if isinstance(value, str) and choices is not None and value not in choices:
+            near = validate.did_you_mean(value, choices)
+            if near and isinstance(action, argparse._SubParsersAction):
+                raise argparse.ArgumentError(None, f"unknown command {value!r}{near}")
+            if near:
+                raise argparse.ArgumentError(
+                    action, f"invalid choice: {value!r}{near} (choose from {', '.join(choices)})"
+                )
+        super()._check_value(action, value)
+
 
 class _Given(argparse.Action):
     """Stores the option's value, and its name in ``args.given``: the options the command line

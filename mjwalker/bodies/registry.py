@@ -12,6 +12,7 @@ from pathlib import Path
 import mjwalker.bodies
 from mjwalker.bodies import posemap
 from mjwalker.bodies.layout import Layout, model_dir
+from mjwalker.core import validate
 from mjwalker.core.errors import InvalidArgumentError
 
 MACHINERY = {"compose", "layout", "posemap", "registry"}  # the modules that define no body
@@ -58,4 +59,5 @@ def get(body: str | Path | Layout) -> Layout:
         return posemap.load(Path(text))
     raise InvalidArgumentError(
         f"unknown body {text!r}: use one of {', '.join(names())}, or a pose map file (.toml)"
+        f"{validate.did_you_mean(text, names())}"
     )

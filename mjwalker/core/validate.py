@@ -6,10 +6,11 @@ Each check returns the value in its canonical type (``int``, ``float``, ``numpy`
 
 from __future__ import annotations
 
+import difflib
 import math
 import numbers
 import os
-from collections.abc import Collection, Sequence
+from collections.abc import Collection, Iterable, Sequence
 
 import numpy as np
 
@@ -38,6 +39,13 @@ MAX_VALUE_SCALE = 1e306
 def _describe(value: object) -> str:
     text = repr(value)
     return text if len(text) <= 40 else text[:37] + "..."
+
+
+def did_you_mean(word: str, known: Iterable[str]) -> str:
+    """``"; did you mean NAME?"`` for the one of ``known`` nearest ``word`` (as
+    :func:`difflib.get_close_matches` finds it), or ``""`` if none is near."""
+    near = difflib.get_close_matches(word, list(known), n=1)
+    return f"; did you mean {near[0]}?" if near else ""
 
 
 def integer(value: object, name: str, low: int, high: int | None = None) -> int:
@@ -85,8 +93,9 @@ def real(
 def choice(value: object, name: str, options: Collection[str]) -> str:
     """``value`` if it is one of ``options``."""
     if not isinstance(value, str) or value not in options:
+        near = did_you_mean(value, options) if isinstance(value, str) else ""
         raise InvalidArgumentError(
-            f"{name} must be one of {', '.join(options)}, not {_describe(value)}"
+            f"{name} must be one of {', '.join(options)}, not {_describe(value)}{near}"
         )
     return value
 

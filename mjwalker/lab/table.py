@@ -188,7 +188,7 @@ def rewards(spec: str | Path | object = DEFAULT_REWARD) -> np.ndarray:
     if isinstance(spec, str):
         raise InvalidArgumentError(
             f"unknown reward preset {spec!r}: use one of {', '.join(sorted(REWARDS))} "
-            "or a .json/.csv file of 16 rows of 4 numbers"
+            f"or a .json/.csv file of 16 rows of 4 numbers{validate.did_you_mean(spec, REWARDS)}"
         )
     return validate.matrix(spec, "reward matrix", (N_STATES, N_ACTIONS))
 
