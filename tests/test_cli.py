@@ -146,6 +146,30 @@ def test_a_typo_gets_the_nearest_name_suggested(capsys, argv, line):
     assert code == 2 and err.count("\n") == 1 and line in err
 
 
+def test_a_walk_that_goes_nowhere_has_no_cost_of_transport(capsys, tmp_path):
+    # action 3 everywhere swings a leg to and fro: 0.4 mm in two cycles, once "cost of
+    # transport 1403.26 (26.7 J)"
+    path = tmp_path / "still.json"
+    path.write_text(json.dumps({"policy": [3] * 16}))
+    code, out, _ = run(capsys, "walk", "--policy", str(path), "--cycles", "2")
+    assert code == 0 and "\nno forward motion (26.7 J), 0.0% of the time in the air" in out
+    assert "cost of transport" not in out
+
+
+def test_a_policy_and_a_reward_file_are_named_where_swapped(capsys, tmp_path):
+    policy, reward, csv = tmp_path / "p.json", tmp_path / "r.json", tmp_path / "r.csv"
+    assert run(capsys, "learn", "--steps", "10", "--seed", "0", "--out", str(policy))[0] == 0
+    reward.write_text(json.dumps(table.rewards("walk").tolist()))
+    csv.write_text("\n".join(",".join(map(str, row)) for row in table.rewards("walk")))
+    for argv, line in [
+        (["solve", "--reward", policy], f"{policy} is a policy file (it has a policy), not a "),
+        (["walk", "--policy", reward], f"{reward} is a reward matrix (16 rows of 4 numbers), "),
+        (["walk", "--policy", csv], "and a .csv is read as a reward matrix: pass it as --reward"),
+    ]:
+        code, _, err = run(capsys, *map(str, argv))
+        assert code == 2 and err.count("\n") == 1 and line in err
+
+
 def test_module_entry_point_runs_without_traceback():
     result = subprocess.run(
         [sys.executable, "-m", "mjwalker", "solve", "--gamma", "2"],

@@ -20,8 +20,22 @@ def test_reward_json_and_csv_round_trip(tmp_path):
 
 
 @pytest.mark.parametrize(
+    ("header", "separator"),
+    [("", ";"), ("", "\t"), ("", "  "), ("a0,a1,a2,a3\n", ","), ("s;a\n", ";")],
+)
+def test_reward_csv_with_a_header_or_other_separators_reads(tmp_path, header, separator):
+    # once "line 1 of reward file is not all numbers: 1;0;0;-1" (issue 27)
+    matrix = np.arange(64, dtype=float).reshape(16, 4) / 10 - 3
+    path = tmp_path / "r.csv"
+    path.write_text(header + "\n".join(separator.join(map(str, row)) for row in matrix))
+    np.testing.assert_array_equal(table.rewards(str(path)), matrix)
+
+
+@pytest.mark.parametrize(
     ("name", "content", "message"),
     [
+        ("comma-decimals.csv", "0,5;1;0;0\n" * 16, "separates with both ',' and ';': use one"),
+        ("header-only.csv", "a;b;c;d\n", "line 1 .* not all numbers"),
         ("missing.json", None, "not found"),
         ("empty.json", "", "empty"),
         ("bad.json", "[[1, 2,", "malformed JSON"),

@@ -7,6 +7,7 @@ import pytest
 from mjwalker.clients import live
 from mjwalker.core import validate
 from mjwalker.core.errors import InvalidArgumentError
+from mjwalker.core.text import a_or_an
 from mjwalker.lab import solvers, table
 from mjwalker.lab.settings import SIM_Q_SETTINGS
 from mjwalker.physics import trials
@@ -84,6 +85,13 @@ def test_gaits_are_named_whichever_leg_goes_first():
     left = solvers.Gait([], [0, 12], [3, 3], float("nan"))
     assert live.gait_name(right) == live.gait_name(left) == "the 2-step shuffle"
     assert live.gait_name(solvers.Gait([], [9, 8], [3, 3], 0.0)) == "a 2-step gait"
+
+
+@pytest.mark.parametrize(("length", "name"), [(8, "an 8-step gait"), (11, "an 11-step gait")])
+def test_an_unknown_gait_takes_the_right_article(length, name):
+    # once "a 8-step gait"; no gait of the lab's 16 states runs to 18, so text.a_or_an says it
+    assert live.gait_name(solvers.Gait([], list(range(length)), [3] * length, 0.0)) == name
+    assert a_or_an("18-step gait") == "an 18-step gait" and a_or_an("0.8 ms") == "a 0.8 ms"
 
 
 def code(name):

@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from mjwalker.core import figures
+from mjwalker.lab.gaits import transport_text
 from mjwalker.physics.fidelity import FLIGHT_LIMIT, PAIRS, PEAK_LIMIT, Fidelity
 from mjwalker.physics.variations import agrees
 
@@ -93,8 +94,8 @@ def _move_lines(report: Fidelity) -> list[str]:
 def _gait_lines(report: Fidelity) -> list[str]:
     """Each known gait walked: its speed, cost, flight, peaks, falls and soundness."""
     return [
-        f"gait {gait.gait}: {gait.speed:.4f} m/s, cost of transport "
-        f"{gait.cost_of_transport:.2f}, {gait.flight:.1%} in the air, peak "
+        f"gait {gait.gait}: {gait.speed:.4f} m/s, "
+        f"{transport_text(gait.cost_of_transport)}, {gait.flight:.1%} in the air, peak "
         f"{gait.peak_accel:.1f} m/s^2, {gait.falls} falls: "
         f"{'sound' if gait.sound else 'NOT SOUND'}"
         for gait in report.gaits

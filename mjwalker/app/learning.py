@@ -189,8 +189,9 @@ def gait_line(gait: solvers.Gait, walked: trials.WalkReport) -> str:
     gait)"."""
     which = "the table's gait" if gaits.is_table_gait(gait) else "not the table's gait"
     return (
-        f"{gaits.story(gait)}: {walked.speed:.3f} m/s, cost of transport "
-        f"{walked.cost_of_transport:.2f}, {walked.flight_fraction:.1%} in the air, peak "
+        f"{gaits.story(gait)}: {walked.speed:.3f} m/s, "
+        f"{gaits.transport_text(walked.cost_of_transport)}, "
+        f"{walked.flight_fraction:.1%} in the air, peak "
         f"{walked.peak:.1f} m/s^2, {walked.falls} falls ({which})"
     )
 

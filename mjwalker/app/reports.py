@@ -11,7 +11,7 @@ import numpy as np
 
 from mjwalker.bodies import registry
 from mjwalker.clients import plots
-from mjwalker.lab import cartoon, solvers, table
+from mjwalker.lab import cartoon, gaits, solvers, table
 from mjwalker.lab.settings import EVALUATION_STEPS, WALK_START, QSettings
 
 CURVE_WINDOW = 100  # steps the learning curves average over
@@ -53,8 +53,9 @@ def walk_report(walked: Any) -> str:
     return (
         f"{walked.agree}/{walked.steps} agree, {walked.falls} falls, "
         f"{walked.distance:.2f} m at {walked.speed:.3f} m/s "
-        f"({walked.distance_per_push:.3f} m per forward push); cost of transport "
-        f"{walked.cost_of_transport:.2f}, {walked.flight_fraction:.1%} in the air, peak torso "
+        f"({walked.distance_per_push:.3f} m per forward push); "
+        f"{gaits.transport_text(walked.cost_of_transport)}, "
+        f"{walked.flight_fraction:.1%} in the air, peak torso "
         f"acceleration {walked.peak:.1f} m/s^2"
     )
 
@@ -79,7 +80,7 @@ def walk_lines(source: str, start: int, walker: Any, walked: Any) -> str:
         f"{walked.falls} falls\n"
         f"{walked.distance:.2f} m in {walked.sim_time:.2f} s of sim time: "
         f"{walked.speed:.3f} m/s, {walked.distance_per_push:.3f} m per forward push\n"
-        f"cost of transport {walked.cost_of_transport:.2f} ({sum(walked.energy):.1f} J), "
+        f"{gaits.transport_text(walked.cost_of_transport)} ({sum(walked.energy):.1f} J), "
         f"{walked.flight_fraction:.1%} of the time in the air, peak torso acceleration "
         f"{walked.peak:.1f} m/s^2" + free_body_line(walker, walked)
     )
@@ -146,8 +147,9 @@ def sim_learning_report(args: argparse.Namespace, learnt: Any, payload: dict) ->
         "",
         f"learnt: {learning.gait_line(learnt.gait, learnt.walked)}",
         f"walked continuously for {EVALUATION_STEPS} actions from state {WALK_START}; the "
-        f"table's walk gait: {reference.speed:.3f} m/s, cost of transport "
-        f"{reference.cost_of_transport:.2f} (speed ratio {learnt.speed_ratio:.2f})",
+        f"table's walk gait: {reference.speed:.3f} m/s, "
+        f"{gaits.transport_text(reference.cost_of_transport)} "
+        f"(speed ratio {learnt.speed_ratio:.2f})",
     ]
     if learnt.model is not None:
         lines.extend(_model_differences(payload["differences"]))

@@ -255,32 +255,63 @@ def _read_json(path: Path, what: str) -> Any:
         raise InvalidFileError(f"{path}: {what} file nests too deeply") from None
 
 
+def _csv_rows(path: Path, what: str) -> list[tuple[int, list[str]]]:
+    """The numbered rows of cells of a CSV file, blank and ``#`` lines left out, its cells
+    separated by ``,``, ``;`` or whitespace (one of them, whichever the file uses)."""
+    lines = [
+        (number, line)
+        for number, line in enumerate(_read_text(path, what).splitlines(), start=1)
+        if line.strip() and not line.strip().startswith("#")
+    ]
+    used = [mark for mark in (",", ";") if any(mark in line for _, line in lines)]
+    if len(used) == 2:
+        raise InvalidFileError(
+            f"{path}: {what} file separates with both ',' and ';': use one of them between the "
+            "numbers, and '.' in them"
+        )
+    if not used:
+        return [(number, line.split()) for number, line in lines]
+    rows = [(number, next(csv.reader([line], delimiter=used[0]))) for number, line in lines]
+    cells = [(number, [cell.strip() for cell in row]) for number, row in rows]
+    return [(number, row) for number, row in cells if any(row)]
+
+
+def _is_number(cell: str) -> bool:
+    try:
+        float(cell)
+    except ValueError:
+        return False
+    return True
+
+
 def _read_csv(path: Path, what: str) -> list[list[float]]:
-    rows = []
-    for number, row in enumerate(csv.reader(_read_text(path, what).splitlines()), start=1):
-        cells = [cell.strip() for cell in row]
-        if not any(cells) or cells[0].startswith("#"):
-            continue
-        try:
-            values = [float(cell) for cell in cells]
-        except ValueError:
-            shown = _shorten(",".join(cells))
+    rows = _csv_rows(path, what)
+    if len(rows) > 1 and not any(_is_number(cell) for cell in rows[0][1]):
+        rows = rows[1:]  # a header row: names, not numbers
+    return [_csv_numbers(path, what, number, cells) for number, cells in rows]
+
+
+def _csv_numbers(path: Path, what: str, number: int, cells: list[str]) -> list[float]:
+    """The numbers of line ``number`` of a CSV file, or an error naming the line."""
+    try:
+        values = [float(cell) for cell in cells]
+    except ValueError:
+        shown = _shorten(",".join(cells))
+        raise InvalidFileError(
+            f"{path}: line {number} of {what} file is not all numbers: {shown}"
+        ) from None
+    for cell, value in zip(cells, values, strict=True):
+        if not math.isfinite(value):
+            problem = (
+                "is beyond float range"
+                if cell.lower().lstrip("+-") not in ("inf", "infinity", "nan")
+                else "is not a finite number"
+            )
             raise InvalidFileError(
-                f"{path}: line {number} of {what} file is not all numbers: {shown}"
-            ) from None
-        for cell, value in zip(cells, values, strict=True):
-            if not math.isfinite(value):
-                problem = (
-                    "is beyond float range"
-                    if cell.lower().lstrip("+-") not in ("inf", "infinity", "nan")
-                    else "is not a finite number"
-                )
-                raise InvalidFileError(
-                    f"{path}: line {number} of {what} file: {_shorten(cell)} {problem}; "
-                    "use finite numbers"
-                )
-        rows.append(values)
-    return rows
+                f"{path}: line {number} of {what} file: {_shorten(cell)} {problem}; "
+                "use finite numbers"
+            )
+    return values
 
 
 def read_reward_file(path: str | Path) -> np.ndarray:
@@ -290,6 +321,11 @@ def read_reward_file(path: str | Path) -> np.ndarray:
         values: Any = _read_csv(path, "reward")
     elif path.suffix.lower() == ".json":
         values = _read_json(path, "reward")
+        if isinstance(values, dict) and "policy" in values:
+            raise InvalidFileError(
+                f"{path} is a policy file (it has a policy), not a reward matrix: pass it as "
+                "--policy to walk, video or view"
+            )
         if isinstance(values, dict):
             values = values.get("rew", values.get("reward"))
     else:
@@ -308,10 +344,31 @@ def write_policy(path: str | Path, policy: Any, q: Any = None, **extra: Any) -> 
     write_json(path, payload)
 
 
+def _is_reward(values: Any) -> bool:
+    """Whether JSON read as a policy is a reward matrix: 16 rows of 4 numbers, bare or under
+    "rew" or "reward"."""
+    if isinstance(values, dict) and "policy" not in values:
+        values = values.get("rew", values.get("reward"))
+    try:
+        validate.matrix(values, "reward matrix", (16, 4))
+    except InvalidArgumentError:
+        return False
+    return True
+
+
 def read_policy(path: str | Path) -> np.ndarray:
     """The ``policy`` list of a JSON file written by ``mjwalker learn --out`` (or a bare list)."""
     path = Path(path)
+    if path.suffix.lower() == ".csv":
+        raise InvalidFileError(
+            f"{path}: policy files are JSON (from learn --out), and a .csv is read as a reward "
+            "matrix: pass it as --reward"
+        )
     values = _read_json(path, "policy")
+    if _is_reward(values):
+        raise InvalidFileError(
+            f"{path} is a reward matrix (16 rows of 4 numbers), not a policy: pass it as --reward"
+        )
     if isinstance(values, dict):
         if "policy" not in values:
             raise InvalidFileError(f'{path}: policy file has no "policy" key')

@@ -9,10 +9,12 @@ physics while a slide threw the body (the plain "sweep" slide, README: the slide
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from mjwalker.core import text
 from mjwalker.lab import solvers, table
 from mjwalker.lab.settings import GAMMA, WALK_START
 
@@ -57,7 +59,9 @@ TABLE_GAIT = _pairs(_WALK.cycle, _WALK.actions)
 
 def gait_name(gait: solvers.Gait) -> str:
     """ "the 8-step walk", "the 4-step scoot", ... or "a 3-step gait" (either leg first)."""
-    return KNOWN_GAITS.get(_pairs(gait.cycle, gait.actions), f"a {len(gait.cycle)}-step gait")
+    return KNOWN_GAITS.get(
+        _pairs(gait.cycle, gait.actions), text.a_or_an(f"{len(gait.cycle)}-step gait")
+    )
 
 
 def describe_gait(gait: solvers.Gait) -> str:
@@ -125,3 +129,11 @@ KNOWN_POLICIES = [
     NamedGait(story(_solved("minimal", 0)), _policy("minimal"), 0),
     NamedGait(story(solvers.gait_cycle(_shuffle_policy(), table.TRANS, 0)), _shuffle_policy(), 0),
 ]
+
+
+def transport_text(cost_of_transport: float) -> str:
+    """How reports write a gait's cost of transport: "cost of transport 0.83", or "no forward
+    motion" for one that went nowhere (an infinite cost: :mod:`mjwalker.physics.trials`)."""
+    if math.isinf(cost_of_transport):
+        return "no forward motion"
+    return f"cost of transport {cost_of_transport:.2f}"

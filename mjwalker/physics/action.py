@@ -18,6 +18,7 @@ import numpy as np
 from mujoco import rollout
 
 from mjwalker.bodies.layout import Layout
+from mjwalker.core import text
 from mjwalker.core.errors import InvalidArgumentError
 from mjwalker.lab import poses, table
 from mjwalker.lab.settings import SimSettings
@@ -86,8 +87,9 @@ def action_steps(action_time: float, timestep: float) -> ActionSteps:
     if steps.chunks < 2 or steps.hold < 1:  # two target updates and a step to hold them
         shortest = next(n for n in range(1, 10_000) if plan(n).chunks >= 2 and plan(n).hold >= 1)
         raise InvalidArgumentError(
-            f"action_time {action_time:g} s is too short to ease a leg at a {timestep * 1e3:g} ms "
-            f"physics step: use at least {shortest * timestep:g} s"
+            f"action_time {action_time:g} s is too short to ease a leg at "
+            f"{text.a_or_an(f'{timestep * 1e3:g} ms')} physics step: use at least "
+            f"{shortest * timestep:g} s"
         )
     return steps
 

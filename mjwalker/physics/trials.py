@@ -15,6 +15,9 @@ from mjwalker.lab.settings import EVALUATION_STEPS, GAMMA, WALK_START, SimSettin
 from mjwalker.physics.action import Transition
 from mjwalker.physics.sim import WalkerSim
 
+# m: a walk that gets less far forward than this went nowhere, and has no cost of transport
+NO_FORWARD_MOTION = 1e-3
+
 
 @dataclass(frozen=True)
 class CheckRow:
@@ -130,9 +133,11 @@ class WalkReport:
     @property
     def cost_of_transport(self) -> float:
         """Positive actuator work per weight and distance, E / (m g d): dimensionless; inf when
-        the body did not move forward."""
-        work = sum(self.energy)
-        return work / (self.weight * self.distance) if self.distance > 0 else math.inf
+        the body did not move forward (by :data:`NO_FORWARD_MOTION` or more; reports write
+        :func:`mjwalker.lab.gaits.transport_text`)."""
+        if self.distance < NO_FORWARD_MOTION:
+            return math.inf
+        return sum(self.energy) / (self.weight * self.distance)
 
     @property
     def flight_fraction(self) -> float:
