@@ -5,8 +5,10 @@ import subprocess
 import sys
 from dataclasses import asdict, replace
 
+import mujoco
 import pytest
 
+import mjwalker
 from mjwalker.app import cli
 from mjwalker.core import files
 from mjwalker.lab import table
@@ -256,6 +258,45 @@ def test_learn_in_the_sim_by_q_learning_reports_its_settings(capsys):
         0.0,
         1.0,
     )
+
+
+RECORDED = {"seed", "gamma", "eta", "epsilon", "epsilon_final", "q0", "steps", "env", "body"}
+
+
+def test_a_policy_file_records_how_to_learn_it_again(capsys, tmp_path):
+    first, again = tmp_path / "first.json", tmp_path / "again.json"
+    code, out, _ = run(capsys, "learn", "--steps", "500", "--out", str(first))
+    seed = int(out.split("seed ", 1)[1].split(")", 1)[0])  # drawn, told and used: not "None"
+    recorded = json.loads(first.read_text())
+    assert code == 0 and recorded["seed"] == seed and set(recorded) >= RECORDED | {"settings"}
+    assert (recorded["steps"], recorded["gamma"], recorded["eta"], recorded["q0"]) == (
+        500,
+        0.9,
+        0.5,
+        0.0,
+    )
+    assert recorded["body"] is recorded["settings"] is None  # the table has no body
+    assert recorded["versions"] == {"mjwalker": mjwalker.__version__, "mujoco": mujoco.__version__}
+    assert run(capsys, "learn", "--steps", "500", "--seed", str(seed), "--out", str(again))[0] == 0
+    repeated = json.loads(again.read_text())
+    assert (repeated["policy"], repeated["Q"]) == (recorded["policy"], recorded["Q"])
+
+
+def test_a_policy_learnt_in_the_sim_records_the_body_and_the_settings(capsys, tmp_path):
+    path = tmp_path / "sim.json"
+    argv = ["learn", "--env", "sim", "--steps", "30", "--seed", "4", "--slope", "1"]
+    code, out, _ = run(capsys, *argv, "--out", str(path))
+    recorded = json.loads(path.read_text())
+    assert code == 0 and ", seed 4\n" in out and set(recorded) >= RECORDED
+    assert recorded["method"] == "q" and recorded["body"] == "biped"
+    assert recorded["settings"] == asdict(SimSettings(slope=1.0))
+    assert (recorded["seed"], recorded["epsilon_final"], recorded["q0"]) == (4, 0.0, 1.0)
+
+
+def test_an_old_policy_file_without_the_record_still_reads(tmp_path):
+    path = tmp_path / "old.json"
+    path.write_text(json.dumps({"format": files.POLICY_FORMAT, "policy": [1] * 16, "steps": 9}))
+    assert files.read_policy(path).tolist() == [1] * 16
 
 
 def test_interrupted_learning_saves_what_was_learnt(capsys, tmp_path, monkeypatch):

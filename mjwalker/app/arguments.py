@@ -14,6 +14,7 @@ from mjwalker.app import sweeping
 from mjwalker.bodies import registry
 from mjwalker.core import validate
 from mjwalker.core.errors import MjwalkerError
+from mjwalker.core.versions import version_line
 from mjwalker.lab import settings, table
 from mjwalker.lab.settings import (
     GAMMA,
@@ -514,16 +515,6 @@ def _demo(commands: Commands) -> None:
 
 
 COMMANDS = (_solve, _learn, _check, _walk, _video, _view, _fidelity, _demo, sweeping.add_parser)
-
-
-def version_line() -> str:
-    """mjwalker's version and the MuJoCo it steps (read from the installed packages, with nothing
-    imported)."""
-    from importlib import metadata
-
-    import mjwalker
-
-    return f"mjwalker {mjwalker.__version__} (MuJoCo {metadata.version('mujoco')})"
 
 
 def build_parser() -> argparse.ArgumentParser:

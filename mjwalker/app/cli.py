@@ -31,6 +31,7 @@ from mjwalker.lab.settings import (
     WALK_START,
     QSettings,
     VideoSettings,
+    fresh_seed,
 )
 
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE
@@ -94,36 +95,22 @@ def _progress(total: int, description: str, enabled: bool) -> Any:
     )
 
 
-def _stop_if_interrupted(args: argparse.Namespace, result: solvers.QLearningResult) -> None:
+def _stop_if_interrupted(args: argparse.Namespace, learnt: Any) -> None:
     """After Ctrl-C: save what was learnt (with --out) and stop."""
+    result = learnt.result
     if not result.interrupted:
         return
-    saved = ""
-    if args.out:
-        files.write_policy(
-            args.out, result.policy, result.Q, env=args.env, steps=result.steps, interrupted=True
-        )
-        saved = f"; saved what was learnt to {args.out}"
+    _save_policy(args, learnt, result.policy, result.Q)
+    saved = f"; saved what was learnt to {args.out}" if args.out else ""
     raise KeyboardInterrupt(f"after {result.steps} of {args.steps} steps{saved}")
 
 
-def _save_policy(
-    args: argparse.Namespace, policy: Any, q: Any, steps: int, **by: str | None
-) -> None:
-    """Write what was learnt to ``--out``, when given, with how it was learnt (``by``: the
-    method in the sim, the reward on the table)."""
+def _save_policy(args: argparse.Namespace, learnt: Any, policy: Any, q: Any) -> None:
+    """Write what was learnt to ``--out``, when given, with how it was learnt
+    (``learnt.record()``) and the table's reward it was learnt on, where the table's."""
     if args.out:
-        method, reward = by.get("method"), by.get("reward")
-        files.write_policy(
-            args.out,
-            policy,
-            q,
-            env=args.env,
-            **({"method": method} if method else {}),
-            steps=steps,
-            gamma=args.gamma,
-            **({"reward": reward} if reward else {}),
-        )
+        reward = {"reward": str(args.reward)} if args.env == "table" else {}
+        files.write_policy(args.out, policy, q, **learnt.record(), **reward)
 
 
 def _learn_table(args: argparse.Namespace, q: QSettings) -> int:
@@ -140,9 +127,9 @@ def _learn_table(args: argparse.Namespace, q: QSettings) -> int:
             stop_on_interrupt=True,
         )
     result = learnt.result
-    _stop_if_interrupted(args, result)
+    _stop_if_interrupted(args, learnt)
     payload = learnt.summary()
-    _save_policy(args, result.policy, result.Q, result.steps, reward=str(args.reward))
+    _save_policy(args, learnt, result.policy, result.Q)
     _plot(args, lambda: reports.table_learning_plot(args, q, learnt))
     _emit(args, payload, lambda: reports.table_learning_report(args, q, learnt))
     return 0
@@ -165,9 +152,9 @@ def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
             nthread=args.threads,
         )
     if learnt.method == "q":
-        _stop_if_interrupted(args, learnt.result)
+        _stop_if_interrupted(args, learnt)
     payload = learnt.summary()
-    _save_policy(args, learnt.policy, learnt.Q, learnt.steps, method=args.method)
+    _save_policy(args, learnt, learnt.policy, learnt.Q)
     _plot(args, lambda: reports.sim_learning_plot(args, learnt))
     _emit(args, payload, lambda: reports.sim_learning_report(args, learnt, payload))
     return 0
@@ -177,6 +164,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
     _check_plot(args)
     arguments.check_learn(args)
     args.reward = table.DEFAULT_REWARD if args.reward is None else args.reward
+    args.seed = fresh_seed() if args.seed is None else args.seed  # told, and recorded
     q = arguments.q_settings(args, args.env)
     args.steps = q.steps
     if args.out:

@@ -193,10 +193,12 @@ def cmd_demo(args: argparse.Namespace) -> int:
     _demo_body(policy)
     learnt = on_table.result
     policy_path = out_dir / "policy.json"
-    files.write_policy(policy_path, learnt.policy, learnt.Q, env="table", steps=learnt.steps)
+    files.write_policy(
+        policy_path, learnt.policy, learnt.Q, **on_table.record(), reward=table.DEFAULT_REWARD
+    )
     model, in_sim = _demo_learning_in_physics()
     sim_policy_path = out_dir / "sim_policy.json"
-    files.write_policy(sim_policy_path, in_sim.policy, in_sim.Q, env="sim", steps=in_sim.steps)
+    files.write_policy(sim_policy_path, in_sim.policy, in_sim.Q, **in_sim.record())
     video_path, learnt_path, lapse_path = _demo_films(out_dir, policy, model)
     strip_path, grid_path, learning_path = _demo_pictures(out_dir, policy, on_table)
     hexapod_path = _demo_hexapod(out_dir, policy)

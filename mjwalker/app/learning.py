@@ -18,6 +18,7 @@ import numpy as np
 
 from mjwalker.core import validate
 from mjwalker.core.errors import InvalidArgumentError
+from mjwalker.core.versions import versions
 from mjwalker.lab import gaits, solvers, table
 from mjwalker.lab.settings import (
     EVALUATION_STEPS,
@@ -54,6 +55,18 @@ class TableLearning:
         """How far the learnt policy's value falls short of the optimum, at most."""
         return float(np.max(self.optimal_value - self.value))
 
+    def record(self) -> dict:
+        """How the policy was learnt, as its policy file records it (:func:`policy_record`)."""
+        return policy_record(
+            "table",
+            self.result.steps,
+            self.gamma,
+            self.seed,
+            self.settings,
+            None,
+            interrupted=self.result.interrupted,
+        )
+
     def summary(self) -> dict:
         """The figures for JSON (``mjwalker learn --json``)."""
         return {
@@ -71,6 +84,36 @@ class TableLearning:
             "value_gap": self.value_gap,
             "wall_s": self.wall_s,
         }
+
+
+def policy_record(
+    env: str,
+    steps: int,
+    gamma: float,
+    seed: int | None,
+    q_settings: QSettings | None,
+    settings: SimSettings | None,
+    *,
+    interrupted: bool = False,
+    **how: object,
+) -> dict:
+    """What a policy file records of how its policy was learnt, enough to learn it again: the
+    ``env`` (and ``how``: the method, the bodies), the ``steps`` learnt, ``gamma``, the ``seed``,
+    Q-learning's settings (``q_settings``; None for model identification), the body and the
+    sim's ``settings`` (None on the table), the versions of mjwalker and MuJoCo, and
+    ``"interrupted": true`` for a run stopped early."""
+    return {
+        "env": env,
+        **how,
+        "steps": steps,
+        "gamma": gamma,
+        "seed": seed,
+        **(q_settings.options() if q_settings is not None else {}),
+        "body": None if settings is None else settings.body,
+        "settings": None if settings is None else asdict(settings),
+        "versions": versions(),
+        **({"interrupted": True} if interrupted else {}),
+    }
 
 
 def learn_on_table(
@@ -135,6 +178,20 @@ class SimLearning:
     @property
     def speed_ratio(self) -> float:
         return self.walked.speed / self.reference.speed
+
+    def record(self) -> dict:
+        """How the policy was learnt, as its policy file records it (:func:`policy_record`)."""
+        return policy_record(
+            "sim",
+            self.steps,
+            self.gamma,
+            self.seed,
+            self.q_settings,
+            self.settings,
+            method=self.method,
+            interrupted=self.interrupted,
+            **({"bodies": self.bodies} if self.bodies > 1 else {}),
+        )
 
     @property
     def gait(self) -> solvers.Gait:

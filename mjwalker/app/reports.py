@@ -140,7 +140,8 @@ def sim_learning_report(args: argparse.Namespace, learnt: Any, payload: dict) ->
     how = "model identification" if args.method == "model" else "Q-learning"
     bodies = f" of {learnt.bodies} bodies" if learnt.bodies > 1 else ""
     lines = [
-        f"{how} in the sim: {learnt.steps} sim transitions{bodies} in {learnt.wall_s:.2f} s",
+        f"{how} in the sim: {learnt.steps} sim transitions{bodies} in {learnt.wall_s:.2f} s, "
+        f"seed {args.seed}",
         policy_table(learnt.policy, leg_names=registry.get(args.body).leg_names),
         "",
         gait_report(learnt.gait),

@@ -15,6 +15,7 @@ field, builds without loading the physics.
 
 from __future__ import annotations
 
+import secrets
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any, TypeVar
@@ -34,6 +35,12 @@ DEFAULT_ACTION_TIME = 0.8  # s of sim time per action (mjwalker.physics.action: 
 # Subtracted from the reward (m of displacement) when the body falls: worth more than two pushes,
 # so that gaits which fall and drag the crouched body along do not pay.
 DEFAULT_FALL_PENALTY = 1.0
+
+
+def fresh_seed() -> int:
+    """A seed drawn from the system's entropy, for a run not given one: drawn first, then
+    used, told and recorded, so that the run can be repeated."""
+    return secrets.randbits(32)
 
 
 def setting(default: Any, check: Callable[[Any], Any], help: str, kind: type = float) -> Any:
