@@ -6,6 +6,7 @@ import sys
 from dataclasses import asdict, replace
 
 import mujoco
+import numpy as np
 import pytest
 
 import mjwalker
@@ -60,7 +61,6 @@ def test_learn_saves_a_policy_that_reads_back(capsys, tmp_path):
         (["learn", "--env", "sim", "--steps", "-5"], "steps must be in 1..100000000"),
         (["learn", "--q0", "inf"], "q0 must be in"),
         (["learn", "--method", "model"], "--method model learns from the sim: add --env sim"),
-        (["learn", "--env", "sim", "--reward", "minimal"], "--reward is the table's"),
         (["learn", "--bodies", "2"], "--bodies is a sim option, unused on the table: add --env"),
         # sim settings on the table were once ignored without a word (issue 27)
         (
@@ -291,6 +291,43 @@ def test_a_policy_learnt_in_the_sim_records_the_body_and_the_settings(capsys, tm
     assert recorded["method"] == "q" and recorded["body"] == "biped"
     assert recorded["settings"] == asdict(SimSettings(slope=1.0))
     assert (recorded["seed"], recorded["epsilon_final"], recorded["q0"]) == (4, 0.0, 1.0)
+
+
+def test_a_reward_file_rewards_learning_in_the_sim_pair_by_pair(capsys, tmp_path, monkeypatch):
+    # --reward with --env sim was refused ("--reward is the table's"); now each transition gets
+    # R[s, a] of the pair the sim observed
+    from mjwalker.physics.sim import WalkerSim
+
+    reward = np.random.default_rng(0).uniform(-1, 1, (16, 4))
+    path = tmp_path / "r.json"
+    path.write_text(json.dumps(reward.tolist()))
+    steps, go = [], WalkerSim.go
+
+    def observed(self, action):
+        state = self.state
+        next_state, got = go(self, action)
+        steps.append((state, action, got, self.last.reward_source, self.last.reward_sim))
+        return next_state, got
+
+    monkeypatch.setattr(WalkerSim, "go", observed)
+    argv = ["learn", "--env", "sim", "--steps", "40", "--seed", "2", "--reward", str(path)]
+    code, out, _ = run(capsys, *argv)
+    assert code == 0 and f", seed 2, rewarded by the table's reward {path}\n" in out
+    assert len(steps) >= 40 and {source for *_, source, _ in steps} == {"table"}
+    assert all(got == reward[state, action] for state, action, got, *_ in steps)
+    assert any(got != sim for *_, got, _, sim in steps)  # the sim's own reward, kept apart
+
+
+def test_without_a_reward_file_the_sim_rewards_as_before():
+    from mjwalker.clients.envs import WalkerSimEnv
+
+    env = WalkerSimEnv()
+    env.reset(seed=0)
+    for action in (0, 3, 1, 2):
+        _, reward, *_, info = env.step(action)
+        assert info["reward_source"] == "sim" and reward == info["reward_sim"]
+        assert reward == info["reward_forward"] + info["reward_fall"]
+    env.close()
 
 
 def test_an_old_policy_file_without_the_record_still_reads(tmp_path):

@@ -143,7 +143,7 @@ def _add_settings(
     """One option per field of a settings family (``--action-time``, ...), each checked by its
     field's check; ``defaults`` and ``helps`` replace a field's own."""
     helps = {"body": _body_help(), **(helps or {})} if family is SimSettings else helps
-    for item in fields(family):  # type: ignore[arg-type]
+    for item in settings.options_of(family):
         default = (defaults or {}).get(item.name, item.default)
         what = (helps or {}).get(item.name, item.metadata["help"])
         parser.add_argument(
@@ -185,16 +185,18 @@ def _add_q_settings(parser: argparse.ArgumentParser, steps_help: str | None = No
 F = TypeVar("F", bound=Settings)
 
 
-def settings_of(args: argparse.Namespace, family: type[F]) -> F:
-    """The settings of ``family`` the options give."""
-    return family(**{item.name: getattr(args, item.name) for item in fields(family)})
+def settings_of(args: argparse.Namespace, family: type[F], **more: Any) -> F:
+    """The settings of ``family`` the options give, and ``more`` (those without options)."""
+    given = {item.name: getattr(args, item.name) for item in settings.options_of(family)}
+    return family(**given, **more)
 
 
-def sim_settings(args: argparse.Namespace) -> SimSettings:
-    """The :class:`mjwalker.lab.settings.SimSettings` the options give. The commands act on the
-    lab's 16 states, so ``--body hexapod_legs`` (4096 states) is for the API and
+def sim_settings(args: argparse.Namespace, table_reward: Any = None) -> SimSettings:
+    """The :class:`mjwalker.lab.settings.SimSettings` the options give, rewarded with the
+    ``table_reward`` matrix where one is given (``learn --env sim --reward``). The commands act
+    on the lab's 16 states, so ``--body hexapod_legs`` (4096 states) is for the API and
     ``scripts/hexapod_stage2.py``."""
-    chosen = settings_of(args, SimSettings)
+    chosen = settings_of(args, SimSettings, table_reward=table_reward)
     table_body(chosen.body)
     return chosen
 
@@ -234,7 +236,11 @@ def refuse_learn_only(args: argparse.Namespace) -> None:
         raise validate.InvalidArgumentError(f"{', '.join(given)}: only with --learn")
 
 
-SIM_ONLY = [*(_option(item.name) for item in fields(SimSettings)), "--bodies", "--threads"]
+SIM_ONLY = [
+    *(_option(item.name) for item in settings.options_of(SimSettings)),
+    "--bodies",
+    "--threads",
+]
 
 
 def check_learn(args: argparse.Namespace) -> None:
@@ -247,11 +253,6 @@ def check_learn(args: argparse.Namespace) -> None:
         raise validate.InvalidArgumentError(
             f"{', '.join(sim_only)} {are}, unused on the table: add --env sim, or drop "
             f"{'it' if len(sim_only) == 1 else 'them'}"
-        )
-    if args.env == "sim" and args.reward is not None:  # once ignored without a word
-        raise validate.InvalidArgumentError(
-            "--reward is the table's: in the sim the reward is metres walked minus "
-            "--fall-penalty (drop --reward, or learn with --env table)"
         )
     if args.bodies > 1 and args.method != "q":
         raise validate.InvalidArgumentError(
@@ -268,15 +269,12 @@ def frames(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _add_reward(
-    parser: argparse.ArgumentParser, default: str | None = table.DEFAULT_REWARD
+    parser: argparse.ArgumentParser,
+    default: str | None = table.DEFAULT_REWARD,
+    what: str = f"reward preset ({', '.join(table.REWARDS)}) or a .json/.csv file of 16 rows of "
+    f"4 numbers (default: {table.DEFAULT_REWARD})",
 ) -> None:
-    parser.add_argument(
-        "--reward",
-        default=default,
-        metavar="PRESET|FILE",
-        help=f"reward preset ({', '.join(table.REWARDS)}) or a .json/.csv file of 16 rows of 4 "
-        f"numbers (default: {table.DEFAULT_REWARD})",
-    )
+    parser.add_argument("--reward", default=default, metavar="PRESET|FILE", help=what)
 
 
 def _add_gamma(parser: argparse.ArgumentParser, default: float | None = GAMMA) -> None:
@@ -392,7 +390,16 @@ def _learn(commands: Commands) -> None:
         help="q: Q-learning; model: identify the sim's tables and solve them "
         "(sim only) (default: q)",
     )
-    _add_reward(learn, None)  # the table's: the sim's reward is its own (cli.cmd_learn)
+    _add_reward(
+        learn,
+        None,
+        f"reward preset ({', '.join(table.REWARDS)}) or a .json/.csv file of 16 rows of 4 "
+        "numbers, R[s, a] (default: "
+        f"{table.DEFAULT_REWARD} on the table; in the sim, metres walked minus --fall-penalty). "
+        "Given with --env sim, each transition gets R[s, a] of the pair the sim observed (the "
+        "state it read before the action, the action): a fall gets R of its pair, and "
+        "--fall-penalty and the weights are not used",
+    )
     _add_gamma(learn)
     _add_q_settings(learn)
     _add_seed(learn)

@@ -109,7 +109,7 @@ def _save_policy(args: argparse.Namespace, learnt: Any, policy: Any, q: Any) -> 
     """Write what was learnt to ``--out``, when given, with how it was learnt
     (``learnt.record()``) and the table's reward it was learnt on, where the table's."""
     if args.out:
-        reward = {"reward": str(args.reward)} if args.env == "table" else {}
+        reward = {} if args.reward is None else {"reward": str(args.reward)}
         files.write_policy(args.out, policy, q, **learnt.record(), **reward)
 
 
@@ -135,6 +135,11 @@ def _learn_table(args: argparse.Namespace, q: QSettings) -> int:
     return 0
 
 
+def _table_reward(args: argparse.Namespace) -> Any:
+    """The table's reward matrix that rewards learning in the sim, where --reward gives one."""
+    return None if args.reward is None else table.rewards(args.reward)
+
+
 def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
     from mjwalker.app import learning
 
@@ -145,7 +150,7 @@ def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
             q_settings=q,
             seed=args.seed,
             start=args.start,
-            settings=arguments.sim_settings(args),
+            settings=arguments.sim_settings(args, _table_reward(args)),
             on_progress=bar.update,
             stop_on_interrupt=True,
             bodies=args.bodies,
@@ -163,7 +168,8 @@ def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
 def cmd_learn(args: argparse.Namespace) -> int:
     _check_plot(args)
     arguments.check_learn(args)
-    args.reward = table.DEFAULT_REWARD if args.reward is None else args.reward
+    if args.env == "table":  # in the sim, None is the sim's own reward
+        args.reward = table.DEFAULT_REWARD if args.reward is None else args.reward
     args.seed = fresh_seed() if args.seed is None else args.seed  # told, and recorded
     q = arguments.q_settings(args, args.env)
     args.steps = q.steps

@@ -141,7 +141,8 @@ def sim_learning_report(args: argparse.Namespace, learnt: Any, payload: dict) ->
     bodies = f" of {learnt.bodies} bodies" if learnt.bodies > 1 else ""
     lines = [
         f"{how} in the sim: {learnt.steps} sim transitions{bodies} in {learnt.wall_s:.2f} s, "
-        f"seed {args.seed}",
+        f"seed {args.seed}"
+        + ("" if args.reward is None else f", rewarded by the table's reward {args.reward}"),
         policy_table(learnt.policy, leg_names=registry.get(args.body).leg_names),
         "",
         gait_report(learnt.gait),

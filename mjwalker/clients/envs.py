@@ -173,6 +173,8 @@ def step_info(moved: Transition) -> dict[str, Any]:
         "reward_fall": moved.reward_fall,
         "reward_energy": moved.reward_energy,
         "reward_flight": moved.reward_flight,
+        "reward_sim": moved.reward_sim,
+        "reward_source": moved.reward_source,
     }
 
 
@@ -225,8 +227,11 @@ class WalkerSimEnv(gym.Env):
     its physics steps in the air), ``peak_accel`` (the torso's largest acceleration, m/s^2) and
     ``slip`` (the path each foot's contact point slid over the floor, right and left, m), and the
     reward's terms ``reward_forward``, ``reward_fall``, ``reward_energy`` and ``reward_flight``,
-    which add up to the reward. ``reset()`` returns ``x_position``, ``torso_z`` and, with
-    ``randomise``, ``variation`` (the drawn settings).
+    which add up to the sim's reward, ``reward_sim``. ``reward_source`` says which reward
+    ``step()`` returns: ``"sim"`` (``reward_sim``), or ``"table"`` with ``table_reward`` set (a
+    16x4 matrix R: R[s, a] of the observed pair, the state read before the action and the
+    action, falls included; ``reward_sim`` stays in the info). ``reset()`` returns
+    ``x_position``, ``torso_z`` and, with ``randomise``, ``variation`` (the drawn settings).
 
     ## Arguments
     ```python

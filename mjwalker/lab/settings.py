@@ -43,10 +43,22 @@ def fresh_seed() -> int:
     return secrets.randbits(32)
 
 
-def setting(default: Any, check: Callable[[Any], Any], help: str, kind: type = float) -> Any:
+def setting(default: Any, check: Callable[[Any], Any], help: str, kind: type | None = float) -> Any:
     """A settings field: its default, its ``check`` (value -> canonical value, or
-    InvalidArgumentError), a ``help`` line and the ``kind`` its command-line option parses as."""
+    InvalidArgumentError), a ``help`` line and the ``kind`` its command-line option parses as
+    (None: it has no option of its own)."""
     return field(default=default, metadata={"check": check, "help": help, "kind": kind})
+
+
+def options_of(family: type) -> list:
+    """The fields of a settings ``family`` that are command-line options (``--action-time``,
+    ...), each by its ``kind``."""
+    return [item for item in fields(family) if item.metadata["kind"] is not None]
+
+
+def _table_reward(value: Any) -> tuple[tuple[float, ...], ...]:
+    matrix = validate.matrix(value, "table_reward", (16, 4))
+    return tuple(tuple(float(r) for r in row) for row in matrix)
 
 
 def _or_none(check: Callable[[Any], Any]) -> Callable[[Any], Any]:
@@ -146,6 +158,17 @@ class SimSettings(Settings):
         "std (rad) of Gaussian noise on the joint reading before discretisation",
     )
 
+    # The reward in place of the terms above: None (the sim's own), or the table's R[s, a] (16
+    # rows of 4), each transition rewarded with R of its observed pair (the state the sim read
+    # before the action, the action); a fall gets R of its pair too, as the lab's rewards give
+    # the pairs the table calls falls their fall's reward (mjwalker.physics.action.describe).
+    table_reward: tuple[tuple[float, ...], ...] | None = setting(
+        None,
+        _or_none(_table_reward),
+        "the table's reward R[s, a] (16x4) for each transition's observed pair, in place of the "
+        "sim's (learn --env sim --reward)",
+        kind=None,
+    )
     # Which body: a name of mjwalker.bodies.registry, or a pose map file; looked up when loaded
     body: str = setting(
         "biped",

@@ -238,7 +238,7 @@ class Transition:
     fallen: bool  # the body is down after it (is_down)
     foot_contacts: tuple[bool, ...]  # right, left (each foot, Layout.feet)
     torso_contact: bool
-    reward: float
+    reward: float  # the sim's (reward_sim), or the table's R[state, action] (reward_source)
     energy: float  # J (ActionPhysics)
     flight: float  # fraction of the physics steps in the air
     peak_accel: float  # m/s^2
@@ -254,6 +254,8 @@ class Transition:
     yaw: float = 0.0  # rad
     tilt: float = 0.0  # rad, the torso's up axis from the vertical
     split: bool = False  # a tripod's legs ended in different poses: the table's state not reached
+    reward_sim: float = 0.0  # the sim's reward, the terms' total, whichever reward was given
+    reward_source: str = "sim"  # "sim", or "table": SimSettings.table_reward's R[state, action]
 
 
 def describe(
@@ -272,6 +274,7 @@ def describe(
     dx = after.x_position - before.x_position
     fell = fall_edge(before.down, after.down)
     terms = reward_terms(dx, fell, physics, settings)
+    table_reward = settings.table_reward
     return Transition(
         state=state,
         action=action,
@@ -284,7 +287,7 @@ def describe(
         fallen=after.down,
         foot_contacts=after.foot_contacts,
         torso_contact=after.torso_contact,
-        reward=terms.total,
+        reward=terms.total if table_reward is None else table_reward[state][action],
         energy=physics.energy,
         flight=physics.flight,
         peak_accel=physics.peak_accel,
@@ -299,6 +302,8 @@ def describe(
         yaw=after.yaw,
         tilt=after.tilt,
         split=after.split,
+        reward_sim=terms.total,
+        reward_source="sim" if table_reward is None else "table",
     )
 
 
