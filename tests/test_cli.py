@@ -172,6 +172,67 @@ def test_a_policy_and_a_reward_file_are_named_where_swapped(capsys, tmp_path):
         assert code == 2 and err.count("\n") == 1 and line in err
 
 
+def help_of(capsys, command):
+    with pytest.raises(SystemExit):
+        cli.main([command, "--help"])
+    return capsys.readouterr().out
+
+
+def sections(text):
+    """The help's sections by their titles ("options", "lab", "physics", ...)."""
+    found, title = {}, None
+    for line in text.splitlines():
+        if line and not line.startswith(" ") and line.endswith(":"):
+            title = line[:-1]
+            found[title] = ""
+        elif title is not None:
+            found[title] += line + "\n"
+    return found
+
+
+COMMANDS = ["solve", "learn", "check", "walk", "video", "view", "fidelity", "demo"]
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_each_commands_help_groups_its_options_and_shows_its_own_defaults(capsys, command):
+    help_text = help_of(capsys, command)
+    grouped = sections(help_text)
+    assert grouped["options"].split() == [
+        "-h,",
+        "--help",
+        "show",
+        "this",
+        "help",
+        "message",
+        "and",
+        "exit",
+    ]
+    assert set(grouped) - {"usage: mjwalker " + command} <= {
+        "options",
+        "lab",
+        "learning",
+        "body",
+        "physics",
+        "output",
+    }
+    assert "hexapod_legs" not in help_text  # the commands take the lab's 16 states only
+    if command in ("video", "view"):  # they learn in the sim only: once "10000 on the table"
+        assert " on the table, " not in help_text and "(default: 3000)" in grouped["learning"]
+    if command in ("check", "walk"):  # no exploration there: the seed draws the reading noise
+        assert "random seed: the sim's --joint-noise" in grouped["learning"]
+        assert "exploration" not in help_text
+    if command != "solve" and command != "demo" and command != "fidelity":
+        assert "--slope" in grouped["physics"] and "--body" in grouped["body"]
+
+
+def test_learns_help_says_what_a_reward_does_in_the_sim(capsys):
+    grouped = sections(help_of(capsys, "learn"))
+    assert "Given with --env sim, each transition gets R[s, a] of the pair" in " ".join(
+        grouped["lab"].split()
+    )
+    assert "(default: 10000 on the table, 3000 in the sim)" in " ".join(grouped["learning"].split())
+
+
 def test_module_entry_point_runs_without_traceback():
     result = subprocess.run(
         [sys.executable, "-m", "mjwalker", "solve", "--gamma", "2"],

@@ -37,6 +37,20 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # type: ignore[override]
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
+    def add_argument(self, *names: Any, **options: Any) -> argparse.Action:
+        """As argparse's, an option going into its group of the help (:func:`group_of`)."""
+        title = group_of(names[0]) if names and names[0].startswith("--") else None
+        if title is None:
+            return super().add_argument(*names, **options)
+        return self.group(title).add_argument(*names, **options)
+
+    def group(self, title: str) -> Any:
+        """The argument group ``title`` of this command's help, made the first time."""
+        groups = self.__dict__.setdefault("_groups", {})
+        if title not in groups:
+            groups[title] = self.add_argument_group(title, GROUPS[title])
+        return groups[title]
+
     def parse_args(self, args: Any = None, namespace: Any = None) -> argparse.Namespace:  # type: ignore[override]
         """As argparse's, but an unknown option is named by the command it was given to, with
         the nearest of that command's options."""
@@ -69,6 +83,30 @@ class _Parser(argparse.ArgumentParser):
                     action, f"invalid choice: {value!r}{near} (choose from {', '.join(choices)})"
                 )
         super()._check_value(action, value)
+
+
+GROUPS = {
+    "lab": "the lab: what to act out or learn on, from where",
+    "learning": "how it learns",
+    "body": "which body",
+    "physics": "the sim's physics and reward",
+    "output": "what it writes and shows",
+}
+
+
+def group_of(option: str) -> str:
+    """The help's group of an ``option``: its settings family's, or the lab's."""
+    families = [
+        ("body", ["body"]),
+        ("physics", [item.name for item in settings.options_of(SimSettings)]),
+        ("learning", ["gamma", "seed", "bodies", "threads"]),
+        ("learning", [item.name for item in settings.options_of(QSettings)]),
+        ("output", ["out", "plot", "json", "out_dir"]),
+        ("output", [item.name for item in settings.options_of(VideoSettings)]),
+        ("output", [item.name for item in settings.options_of(ViewSettings)]),
+    ]
+    name = option.removeprefix("--").replace("-", "_")
+    return next((title for title, names in families if name in names), "lab")
 
 
 class _Given(argparse.Action):
@@ -168,8 +206,11 @@ def _body_help() -> str:
     )
 
 
-def _add_q_settings(parser: argparse.ArgumentParser, steps_help: str | None = None) -> None:
-    """Q-learning's options: unset (None) unless given, the preset of the env filling them in."""
+def _add_q_settings(
+    parser: argparse.ArgumentParser, steps_help: str | None = None, sim_only: bool = False
+) -> None:
+    """Q-learning's options: unset (None) unless given, the preset of the env filling them in;
+    ``sim_only``: the command learns in the sim only, and its help shows the sim's preset."""
 
     def shown(value: Any) -> str:
         return "constant" if value is None else f"{value:g}"
@@ -178,7 +219,8 @@ def _add_q_settings(parser: argparse.ArgumentParser, steps_help: str | None = No
     for item in fields(QSettings):
         what = steps_help if item.name == "steps" and steps_help else item.metadata["help"]
         on_table, in_sim = (shown(getattr(q, item.name)) for q in settings.Q_PRESETS.values())
-        helps[item.name] = f"{what} (default: {on_table} on the table, {in_sim} in the sim)"
+        default = in_sim if sim_only else f"{on_table} on the table, {in_sim} in the sim"
+        helps[item.name] = f"{what} (default: {default})"
     _add_settings(parser, QSettings, defaults=dict.fromkeys(helps), helps=helps)
 
 
@@ -299,7 +341,7 @@ def _policy_command(
     --reward (solved), --policy (a file) or, where ``learn`` says what it does, --learn (learnt
     while filming or watching), one at most."""
     parser = commands.add_parser(name, help=what)
-    source = parser.add_mutually_exclusive_group()
+    source = parser.group("lab").add_mutually_exclusive_group()
     source.add_argument(
         "--reward",
         default=table.DEFAULT_REWARD,
@@ -316,7 +358,7 @@ def _add_learn_settings(parser: argparse.ArgumentParser, steps_help: str) -> Non
     """What --learn learns with: --gamma and Q-learning's options, unset unless given (the sim's
     preset fills them in); ``steps_help`` says what --steps counts."""
     _add_gamma(parser, None)
-    _add_q_settings(parser, steps_help=steps_help)
+    _add_q_settings(parser, steps_help=steps_help, sim_only=True)
 
 
 def _add_plot(parser: argparse.ArgumentParser, what: str) -> None:
@@ -325,12 +367,15 @@ def _add_plot(parser: argparse.ArgumentParser, what: str) -> None:
     )
 
 
-def _add_seed(parser: argparse.ArgumentParser) -> None:
+def _add_seed(
+    parser: argparse.ArgumentParser,
+    what: str = "exploration, and the sim's --joint-noise",
+) -> None:
     parser.add_argument(
         "--seed",
         type=_number(int, validate.seed),
         default=None,
-        help="random seed: exploration, and the sim's --joint-noise (default: fresh entropy)",
+        help=f"random seed: {what} (default: fresh entropy)",
     )
 
 
@@ -338,10 +383,13 @@ def _add_json(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print JSON instead of a report")
 
 
-def _add_sim(parser: argparse.ArgumentParser, json: bool = True) -> None:
-    """The sim's settings, the seed of its reading noise, and --json for commands that have it."""
+def _add_sim(
+    parser: argparse.ArgumentParser, json: bool = True, seed: str = "the sim's --joint-noise"
+) -> None:
+    """The sim's settings, the seed (``seed`` says what it draws), and --json for commands that
+    have it."""
     _add_settings(parser, SimSettings)
-    _add_seed(parser)
+    _add_seed(parser, seed)
     if json:
         _add_json(parser)
 
@@ -423,7 +471,7 @@ def _learn(commands: Commands) -> None:
 
 def _check(commands: Commands) -> None:
     check = commands.add_parser("check", help="every (state, action) in the sim vs the table")
-    _add_sim(check)
+    _add_sim(check, seed="the sim's --joint-noise, the reading of each state")
 
 
 def _walk(commands: Commands) -> None:
@@ -435,7 +483,7 @@ def _walk(commands: Commands) -> None:
         help=f"gait cycles to walk, at most {validate.MAX_CYCLES} (default: 20)",
     )
     _add_start(walk, WALK_START, f"start state (default: {WALK_START})")
-    _add_sim(walk)
+    _add_sim(walk, seed="the sim's --joint-noise, the reading of each state")
 
 
 def _video(commands: Commands) -> None:
@@ -464,7 +512,7 @@ def _video(commands: Commands) -> None:
         },
     )
     _add_learn_settings(video, "with --learn: actions to learn (epsilon falls over them)")
-    _add_sim(video)
+    _add_sim(video, seed="with --learn, exploration; and the sim's --joint-noise")
 
 
 def _view(commands: Commands) -> None:
@@ -492,7 +540,7 @@ def _view(commands: Commands) -> None:
         "with --learn: actions over which epsilon falls to --epsilon-final (learning goes on "
         "until the window closes)",
     )
-    _add_sim(view, json=False)
+    _add_sim(view, json=False, seed="with --learn, exploration; and the sim's --joint-noise")
 
 
 def _fidelity(commands: Commands) -> None:
