@@ -10,7 +10,7 @@ from packaging.utils import canonicalize_name
 tomllib = pytest.importorskip("tomllib")  # Python 3.11+
 
 ROOT = Path(__file__).resolve().parent.parent
-TESTED_EXTRAS = ("test", "notebook")  # what README's test command installs
+TESTED_EXTRAS = ("test", "run-notebook")  # what README's test command installs
 
 
 def pins() -> dict[str, Requirement]:
@@ -54,3 +54,15 @@ def test_the_license_file_is_the_mit_license_pyproject_names():
     text = (ROOT / "LICENSE").read_text()
     assert project["license"] == "MIT" and text.startswith("MIT License\n")
     assert "Permission is hereby granted, free of charge" in text and 'PROVIDED "AS IS"' in text
+
+
+def test_the_notebook_extra_opens_runs_and_converts_the_notebook():
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    notebook = {
+        canonicalize_name(Requirement(r).name) for r in extras["optional-dependencies"]["notebook"]
+    }
+    assert {
+        "jupyterlab",
+        "nbconvert",
+        "mjwalker",
+    } <= notebook  # mjwalker[run-notebook]: nbclient...

@@ -15,6 +15,7 @@ from mjwalker.bodies import registry
 from mjwalker.core import validate
 from mjwalker.core.errors import MjwalkerError
 from mjwalker.core.versions import version_line
+from mjwalker.course import sandbox, scoring
 from mjwalker.lab import settings, table
 from mjwalker.lab.settings import (
     GAMMA,
@@ -101,7 +102,7 @@ def group_of(option: str) -> str:
         ("physics", [item.name for item in settings.options_of(SimSettings)]),
         ("learning", ["gamma", "seed", "bodies", "threads"]),
         ("learning", [item.name for item in settings.options_of(QSettings)]),
-        ("output", ["out", "plot", "json", "out_dir"]),
+        ("output", ["out", "plot", "json", "csv", "out_dir"]),
         ("output", [item.name for item in settings.options_of(VideoSettings)]),
         ("output", [item.name for item in settings.options_of(ViewSettings)]),
     ]
@@ -569,7 +570,58 @@ def _demo(commands: Commands) -> None:
     _add_out_dir(demo, "mjwalker-out")
 
 
-COMMANDS = (_solve, _learn, _check, _walk, _video, _view, _fidelity, _demo, sweeping.add_parser)
+def _assignment(commands: Commands) -> None:
+    parser = commands.add_parser(
+        "assignment",
+        help="write a student's kit: the lab's notebook without its answers, stubs and checks",
+        description="Write the student's kit into DIR (new or empty): lab.ipynb with TODO cells, "
+        "student.py (the functions the grader calls, as stubs), test_student.py and a README.",
+    )
+    parser.add_argument("folder", metavar="DIR", help="where to write the kit")
+    parser.add_argument(
+        "--solutions",
+        action="store_true",
+        help="also write solution.py, the reference's answers (for the teacher, not the class)",
+    )
+
+
+def _grade(commands: Commands) -> None:
+    questions = ", ".join(f"{name} ({worth:g})" for name, worth in scoring.WORTH.items())
+    parser = commands.add_parser(
+        "grade",
+        help="grade students' notebooks, modules or policy files against the reference",
+        description="Grade each SUBMISSION (a student.py, a notebook whose cells tagged 'student' "
+        "hold the functions, a policy JSON, or a folder with one of them and optionally "
+        f"policy.json) on the table and in physics. Questions: {questions}. The student's code "
+        "runs in child processes, each with a time limit, never in this one.",
+    )
+    parser.add_argument("submissions", nargs="+", metavar="SUBMISSION")
+    parser.add_argument(
+        "--time-limit",
+        type=_number(float, validate.duration_arg("time limit", sandbox.MAX_TIME_LIMIT)),
+        default=sandbox.TIME_LIMIT,
+        metavar="S",
+        help="seconds each question may run the student's code (default: %(default)g)",
+    )
+    parser.add_argument(
+        "--hidden-seed",
+        type=_number(int, validate.seed),
+        default=scoring.HIDDEN_SEED,
+        metavar="N",
+        help="the seed of the hidden rewards policy iteration is graded on (set your own)",
+    )
+    parser.add_argument(
+        "--csv", type=_output(), metavar="FILE", help="write one row per submission"
+    )
+    parser.add_argument(
+        "--json", type=_output(), metavar="FILE", help="write every score and reason"
+    )
+
+
+COMMANDS = (
+    _solve, _learn, _check, _walk, _video, _view, _fidelity, _demo, sweeping.add_parser,
+    _assignment, _grade,
+)  # fmt: skip
 
 
 def build_parser() -> argparse.ArgumentParser:

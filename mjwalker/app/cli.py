@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from mjwalker.app import arguments, demo, reports, sweeping
+from mjwalker.app import arguments, demo, reports, sweeping, teaching
 from mjwalker.app.arguments import EXIT_USAGE
 from mjwalker.clients import live
 from mjwalker.core import figures, files, signals, validate
@@ -351,6 +351,8 @@ COMMANDS = {
     "fidelity": cmd_fidelity,
     "demo": demo.cmd_demo,
     "sweep": sweeping.cmd_sweep,
+    "assignment": teaching.cmd_assignment,
+    "grade": teaching.cmd_grade,
 }
 
 

@@ -12,7 +12,7 @@ import sys
 from types import ModuleType
 
 from mjwalker.core.errors import InvalidArgumentError
-from mjwalker.course import sandbox, scoring
+from mjwalker.course import questions, sandbox, scoring
 
 PUBLIC_SEED = 0  # the grader's hidden rewards use another
 
@@ -20,7 +20,7 @@ PUBLIC_SEED = 0  # the grader's hidden rewards use another
 def check(question: str, student: ModuleType | None = None) -> scoring.Score:
     """Score ``question`` (a name in :data:`~mjwalker.course.scoring.WORTH`) on ``student``'s
     functions, by default those defined in the running notebook."""
-    asked = next((q for q in scoring.QUESTIONS if q.name == question), None)
+    asked = next((q for q in questions.QUESTIONS if q.name == question), None)
     if asked is None:
         raise InvalidArgumentError(
             f"unknown question {question!r}: use one of {list(scoring.WORTH)}"

@@ -26,13 +26,8 @@ from typing import NamedTuple
 
 from mjwalker.core import files
 from mjwalker.core.errors import InvalidArgumentError, InvalidFileError
-from mjwalker.course import notebooks, scoring
-
-TIME_LIMIT = 60.0  # s, for each probe of the student's code
-MAX_TIME_LIMIT = 3600.0
-OUTPUT_LIMIT = 1 << 20  # bytes any file the student's code writes may reach (its printout too)
-MEMORY_LIMIT = 4 << 30  # bytes of address space
-HIDDEN_SEED = 2431  # the hidden rewards' seed: a teacher sets another with --hidden-seed
+from mjwalker.course import notebooks, questions, scoring
+from mjwalker.course.sandbox import MEMORY_LIMIT, OUTPUT_LIMIT, TIME_LIMIT
 
 
 @dataclass(frozen=True)
@@ -188,15 +183,15 @@ def _outcome(text: str, returncode: int, printed: int) -> Probe:
 
 
 def grade(
-    path: str | Path, time_limit: float = TIME_LIMIT, hidden_seed: int = HIDDEN_SEED
+    path: str | Path, time_limit: float = TIME_LIMIT, hidden_seed: int = scoring.HIDDEN_SEED
 ) -> Grade:
     """Grade one submission: five questions, ten points (:data:`~mjwalker.course.scoring.WORTH`)."""
     found = submission(path)
     probed: dict[str, Probe] = {}
     scores = []
-    for question in scoring.QUESTIONS:
+    for question in questions.QUESTIONS:
         if found.policy is not None and question.name == "q4 physics":
-            scores.append(scoring.score_walk(files.read_policy(found.policy), found.policy.name))
+            scores.append(questions.score_walk(files.read_policy(found.policy), found.policy.name))
             continue
         if found.module is None:
             scores.append(scoring.Score.zero(question.name, "no student code, only a policy"))

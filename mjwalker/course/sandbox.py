@@ -4,9 +4,9 @@
 :mod:`mjwalker.course.grading`, never imported by it: the student's module is executed only here.
 Before it runs, an audit hook refuses (and records) every write, rename or removal outside the
 module's folder, every new process, signal, socket and ctypes call. Time, file size and memory
-limits are set by the parent. The probe's outputs go back as JSON on ``RESULT_FD``; the parent
-grades them. This keeps mistakes and mischief away from the grader; it is not a security boundary
-against a determined attacker (run untrusted code in a container for that).
+limits (below) are set by the parent. The probe's outputs go back as JSON on ``RESULT_FD``; the
+parent grades them. This keeps mistakes and mischief away from the grader; it is not a security
+boundary against a determined attacker (run untrusted code in a container for that).
 """
 
 from __future__ import annotations
@@ -25,6 +25,10 @@ import numpy as np
 
 from mjwalker.lab import table
 
+TIME_LIMIT = 60.0  # s, for each probe of the student's code (the default of --time-limit)
+MAX_TIME_LIMIT = 3600.0
+OUTPUT_LIMIT = 1 << 20  # bytes any file the student's code writes may reach (its printout too)
+MEMORY_LIMIT = 4 << 30  # bytes of address space
 _WRITE_FLAGS = os.O_WRONLY | os.O_RDWR | os.O_CREAT | os.O_APPEND | os.O_TRUNC
 _PATH_EVENTS = {
     "os.remove",

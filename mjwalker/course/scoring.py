@@ -1,23 +1,22 @@
-"""The lab's questions and how each is scored, from what a student's code returned.
+"""How each of the lab's questions is scored, from what a student's code returned.
 
 Each ``score_*`` function takes plain data (the matrices and tables a student's function gave
 back, already out of the student's process) and returns a :class:`Score`: points, the most
-points, and a line for each point lost. The autograder (:mod:`mjwalker.course.grading`) and the
-tests in a student's kit (:mod:`mjwalker.course.checks`) score with these same functions.
+points, and a line for each point lost; physics is scored in :mod:`mjwalker.course.questions`,
+which pairs each question with what the student's code is asked. The autograder
+(:mod:`mjwalker.course.grading`) and the tests in a student's kit (:mod:`mjwalker.course.checks`)
+score with these same functions.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from mjwalker.core.errors import InvalidArgumentError
-from mjwalker.lab import gaits, solvers, table
-from mjwalker.lab.settings import EVALUATION_STEPS, GAMMA, WALK_START
-from mjwalker.physics import fidelity, trials
-from mjwalker.physics.sim import WalkerSim
+from mjwalker.lab import solvers, table
+from mjwalker.lab.settings import GAMMA, WALK_START
 
 WALK = table.REWARDS["walk"]  # what a gait earns is measured with the walk preset's reward
 WALK_RATE = solvers.gait_cycle(
@@ -25,6 +24,7 @@ WALK_RATE = solvers.gait_cycle(
 ).reward_per_step
 UNSOUND = {table.Move.FALL, table.Move.BACKWARD_PUSH, table.Move.SLIDE}
 
+HIDDEN_SEED = 2431  # the grader's hidden rewards' seed: a teacher sets another (--hidden-seed)
 EPSILON_KEY = "b"  # the epsilon question's answer (its choices are in the reference notebook)
 EPSILONS = (0.0, 0.3)  # the question's two learners
 Q_STEPS, Q_ETA = 10_000, 0.5  # the lab's budget for Q-learning on the table
@@ -209,99 +209,3 @@ def score_epsilon(tables: list[np.ndarray | None], answer: str | None) -> Score:
         f"EPSILON_ANSWER is {given or 'empty'!r}, not the answer",
     )
     return score
-
-
-SPEED_SHARE = 0.9  # of the table's walk, in physics
-
-
-def score_walk(policy: np.ndarray | None, source: str) -> Score:
-    """Q4, 2 points: does the policy walk in physics, as fast as the table's gait, never falling,
-    and soundly (feet on the floor, no violent accelerations)?"""
-    if policy is None:
-        return Score.zero("q4 physics", f"no policy to walk: {source}")
-    score = Score("q4 physics")
-    walker = WalkerSim(seed=0)
-    walked = trials.walk(walker, policy, EVALUATION_STEPS, WALK_START)
-    share = walked.speed / trials.table_walk().speed
-    name = gaits.gait_name(solvers.gait_cycle(policy, table.TRANS, WALK_START))
-    score.award(
-        1 if share >= SPEED_SHARE else 0,
-        1,
-        f"{source}: {name} walks at {share:.2f}x the table's gait in physics, under "
-        f"{SPEED_SHARE:g}x",
-    )
-    score.award(
-        0.5 if not walked.falls else 0,
-        0.5,
-        f"{source}: it fell {walked.falls} times in {EVALUATION_STEPS} actions",
-    )
-    sound = fidelity.sound(walked.flight_fraction, walked.peak, walker)
-    score.award(
-        0.5 if sound else 0,
-        0.5,
-        f"{source}: unsound: in the air {walked.flight_fraction:.1%} of the time, "
-        f"peak {walked.peak:.1f} m/s^2",
-    )
-    return score
-
-
-def _reward_of(outputs: dict) -> tuple[np.ndarray | None, float]:
-    return matrix(outputs["reward"], (16, 4)), outputs["gamma"]
-
-
-def _tables(outputs: dict) -> list[np.ndarray | None]:
-    return [matrix(q, (16, 4)) for q in outputs["q"]]
-
-
-def _walk_of_reward(outputs: dict) -> Score:
-    policy, problem = solve(*_reward_of(outputs))
-    return score_walk(policy, problem or "the policy of your reward")
-
-
-@dataclass(frozen=True)
-class Question:
-    """One question: what to ask of the student's code (a probe of
-    :mod:`mjwalker.course.sandbox`, with arguments drawn from the rewards' seed) and how to score
-    what it gave back."""
-
-    name: str
-    probe: str
-    args: Callable[[int], dict]
-    score: Callable[[dict, int], Score]
-
-
-QUESTIONS = [
-    Question(
-        "q1 reward",
-        "reward",
-        lambda seed: {},
-        lambda outputs, seed: score_reward(*_reward_of(outputs)),
-    ),
-    Question(
-        "q2 policy iteration",
-        "policy_iteration",
-        lambda seed: {
-            "rewards": [r.tolist() for r in random_rewards(seed)],
-            "gammas": list(GAMMAS),
-        },
-        lambda outputs, seed: score_policy_iteration(
-            outputs["solved"], random_rewards(seed), GAMMAS
-        ),
-    ),
-    Question(
-        "q3 Q-learning",
-        "q_learning",
-        lambda seed: {"runs": convergence_runs()},
-        lambda outputs, seed: score_convergence(_tables(outputs)),
-    ),
-    Question(
-        "q4 physics", "reward", lambda seed: {}, lambda outputs, seed: _walk_of_reward(outputs)
-    ),
-    Question(
-        "q5 epsilon",
-        "q_learning",
-        lambda seed: {"runs": epsilon_runs(), "answer": True},
-        lambda outputs, seed: score_epsilon(_tables(outputs), outputs["answer"]),
-    ),
-]
-assert [q.name for q in QUESTIONS] == list(WORTH)
