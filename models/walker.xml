@@ -11,7 +11,7 @@
 <mujoco model="mjwalker biped">
   <compiler angle="radian" autolimits="true"/>
 
-  <!-- Contact, chosen by measurement (mjwalker fidelity, README "Contact and timing, chosen by measurement"):
+  <!-- Contact, chosen by measurement (mjwalker fidelity, docs/physics.md "Contact and timing, chosen by measurement"):
        - friction 1 on the feet and on the floor (scene.xml), since MuJoCo takes the larger of the two;
        - an elliptic cone with impratio 10 makes the friction constraint stiffer than the normal one.
          Where friction is tight (0.6, walking 5 degrees uphill) a stance foot creeps 1.8 mm net

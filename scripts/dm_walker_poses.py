@@ -10,7 +10,8 @@ it, the up poses ``lift`` higher and ``up_shift`` further forward), solves the t
 it (hip to knee 0.45 m, knee to ankle 0.50 m) and keeps the foot flat (ankle = -(hip + knee)).
 It writes the pose map beside the shipped one's settings, then reports the 64-pair check, the
 crouch's rest (states 5, 6, 9, 10: pitch and whether it holds for 2 s), each move's worst flight
-and peak, and 20 cycles of the table's walk. README: Your own body, DeepMind's planar walker.
+and peak, and 20 cycles of the table's walk. docs/bodies.md: Your own body, DeepMind's planar
+walker.
 """
 
 from __future__ import annotations

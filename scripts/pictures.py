@@ -1,4 +1,4 @@
-"""The README's pictures of every body and the hexapod's walk, rendered offscreen.
+"""The docs' pictures of every body and the hexapod's walk (docs/*.png), rendered offscreen.
 
     MUJOCO_GL=egl python scripts/pictures.py            # writes docs/*.png (about 20 s)
     MUJOCO_GL=egl python scripts/pictures.py --out DIR

@@ -1,5 +1,5 @@
 """The package's layers: a module imports only from its own layer or those below it, so no import
-runs back up and there is no cycle between layers (README: Python)."""
+runs back up and there is no cycle between layers (docs/interfaces.md: Python)."""
 
 import ast
 from pathlib import Path

@@ -324,7 +324,7 @@ def test_the_report_tables_the_runs_and_draws_them(local_db, tmp_path, capsys):
     "name, runs",
     [("energy", 77), ("flight", 44), ("epsilon", 40), ("slides", 6), ("variations", 200)],
 )
-def test_the_shipped_specs_are_the_readmes_experiments(name, runs):
+def test_the_shipped_specs_are_the_docs_experiments(name, runs):
     spec = sweep.load_spec(Path(__file__).resolve().parent.parent / "specs" / f"{name}.toml")
     assert len(spec.runs) == runs
 

@@ -420,7 +420,8 @@ def test_view_learn_seeded_with_a_skip_ends_with_a_named_gait(display):
         err = ended(viewer)
     assert viewer.returncode == 130, err
     assert int(skipped.group(1)) == int(closing.group(1)) == 501 and float(closing.group(2)) == 0.0
-    # the gait the sim's reward pays most for (README: Learning in physics), or the table's walk
+    # the gait the sim's reward pays most for (docs/learning.md: Learning in physics), or the
+    # table's walk
     assert closing.group(5) in ("the 4-step scoot", "the 8-step walk"), closing.group(0)
     assert float(closing.group(7)) > 0.1
 

@@ -3,7 +3,7 @@ its settings and seed, and reports its figures.
 
 A spec::
 
-    # what each energy weight learns (README: Learning in physics)
+    # what each energy weight learns (docs/learning.md: Learning in physics)
     [defaults]
     body = "biped"
     steps = 3000

@@ -11,7 +11,8 @@ from mjwalker.lab import table
 # rad, the torso's tilt (its up axis from the vertical) past which a free body is down. The
 # hexapod's tripod walk tilts it at most 0.005 rad, a crouch on its bent legs under 0.01 rad;
 # one leg at a time, a body whose centre of mass leaves its support tips until a raised foot or
-# knee catches it, at 0.1 rad or more (README: Beyond the rail). The biped's rail holds it level.
+# knee catches it, at 0.1 rad or more (docs/physics.md: Beyond the rail). The biped's rail holds
+# it level.
 FALL = FallRule(height=0.42, tilt=0.1)
 
 BIPED = Layout(

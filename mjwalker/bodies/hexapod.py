@@ -36,7 +36,7 @@ SIDES = ("left", "right")  # +y, -y
 STATIONS = ("front", "middle", "rear")
 HIP_X = {"front": 0.6, "middle": 0.0, "rear": -0.6}  # m, along the torso, + forward
 # m, each hip's offset either side of the torso's centre line. Set with TORSO_X below, each choice
-# measured (README: Beyond the rail):
+# measured (docs/physics.md: Beyond the rail):
 # - The middle legs stand widest, as on most hexapods. A push eases the body 0.36 m forward at up
 #   to 3.4 m/s^2, and its deceleration moves the zero-moment point forward by h a / g, about 0.17 m.
 #   A stance tripod's front edge (front foot to the other side's middle foot) crosses the centre

@@ -3,7 +3,7 @@
 A pose map names the MJCF (a path relative to the map, or ``package:path`` inside an installed
 Python package), its root (``"rail"``, ``"planar"`` or ``"free"``), its torso and camera, its two
 legs in the table's order (right, then left: each its joints, its foot geom and each joint's
-angle in the four poses), the fall rule, and optional servo settings. README: Your own body.
+angle in the four poses), the fall rule, and optional servo settings. docs/bodies.md: Your own body.
 
 Loading a map (:func:`load`) reads the TOML and gives the body's :class:`Layout`; its model is
 composed when the sim loads it (:func:`compose`, with ``mujoco.MjSpec``): the model's motors are
@@ -31,7 +31,7 @@ from mjwalker.lab import poses
 
 POSES = ("down_back", "up_back", "up_forward", "down_forward")  # table.Pose 0..3
 TABLE_LEGS = ("right", "left")  # the table's leg 0 and leg 1
-HELP = "see README: Your own body"
+HELP = "see docs/bodies.md: Your own body"
 
 
 def load(path: str | Path) -> Layout:

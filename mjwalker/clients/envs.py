@@ -245,7 +245,7 @@ class WalkerSimEnv(gym.Env):
       and works from any thread that calls it; the env pickles and deep-copies (a copy makes its
       own renderer), so vector envs work with every start method.
     - ``action_time``, the reward's weights, ``slide`` (how a slide moves the sweeping leg:
-      "skim", "press" or the plain "sweep"; README: the slides) and the physics variations
+      "skim", "press" or the plain "sweep"; docs/physics.md: The slides) and the physics variations
       ``timestep``, ``friction``,
       ``torso_mass_scale``, ``leg_mass_scale``, ``kp_scale``, ``slope`` (degrees, + uphill) and
       ``joint_noise`` (rad): the fields of ``mjwalker.lab.settings.SimSettings``, passed to

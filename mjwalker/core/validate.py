@@ -16,7 +16,8 @@ import numpy as np
 
 from mjwalker.core.errors import InvalidArgumentError
 
-# Upper bounds on every size and count, checked before any work starts (README: Reliability).
+# Upper bounds on every size and count, checked before any work starts (docs/performance.md:
+# Reliability).
 MAX_STEPS = 100_000_000  # Q-learning steps (about 70 s on the table)
 MAX_SIM_STEPS = 100_000  # Q-learning actions in the sim from the CLI (about 7 min)
 MAX_CYCLES = 1000  # gait cycles of one walk (at most 16,000 actions, about 80 s)

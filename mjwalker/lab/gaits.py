@@ -4,7 +4,7 @@ A gait is a cycle of (state, action) pairs (:class:`mjwalker.lab.solvers.Gait`).
 table knows are named after the reward preset whose optimum they are: the 8-step walk
 (``"walk"``) and the 4-step scoot (``"minimal"``, which does not charge for slides); either leg
 may lead. The 2-step shuffle, a slide forward and a slide back, is the gait learners found in
-physics while a slide threw the body (the plain "sweep" slide, README: the slides).
+physics while a slide threw the body (the plain "sweep" slide, docs/physics.md: The slides).
 """
 
 from __future__ import annotations

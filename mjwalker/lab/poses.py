@@ -88,7 +88,8 @@ class SlideDesign:
 
 SLIDE_DESIGNS: dict[str, SlideDesign] = {
     # The plain ease: the sweeping foot carries almost no load until it passes under the hip,
-    # then catches the floor at the sweep's fastest and throws the body (README: the slides).
+    # then catches the floor at the sweep's fastest and throws the body (docs/physics.md: The
+    # slides).
     "sweep": SlideDesign(0.0),
     # The sweeping leg pushes like a stance leg and the other foot is dragged along.
     "press": SlideDesign(-0.1),

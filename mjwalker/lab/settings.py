@@ -174,7 +174,7 @@ class SimSettings(Settings):
         "biped",
         validate.body,
         "the body: biped (on its planar rail), hexapod (free, its tripods the table's legs), "
-        "another registered body, or a pose map FILE.toml (README: Your own body)",
+        "another registered body, or a pose map FILE.toml (docs/bodies.md: Your own body)",
         kind=str,
     )
 

@@ -288,8 +288,8 @@ class ActionPhysics:
     Power and acceleration are averaged over windows before they are judged: at the physics
     step, the stiff servos and soft contacts chatter, and a figure taken step by step changes
     with the timestep (positive work by 8% at each halving, peaks by 20%); averaged over the
-    servos' CONTROL_PERIOD and over ACCEL_WINDOW they hold within 0.5% (README: the per-action
-    physics figures).
+    servos' CONTROL_PERIOD and over ACCEL_WINDOW they hold within 0.5% (docs/physics.md: Every
+    action's physics).
     """
 
     energy: float  # J, the leg actuators' positive work: sum of max(mean force x speed, 0) dt

@@ -101,8 +101,8 @@ class WalkerSim(SettingsView):
             ``np_random``); and ``body``: a name of :func:`mjwalker.bodies.registry.names`
             ("biped", the default, on its planar rail; "hexapod", a free body, its tripods the
             table's two legs; "hexapod_legs", each leg its own table leg: 4096 states, 12
-            actions; every pose map in the models folder), or a pose map file (README: Your own
-            body).
+            actions; every pose map in the models folder), or a pose map file (docs/bodies.md:
+            Your own body).
     """
 
     n_states = table.N_STATES

@@ -31,8 +31,8 @@ from mjwalker.physics.action import slide_of
 from mjwalker.physics.measure import Body
 
 # m, how far inside the support polygon the centre of mass must stay for the body to stand, set
-# against the 49,152 probes (README: Beyond the rail): 0, 10 or 20 mm agree on 99.6% of them (no
-# support edge lies within 20 mm of the centre of mass) and 30 mm on 97.1%.
+# against the 49,152 probes (docs/physics.md: Beyond the rail): 0, 10 or 20 mm agree on 99.6% of
+# them (no support edge lies within 20 mm of the centre of mass) and 30 mm on 97.1%.
 MARGIN = 0.01
 SAMPLES = 9  # points along an action at which the centre of mass is checked
 
