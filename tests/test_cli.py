@@ -460,3 +460,11 @@ def test_learn_with_bodies_gives_one_table_whatever_the_threads(capsys):
     assert one["bodies"] == 3 and one["steps"] == 60 and one["Q"] == two["Q"]
     code, out, _ = run(capsys, "learn", "--env", "sim", "--steps", "60", "--seed", "4")
     assert code == 0 and "of 3 bodies" not in out
+
+
+def test_the_json_of_a_walk_that_goes_nowhere_is_json(capsys, tmp_path):
+    still = tmp_path / "still.json"
+    files.write_policy(still, [3] * 16)  # swing the left leg forward, then nothing
+    assert cli.main(["walk", "--policy", str(still), "--cycles", "1", "--json"]) == 0
+    walked = json.loads(capsys.readouterr().out, parse_constant=pytest.fail)  # no NaN, Infinity
+    assert walked["cost_of_transport"] is None and abs(walked["distance"]) < 1e-3

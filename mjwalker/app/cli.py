@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 from collections.abc import Callable, Sequence
@@ -38,7 +39,19 @@ EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE
 
 
 def _emit(args: argparse.Namespace, payload: dict[str, Any], report: Callable[[], str]) -> None:
-    print(json.dumps(payload, indent=2) if args.json else report())
+    print(json.dumps(_finite(payload), indent=2, allow_nan=False) if args.json else report())
+
+
+def _finite(value: Any) -> Any:
+    """``value`` with NaN and infinities as None: JSON has no such numbers (a walk without a push
+    has no distance per push, one without forward motion no cost of transport), so null."""
+    if isinstance(value, dict):
+        return {key: _finite(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(item) for item in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 def _check_plot(args: argparse.Namespace) -> None:
