@@ -137,6 +137,7 @@ def test_bad_input_is_one_line_and_exit_code_2(capsys, argv, message):
         (["learn", "--env", "tabel"], "invalid choice: 'tabel'; did you mean table?"),
         (["walk", "--body", "hexapd"], "pose map file (.toml); did you mean hexapod?"),
         (["walk", "--slide", "swep"], "not 'swep'; did you mean sweep?"),
+        (["--vesion"], "mjwalker: error: unknown option --vesion; did you mean --version? (see"),
     ],
 )
 def test_a_typo_gets_the_nearest_name_suggested(capsys, argv, line):

@@ -6,6 +6,7 @@ errors (exit code 2). The commands themselves are in :mod:`mjwalker.app.cli`.
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Callable
 from dataclasses import Field, fields
 from typing import Any, TypeVar
@@ -35,12 +36,14 @@ Commands = Any  # argparse's subparsers action
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line (usage stays available through --help)."""
 
+    grouped = True  # a command's options go into the help's groups; mjwalker's own do not
+
     def error(self, message: str) -> None:  # type: ignore[override]
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
     def add_argument(self, *names: Any, **options: Any) -> argparse.Action:
         """As argparse's, an option going into its group of the help (:func:`group_of`)."""
-        title = group_of(names[0]) if names and names[0].startswith("--") else None
+        title = group_of(names[0]) if self.grouped and names and names[0].startswith("--") else None
         if title is None:
             return super().add_argument(*names, **options)
         return self.group(title).add_argument(*names, **options)
@@ -55,6 +58,7 @@ class _Parser(argparse.ArgumentParser):
     def parse_args(self, args: Any = None, namespace: Any = None) -> argparse.Namespace:  # type: ignore[override]
         """As argparse's, but an unknown option is named by the command it was given to, with
         the nearest of that command's options."""
+        self._check_first(sys.argv[1:] if args is None else list(args))
         parsed, unknown = self.parse_known_args(args, namespace)
         if unknown:
             command = self._command(parsed)
@@ -64,6 +68,13 @@ class _Parser(argparse.ArgumentParser):
             known = [name for action in command._actions for name in action.option_strings]
             command.error(f"unknown option {option}{validate.did_you_mean(option, known)}")
         return parsed
+
+    def _check_first(self, args: list[str]) -> None:
+        """An unknown option before the command (``mjwalker --vesion``) is named, with the
+        nearest of mjwalker's own, rather than reported as a missing command."""
+        known = [name for action in self._actions for name in action.option_strings]
+        if args and args[0].startswith("-") and args[0] not in known:
+            self.error(f"unknown option {args[0]}{validate.did_you_mean(args[0], known)}")
 
     def _command(self, parsed: argparse.Namespace) -> argparse.ArgumentParser:
         """The parser of the command ``parsed`` runs (this one if it has no commands)."""
@@ -203,7 +214,7 @@ def _known_body(text: str) -> str:
 def _body_help() -> str:
     return (
         f"the body: {', '.join(registry.table_bodies())}, or a pose map FILE.toml "
-        "(README: Your own body)"
+        "(docs/bodies.md: Your own body)"
     )
 
 
@@ -524,7 +535,7 @@ def _view(commands: Commands) -> None:
         "walk",
         learn="watch Q-learning in the sim, live, as learn --env sim learns (its reward: metres "
         "walked minus --fall-penalty); keys change epsilon, alpha, gamma and the speed, skip "
-        "ahead, pause and reset (see the README)",
+        "ahead, pause and reset (see docs/cli.md: MuJoCo's viewer)",
     )
     view.add_argument(
         "--manual",
@@ -629,6 +640,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="mjwalker", description="Teach a two-legged robot to walk with tabular RL."
     )
+    parser.grouped = False
     parser.add_argument("--version", action="version", version=version_line())
     commands = parser.add_subparsers(
         dest="command", required=True, metavar="COMMAND", parser_class=_Parser
