@@ -438,6 +438,33 @@ def test_a_failure_while_learning_in_the_window_closes_it(fake_window, monkeypat
     assert fake_window.closed and learner.steps == 3
 
 
+def test_a_skip_in_the_window_shows_its_progress_and_learns_what_one_skip_learns(
+    fake_window, monkeypatch
+):
+    from mjwalker.clients import live
+    from mjwalker.clients.learning_viewer import LearningViewer
+
+    shown = []
+    monkeypatch.setattr(fake_window, "set_texts", lambda texts: shown.append(texts[0][3]))
+    monkeypatch.setattr(live, "SKIP_ACTIONS", 120)  # two chunks of 50 and one of 20
+
+    def report(line):  # the window closes once the skip is told
+        if line.startswith("skipped"):
+            fake_window.close()
+
+    walker = sim.WalkerSim(0, seed=0)
+    learner = live.LiveLearner(walker, seed=0)
+    window = LearningViewer(walker, learner, report=report)
+    window.keys.put(next(key.code for key in live.KEYS if key.name == "Insert"))
+    assert window.run(60).steps == 120
+    progress = [values.splitlines()[-1] for values in shown]
+    assert progress == ["50/120 actions", "100/120 actions", "120/120 actions", "1x"]
+    alone = live.LiveLearner(sim.WalkerSim(0, seed=0), seed=0)
+    assert alone.skip(120) == 120  # the skip in one go, as the window skipped before
+    assert np.array_equal(learner.Q, alone.Q) and learner.last == alone.last
+    assert walker.body.x_position() == alone.env.body.x_position()
+
+
 def test_bad_learning_arguments_are_refused_before_any_window(monkeypatch):
     import mujoco.viewer
 

@@ -39,6 +39,7 @@ class LearningViewer(viewer.Viewer):
         self.controls = live.LearnControls(learner, self.speed)
         self._synced = 0.0  # wall time of the last frame drawn at full speed
         self.interruption: KeyboardInterrupt | None = None  # what ended learning, if not the end
+        self._skipped: int | None = None  # actions the skip under way has learnt
 
     @property
     def manual(self) -> bool:
@@ -113,11 +114,14 @@ class LearningViewer(viewer.Viewer):
                 self._falls += learner.last.fell
 
     def _skip(self) -> None:
-        started, falls = time.perf_counter(), self.learner.falls
-        self.walker.watch(None)  # learnt at full speed, nothing drawn
+        started, falls, done = time.perf_counter(), self.learner.falls, 0
+        self.walker.watch(None)  # learnt at full speed, a frame of its progress after each chunk
         try:
-            done = self.learner.skip(live.SKIP_ACTIONS, stop=self._stopping)
+            for done in self.learner.skipping(live.SKIP_ACTIONS, stop=self._stopping):
+                self._skipped = done
+                self._show()
         finally:
+            self._skipped = None
             self.walker.watch(self._frame, FRAME_PERIOD)
         self._steps += done
         self._falls += self.learner.falls - falls
@@ -134,6 +138,8 @@ class LearningViewer(viewer.Viewer):
             *live.overlay_lines(self.learner),
             ("speed", "paused" if controls.paused else live.speed_label(controls.speed)),
         ]
+        if self._skipped is not None:
+            lines.append(live.skip_line(self._skipped, live.SKIP_ACTIONS))
         keys = live.legend()
         font, grid = mujoco.mjtFontScale.mjFONTSCALE_100, mujoco.mjtGridPos
         return [

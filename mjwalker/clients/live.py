@@ -18,18 +18,20 @@ from __future__ import annotations
 
 import collections
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from mjwalker.clients.viewer import action_name
 from mjwalker.core import validate
 from mjwalker.lab import gaits, qlearning, solvers, table
 from mjwalker.lab.settings import GAMMA, LAB_Q_SETTINGS, QSettings
 
 SPEED_WINDOW = 100  # actions the recent speed averages over
 SKIP_ACTIONS = 500  # actions one skip learns without drawing them
+SKIP_CHUNK = 50  # actions a skip learns between two frames of its progress
 
 
 @dataclass(frozen=True)
@@ -98,6 +100,8 @@ class LiveLearner:
         self.run_length = validate.steps(steps)  # q_learning's steps: epsilon's fall, a block
         self.q0 = validate.q0(q0)
         self.action_time: float | None = getattr(env, "action_time", None)  # s, a body's
+        layout = getattr(env, "layout", None)  # a body's: the names of its table legs
+        self.leg_names: tuple[str, ...] = table.LEG_NAMES if layout is None else layout.leg_names
         self._rng = np.random.default_rng(validate.seed(seed))
         self._streams: tuple | None = None
         self._block_left = 0  # draws left in the current block of ``steps``
@@ -207,6 +211,18 @@ class LiveLearner:
                 return done
             self.step()
         return n
+
+    def skipping(self, n: int, stop: Callable[[], bool] | None = None) -> Iterator[int]:
+        """:meth:`skip`, ``SKIP_CHUNK`` actions at a time: how many are learnt after each chunk.
+        The same actions, Q table and draws as one ``skip(n, stop)``; only the pauses differ."""
+        n, done = validate.integer(n, "n", 0), 0
+        while done < n:
+            chunk = min(SKIP_CHUNK, n - done)
+            learnt = self.skip(chunk, stop)
+            done += learnt
+            yield done
+            if learnt < chunk:  # stopped
+                return
 
     # -- what has been learnt ----------------------------------------------------------------
 
@@ -362,8 +378,9 @@ def legend() -> list[tuple[str, str]]:
 
 def overlay_lines(learner: LiveLearner) -> list[tuple[str, str]]:
     """What the window and the time-lapse write over the picture, as (label, value) lines:
-    the action count, the settings, the action under way (or the last), its reward, the recent
-    speed, the greedy gait from the current state and its speed measured in the sim."""
+    the action count, the settings, the action under way (or the last), the last reward (with its
+    action and state), the recent speed, the greedy gait from the current state and its speed
+    measured in the sim. Actions are named by the body's table legs (the hexapod's tripods)."""
     now = learner.pending
     if now is None and learner.last is not None:
         now = (learner.last.state, learner.last.action, learner.last.explored)
@@ -371,14 +388,15 @@ def overlay_lines(learner: LiveLearner) -> list[tuple[str, str]]:
     if now is not None:
         state, action, explored = now
         doing = (
-            f"{state} -> a{action} {table.ACTION_NAMES[action]} "
+            f"{state} -> a{action} {action_name(action, learner.leg_names)} "
             f"({table.classify(state, action).value}), {'exploring' if explored else 'greedy'}"
         )
     last = learner.last
     reward = "none yet"
     if last is not None:
         reward = (
-            f"{last.reward:+.3f} (a{last.action} in {last.state}{', fell' if last.fell else ''})"
+            f"of a{last.action} {action_name(last.action, learner.leg_names)} from state "
+            f"{last.state}: {last.reward:+.3f}{', fell' if last.fell else ''}"
         )
     recent = learner.recent_speed()
     gait = learner.gait()
@@ -400,3 +418,9 @@ def overlay_lines(learner: LiveLearner) -> list[tuple[str, str]]:
             "not measured yet" if measured is None else f"{measured:+.3f} m/s, measured",
         ),
     ]
+
+
+def skip_line(done: int, total: int) -> tuple[str, str]:
+    """The overlay's line while a skip of ``total`` actions learns, as (label, value): how many
+    it has learnt."""
+    return "skipping", f"{done}/{total} actions"

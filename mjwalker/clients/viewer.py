@@ -100,12 +100,26 @@ class Pacer:
         return delay
 
 
-def describe_transition(moved) -> str:
-    """One line for a :class:`mjwalker.physics.action.Transition`: state, action, next state, dx,
-    fall."""
+def action_name(action: int, leg_names: Sequence[str] = table.LEG_NAMES) -> str:
+    """Table 1's name of ``action`` (:data:`mjwalker.lab.table.ACTION_NAMES`), its leg named as
+    the body names its table legs (``Layout.leg_names``): the hexapod's a2 is "tripod_b up/down"."""
+    leg = action // 2
+    return leg_names[leg] + table.ACTION_NAMES[action].removeprefix(table.LEG_NAMES[leg])
+
+
+def describe_state(state: int, leg_names: Sequence[str] = table.LEG_NAMES) -> str:
+    """A state and the pose of each table leg, named by ``leg_names``: "3  (right down&forward,
+    left down&back)"."""
+    poses = zip(leg_names, table.decode(state), strict=True)
+    return f"{state}  ({', '.join(f'{name} {pose.label}' for name, pose in poses)})"
+
+
+def describe_transition(moved, leg_names: Sequence[str] = table.LEG_NAMES) -> str:
+    """One line for a :class:`mjwalker.physics.action.Transition`: state, action (its leg named by
+    ``leg_names``), next state, dx, fall."""
     state, action = moved.state, moved.action
     line = (
-        f"state {state:>2}  action {action} ({table.ACTION_NAMES[action]}, "
+        f"state {state:>2}  action {action} ({action_name(action, leg_names)}, "
         f"{table.classify(state, action).value})  ->  state {moved.next_state:>2}  "
         f"dx {moved.dx:+.3f} m  fall {'yes' if moved.fell else 'no'}"
     )
@@ -235,13 +249,12 @@ class Viewer:
 
     def _overlay(self, mujoco) -> list[tuple]:
         walker = self.walker
-        state = walker.state
-        right, left = table.decode(state)
+        legs = walker.layout.leg_names
         moved = walker.last
         last = "none yet"
         if moved is not None:
             last = (
-                f"{moved.action}: {table.ACTION_NAMES[moved.action]} "
+                f"{moved.action}: {action_name(moved.action, legs)} "
                 f"({table.classify(moved.state, moved.action).value}"
                 f"{', fell' if moved.fell else ''})"
             )
@@ -251,7 +264,7 @@ class Viewer:
                 font,
                 grid.mjGRID_TOPLEFT,
                 "state\nlast action\ndistance\nsim time",
-                f"{state}  (right {right.label}, left {left.label})\n{last}\n"
+                f"{describe_state(walker.state, legs)}\n{last}\n"
                 f"{walker.body.x_position() - self._x0:+.2f} m\n{walker.data.time:.1f} s",
             )
         ]
@@ -262,7 +275,7 @@ class Viewer:
                     grid.mjGRID_BOTTOMLEFT,
                     "\n".join([key for key, _ in KEY_ACTIONS.values()] + [KEY_RESET[1]]),
                     "\n".join(
-                        [f"a{a} {table.ACTION_NAMES[a]}" for _, a in KEY_ACTIONS.values()]
+                        [f"a{a} {action_name(a, legs)}" for _, a in KEY_ACTIONS.values()]
                         + ["back to the start state"]
                     ),
                 )
@@ -292,7 +305,7 @@ class Viewer:
             elif key in KEY_ACTIONS:
                 self._pacer.restart(self.walker.data.time)
                 self._act(KEY_ACTIONS[key][1])
-                self.report(describe_transition(self.walker.last))
+                self.report(describe_transition(self.walker.last, self.walker.layout.leg_names))
             self._show()
 
 
