@@ -47,15 +47,15 @@ def test_the_reward_row_names_the_action_it_belongs_to():
 
 
 def test_the_biped_s_actions_keep_table_1_s_names():
-    assert tuple(viewer.action_name(action) for action in range(4)) == table.ACTION_NAMES
-    assert viewer.describe_state(3) == "3  (right down&forward, left down&back)"
+    assert tuple(table.action_name(action) for action in range(4)) == table.ACTION_NAMES
+    assert table.describe_state(3) == "3  (right down&forward, left down&back)"
 
 
 def test_the_hexapod_s_overlays_name_its_tripods_as_learn_does():
     # learn names the policy table's columns by the body's leg names
     header = reports.policy_table([0] * 16, leg_names=TRIPODS).splitlines()[0]
     assert TRIPODS == ("tripod_a", "tripod_b") and all(name in header for name in TRIPODS)
-    assert [viewer.action_name(action, TRIPODS) for action in range(4)] == [
+    assert [table.action_name(action, TRIPODS) for action in range(4)] == [
         "tripod_a up/down",
         "tripod_a back/forward",
         "tripod_b up/down",

@@ -24,7 +24,6 @@ from typing import Any
 
 import numpy as np
 
-from mjwalker.clients.viewer import action_name
 from mjwalker.core import validate
 from mjwalker.lab import gaits, qlearning, solvers, table
 from mjwalker.lab.settings import GAMMA, LAB_Q_SETTINGS, QSettings
@@ -388,14 +387,14 @@ def overlay_lines(learner: LiveLearner) -> list[tuple[str, str]]:
     if now is not None:
         state, action, explored = now
         doing = (
-            f"{state} -> a{action} {action_name(action, learner.leg_names)} "
+            f"{state} -> a{action} {table.action_name(action, learner.leg_names)} "
             f"({table.classify(state, action).value}), {'exploring' if explored else 'greedy'}"
         )
     last = learner.last
     reward = "none yet"
     if last is not None:
         reward = (
-            f"of a{last.action} {action_name(last.action, learner.leg_names)} from state "
+            f"of a{last.action} {table.action_name(last.action, learner.leg_names)} from state "
             f"{last.state}: {last.reward:+.3f}{', fell' if last.fell else ''}"
         )
     recent = learner.recent_speed()

@@ -100,26 +100,12 @@ class Pacer:
         return delay
 
 
-def action_name(action: int, leg_names: Sequence[str] = table.LEG_NAMES) -> str:
-    """Table 1's name of ``action`` (:data:`mjwalker.lab.table.ACTION_NAMES`), its leg named as
-    the body names its table legs (``Layout.leg_names``): the hexapod's a2 is "tripod_b up/down"."""
-    leg = action // 2
-    return leg_names[leg] + table.ACTION_NAMES[action].removeprefix(table.LEG_NAMES[leg])
-
-
-def describe_state(state: int, leg_names: Sequence[str] = table.LEG_NAMES) -> str:
-    """A state and the pose of each table leg, named by ``leg_names``: "3  (right down&forward,
-    left down&back)"."""
-    poses = zip(leg_names, table.decode(state), strict=True)
-    return f"{state}  ({', '.join(f'{name} {pose.label}' for name, pose in poses)})"
-
-
 def describe_transition(moved, leg_names: Sequence[str] = table.LEG_NAMES) -> str:
     """One line for a :class:`mjwalker.physics.action.Transition`: state, action (its leg named by
     ``leg_names``), next state, dx, fall."""
     state, action = moved.state, moved.action
     line = (
-        f"state {state:>2}  action {action} ({action_name(action, leg_names)}, "
+        f"state {state:>2}  action {action} ({table.action_name(action, leg_names)}, "
         f"{table.classify(state, action).value})  ->  state {moved.next_state:>2}  "
         f"dx {moved.dx:+.3f} m  fall {'yes' if moved.fell else 'no'}"
     )
@@ -254,7 +240,7 @@ class Viewer:
         last = "none yet"
         if moved is not None:
             last = (
-                f"{moved.action}: {action_name(moved.action, legs)} "
+                f"{moved.action}: {table.action_name(moved.action, legs)} "
                 f"({table.classify(moved.state, moved.action).value}"
                 f"{', fell' if moved.fell else ''})"
             )
@@ -264,7 +250,7 @@ class Viewer:
                 font,
                 grid.mjGRID_TOPLEFT,
                 "state\nlast action\ndistance\nsim time",
-                f"{describe_state(walker.state, legs)}\n{last}\n"
+                f"{table.describe_state(walker.state, legs)}\n{last}\n"
                 f"{walker.body.x_position() - self._x0:+.2f} m\n{walker.data.time:.1f} s",
             )
         ]
@@ -275,7 +261,7 @@ class Viewer:
                     grid.mjGRID_BOTTOMLEFT,
                     "\n".join([key for key, _ in KEY_ACTIONS.values()] + [KEY_RESET[1]]),
                     "\n".join(
-                        [f"a{a} {action_name(a, legs)}" for _, a in KEY_ACTIONS.values()]
+                        [f"a{a} {table.action_name(a, legs)}" for _, a in KEY_ACTIONS.values()]
                         + ["back to the start state"]
                     ),
                 )

@@ -110,6 +110,20 @@ CROUCH_STATES = [s for s in range(N_STATES) if all_up(s)]
 ACTION_NAMES = ("right up/down", "right back/forward", "left up/down", "left back/forward")
 
 
+def action_name(action: int, leg_names: Sequence[str] = LEG_NAMES) -> str:
+    """Table 1's name of ``action`` (:data:`mjwalker.lab.ACTION_NAMES`), its leg named as
+    the body names its table legs (``Layout.leg_names``): the hexapod's a2 is "tripod_b up/down"."""
+    leg = action // 2
+    return leg_names[leg] + ACTION_NAMES[action].removeprefix(LEG_NAMES[leg])
+
+
+def describe_state(state: int, leg_names: Sequence[str] = LEG_NAMES) -> str:
+    """A state and the pose of each table leg, named by ``leg_names``: "3  (right down&forward,
+    left down&back)"."""
+    poses = zip(leg_names, decode(state), strict=True)
+    return f"{state}  ({', '.join(f'{name} {pose.label}' for name, pose in poses)})"
+
+
 class Move(enum.Enum):
     """What an action does to the body, read off the poses before and after it."""
 
