@@ -629,9 +629,28 @@ def _grade(commands: Commands) -> None:
     )
 
 
+def _web(commands: Commands) -> None:
+    parser = commands.add_parser(
+        "web",
+        help="the lab in a browser: serve web/ on 127.0.0.1, or --export its data",
+        description="Serve the page in web/ (its data and node_modules: npm ci --prefix web) as "
+        "static files on 127.0.0.1 and print the URL; Ctrl-C ends it. With --export DIR, write "
+        "what the page's physics runs on (lab.json, each body's BODY.xml and BODY.mjb) instead.",
+    )
+    parser.add_argument(
+        "--export", metavar="DIR", type=_output("folder"), help="write the page's data into DIR"
+    )
+    parser.add_argument(
+        "--port",
+        type=_number(int, lambda value: validate.integer(value, "port", 0, 65535)),
+        default=8000,
+        help="the port on 127.0.0.1 (default: 8000; 0: any free one)",
+    )
+
+
 COMMANDS = (
     _solve, _learn, _check, _walk, _video, _view, _fidelity, _demo, sweeping.add_parser,
-    _assignment, _grade,
+    _assignment, _grade, _web,
 )  # fmt: skip
 
 

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from mjwalker.app import arguments, demo, reports, sweeping, teaching
+from mjwalker.app import arguments, demo, reports, sweeping, teaching, web
 from mjwalker.app.arguments import EXIT_USAGE
 from mjwalker.clients import live
 from mjwalker.core import figures, files, signals, validate
@@ -366,6 +366,7 @@ COMMANDS = {
     "sweep": sweeping.cmd_sweep,
     "assignment": teaching.cmd_assignment,
     "grade": teaching.cmd_grade,
+    "web": web.cmd_web,
 }
 
 
