@@ -251,7 +251,20 @@ CLI_CASES = [
     # the command line itself
     ("", "the following arguments are required"),
     ("walk-backwards", "invalid choice"),
-    ("solve --bogus", "unrecognized arguments"),
+    ("solve --bogus", "unknown option --bogus"),
+    # assignment: the kit's folder, never written over; grade: what is handed in, the limits
+    ("assignment {tmp}/file.txt", "exists and is not a folder"),
+    ("assignment /proc/mjwalker-kit", "cannot create the folder"),
+    ("grade {tmp}/missing.py", "no such file or folder"),
+    ("grade {tmp}/file.txt", "a submission is a .py module, a .ipynb notebook"),
+    ("grade {tmp}/big.json", "big.json"),
+    ("grade student.py --time-limit 0", "time limit must be in (0, 3600]"),
+    ("grade student.py --hidden-seed -1", "seed must be >= 0"),
+    ("grade {tmp}/file.txt --csv /proc/class.csv", "a submission is a .py module"),
+    # web: the port and the export's folder
+    ("web --port 70000", "port must be in 0..65535"),
+    ("web --port x", "not an integer"),
+    ("web --export {tmp}/file.txt", "exists and is not a folder"),
 ]
 
 

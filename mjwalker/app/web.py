@@ -24,6 +24,12 @@ import math
 from pathlib import Path
 from typing import Any, ClassVar
 
+import numpy as np
+
+from mjwalker.core import files, validate
+from mjwalker.core.errors import InvalidArgumentError
+from mjwalker.lab import gaits, planning, poses, qlearning, settings, solvers, table
+
 WEB_DIR = Path(__file__).resolve().parents[2] / "web"  # the page, in a source checkout
 DATA_DIR = WEB_DIR / "data"
 FORMAT = 1  # lab.json's layout; the page refuses another
@@ -31,14 +37,10 @@ FORMAT = 1  # lab.json's layout; the page refuses another
 
 def _floats(values: Any) -> list:
     """Numbers (a numpy array, a tuple) as plain Python floats, nested as given."""
-    import numpy as np
-
     return np.asarray(values, dtype=float).tolist()
 
 
 def _ints(values: Any) -> list:
-    import numpy as np
-
     return np.asarray(values, dtype=np.int64).tolist()
 
 
@@ -51,8 +53,6 @@ def _columns(index: Any) -> list[int]:
 
 def _shape(leg: Any) -> dict:
     """A leg shape (:mod:`mjwalker.lab.poses`) as data."""
-    from mjwalker.lab import poses
-
     if isinstance(leg, poses.LinkedLeg):
         return {"kind": "linked", "n_joints": leg.n_joints}
     return {"kind": "mapped", "n_joints": leg.n_joints, "targets": _floats(leg.targets)}
@@ -61,10 +61,8 @@ def _shape(leg: Any) -> dict:
 def _body(name: str) -> tuple[dict, str, bytes]:
     """A body's entry in lab.json, its scene as MJCF text and its compiled model (MJB)."""
     import mujoco
-    import numpy as np
 
     from mjwalker.bodies import registry
-    from mjwalker.lab import table
     from mjwalker.physics.measure import Body
     from mjwalker.physics.model import gravity, load_model
 
@@ -165,8 +163,6 @@ def lab_data() -> tuple[dict, dict[str, str], dict[str, bytes]]:
     import mujoco
 
     from mjwalker.bodies import registry
-    from mjwalker.core import validate
-    from mjwalker.lab import gaits, planning, poses, qlearning, settings, solvers, table
     from mjwalker.physics import action, measure, trials
 
     bodies, xmls, binaries = {}, {}, {}
@@ -266,21 +262,15 @@ def lab_json(data: dict) -> str:
 def export(folder: str | Path) -> list[Path]:
     """Write lab.json and each body's BODY.xml and BODY.mjb into ``folder`` (made if missing);
     the paths written."""
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = files.make_folder(folder)
     data, xmls, binaries = lab_data()
+    contents = {"lab.json": lab_json(data).encode("utf-8")}
+    contents |= {name: text.encode("utf-8") for name, text in xmls.items()} | binaries
     written = []
-    path = folder / "lab.json"
-    path.write_text(lab_json(data), encoding="utf-8")
-    written.append(path)
-    for name, text in xmls.items():
-        path = folder / name
-        path.write_text(text, encoding="utf-8")
-        written.append(path)
-    for name, blob in binaries.items():
-        path = folder / name
-        path.write_bytes(blob)
-        written.append(path)
+    for name, blob in contents.items():
+        with files.open_output(folder / name, "wb") as handle:  # whole, or not at all
+            handle.write(blob)
+        written.append(folder / name)
     return written
 
 
@@ -302,14 +292,17 @@ def server(port: int = 8000, root: str | Path = WEB_DIR) -> http.server.Threadin
     """A threading static server of ``root`` on 127.0.0.1 (port 0: any free one)."""
     root = Path(root)
     if not (root / "data" / "lab.json").is_file():
-        from mjwalker.core.errors import InvalidArgumentError
-
         raise InvalidArgumentError(
             f"{root}: no data/lab.json: run from mjwalker's source checkout, or "
             f"mjwalker web --export {root / 'data'} first"
         )
     handler = functools.partial(_Handler, directory=str(root))
-    return http.server.ThreadingHTTPServer(("127.0.0.1", port), handler)
+    try:
+        return http.server.ThreadingHTTPServer(("127.0.0.1", port), handler)
+    except OSError as error:
+        raise InvalidArgumentError(
+            f"cannot serve on 127.0.0.1:{port} ({error.strerror}): choose another --port, or 0"
+        ) from None
 
 
 def serve(port: int = 8000, root: str | Path = WEB_DIR) -> None:
