@@ -259,6 +259,7 @@ export class WalkerSim {
     this.nominal = this.copyNominal();
     this.noiseSeed = seed;
     this.startState = checkState(state, this.nStates);
+    this.observer = null;
     this.configure(settings);
   }
 
@@ -524,7 +525,9 @@ export class WalkerSim {
       this.groupShape[leg]) };
   }
 
-  /** Take action `a` from the current state: [nextState, reward]; `last` holds the transition. */
+  /** Take action `a` from the current state: [nextState, reward]; `last` holds the transition.
+   * `observer`, when set, is called as observer(step, data) after each physics step (the page
+   * records frames with it; it must not change the data). */
   go(a) {
     checkAction(a, this.nActions);
     if (this.fault) throw new Error(`the last action failed (${this.fault}): reset() the sim first`);
@@ -540,9 +543,11 @@ export class WalkerSim {
     const advance = (targets, n) => {
       const ctrl = d.ctrl;
       columns.forEach((col, k) => { ctrl[col] = targets[k % nJoints]; });
+      const observer = this.observer;
       for (let k = 0; k < n; k++) {
         mj.mj_step(m, d);
         log.set(d.sensordata, ns * row++);
+        if (observer) observer(row, d);
       }
     };
     for (const targets of schedule) advance(targets, steps.chunk);
