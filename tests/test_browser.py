@@ -159,6 +159,22 @@ def test_every_pair_gives_pythons_next_state_fall_and_dx(page, python_physics):
     assert f"{answer['agree']}/64" in shown
 
 
+def test_every_pair_gives_pythons_transition_on_the_hexapod(page):
+    from mjwalker.physics import trials
+    from mjwalker.physics.sim import WalkerSim
+
+    rows = trials.check(WalkerSim(body="hexapod"))
+    try:
+        ours = call(page, "check", "hexapod")["rows"]
+    finally:
+        call(page, "setBody", "biped")
+    for js, py in zip(ours, rows, strict=True):
+        assert (js["next_state"], js["fell"]) == (py.next_state, py.fell), (py.state, py.action)
+    difference = max(abs(js["dx"] - py.dx) for js, py in zip(ours, rows, strict=True))
+    print(f"browser vs Python, the hexapod's 64 pairs: largest |dx difference| {difference:.3g} m")
+    assert difference <= DX_TOLERANCE
+
+
 def test_the_tables_walk_covers_pythons_distance(page, python_physics):
     _, walk = python_physics
     from mjwalker.physics import trials
@@ -222,6 +238,17 @@ def test_q_learning_runs_live_in_physics(page):
     assert "after 12 actions" in page.locator("#learnt").inner_text().lower()
     stats = page.locator("#stats").inner_text()
     assert "energy" in stats
+    # the buttons: learn live (flat out), pause; the animation loop takes the actions
+    call(page, "setSpeed", 7)
+    page.click("#learn")
+    page.wait_for_function("window.mjwalkerLab.learnerSteps() >= 15", timeout=30_000)
+    page.click("#pause")
+    assert call(page, "paused") is True
+    t = call(page, "learnerSteps")
+    page.wait_for_timeout(300)
+    assert call(page, "learnerSteps") == t  # paused: no action taken
+    call(page, "stop")
+    call(page, "setSpeed", 4)
 
 
 # -- the drawing -----------------------------------------------------------------------------------

@@ -710,6 +710,9 @@ function hook() {
       return learnedSummary();
     },
     skip: async (n = SKIP_ACTIONS) => skip(n),
+    learnt: async () => learnedSummary(),
+    learnerSteps: () => page.learner.t,
+    paused: () => page.paused,
     startLearning: async () => startLearning(),
     stop: async () => stop(),
     setSpeed: async (i) => setSpeed(i),

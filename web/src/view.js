@@ -135,7 +135,8 @@ export class View {
     }
     const [distance, azimuth, elevation] = sim.body.view;
     const torso = sim.data.xpos;
-    this.aim(distance, azimuth, elevation, torso[3 * this.torsoBody], torso[3 * this.torsoBody + 2]);
+    this.aim(distance, azimuth, elevation, torso[3 * this.torsoBody],
+      0.6 * torso[3 * this.torsoBody + 2]);
     this.update(sim.data);
   }
 
