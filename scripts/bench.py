@@ -22,6 +22,10 @@ threaded probing and rendering). Prints each ratio with its target and writes th
 ".[bench]"); without it, those two comparisons are skipped.
 
     python scripts/bench.py [--quick] [--threads N]
+    python scripts/bench.py --engine warp [--device cpu|cuda] [--quick] [--threads N]
+
+``--engine warp`` times the MuJoCo Warp batch (mjwalker.warp.WarpBatch, pip install
+".[gpu]") against WalkerBatch instead: steps/s and actions/s for 64, 1024 and 8192 bodies.
 """
 
 from __future__ import annotations
@@ -530,6 +534,55 @@ def rendering(frames: int, repeats: int) -> None:
     )
 
 
+# -- the Warp engine -------------------------------------------------------------------------------
+
+
+def warp_engine(sizes: tuple[int, ...], threads: int, device: str | None) -> None:
+    """``WarpBatch`` (MuJoCo Warp, on ``device``) against ``WalkerBatch`` (the C engine, on
+    ``threads`` threads) on the same machine: one action of every body from rest, the same
+    actions on both, for each number of bodies in ``sizes``. Steps/s counts physics steps of all
+    bodies; actions/s includes reading and describing every body's transition (Python, one body
+    at a time, the same code for both engines). The Warp batch is made (its kernels compiled or
+    loaded, its step captured as a graph) before the clock starts."""
+    from mjwalker.physics.batch import WalkerBatch
+    from mjwalker.warp import WarpBatch
+
+    for bodies in sizes:
+        rng = np.random.default_rng(3)
+        starts = rng.choice(table.STANDING_STATES, size=bodies)
+        actions = rng.integers(4, size=bodies)
+        with WarpBatch(bodies, device=device, seed=0) as warp:
+            warp.reset(starts)
+            started = time.perf_counter()
+            warp.go(actions)
+            warp_s = time.perf_counter() - started
+            physics_s, steps = warp.physics_seconds, warp.physics_steps
+            where = str(warp.device)
+        with WalkerBatch(bodies, nthread=threads, seed=0) as c:
+            c.reset(starts)
+            started = time.perf_counter()
+            c.go(actions)
+            c_s = time.perf_counter() - started
+        report(
+            f"warp engine: {bodies} bodies vs WalkerBatch",
+            c_s / warp_s,
+            None,
+            f"Warp on {where}: {steps / warp_s:.0f} steps/s, {bodies / warp_s:.1f} actions/s "
+            f"({steps / physics_s:.0f} steps/s stepping alone); WalkerBatch on {threads} "
+            f"threads: {steps / c_s:.0f} steps/s, {bodies / c_s:.1f} actions/s",
+        )
+        RESULTS[f"warp engine: {bodies} bodies vs WalkerBatch"].update(
+            device=where,
+            bodies=bodies,
+            warp_steps_per_s=steps / warp_s,
+            warp_physics_steps_per_s=steps / physics_s,
+            warp_actions_per_s=bodies / warp_s,
+            c_steps_per_s=steps / c_s,
+            c_actions_per_s=bodies / c_s,
+            c_threads=threads,
+        )
+
+
 def main() -> None:
     import mujoco
 
@@ -542,6 +595,16 @@ def main() -> None:
         default=os.cpu_count() or 1,
         help="threads for fidelity (default: cores)",
     )
+    parser.add_argument(
+        "--engine",
+        choices=["c", "warp"],
+        default="c",
+        help="c (default): the benchmarks above; warp: WarpBatch against WalkerBatch for 64, "
+        "1024 and 8192 bodies (needs mjwalker[gpu])",
+    )
+    parser.add_argument(
+        "--device", default=None, help="--engine warp's Warp device (default: a GPU if any)"
+    )
     args = parser.parse_args()
     transitions, repeats, frames = (20, 1, 3) if args.quick else (600, 5, 40)
     started = time.perf_counter()
@@ -549,6 +612,12 @@ def main() -> None:
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
         f"Python {platform.python_version()}, MuJoCo {mujoco.__version__}"
     )
+    if args.engine == "warp":
+        warp_engine((4, 16) if args.quick else (64, 1024, 8192), args.threads, args.device)
+        RESULTS["wall_s"] = time.perf_counter() - started
+        files.write_json(args.json, RESULTS)
+        print(f"took {RESULTS['wall_s']:.0f} s; wrote {args.json}")
+        return
     sim_loop(transitions, repeats)
     batched_probing(1 if args.quick else 3 * repeats)
     many_bodies(max(2, transitions // 60), repeats, *((16, 100) if args.quick else (64, 1000)))

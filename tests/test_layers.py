@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "mjwalker"
-LAYERS = ["core", "lab", "bodies", "physics", "clients", "course", "app"]
+LAYERS = ["core", "lab", "bodies", "physics", "warp", "clients", "course", "app"]
 
 
 def imported(path: Path) -> list[str]:

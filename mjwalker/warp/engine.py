@@ -1,0 +1,268 @@
+"""The Warp side of :class:`mjwalker.warp.WarpBatch`: worlds of one model on one Warp device,
+each world's physics variation in MuJoCo Warp's per-world model fields, stepped through one
+action's controls by a captured graph of one physics step (a CUDA graph on a GPU, Warp's CPU
+graph on its CPU device), each step's sensors logged on the device.
+
+This module imports ``warp`` and ``mujoco_warp``: :mod:`mjwalker.warp.batch` imports it only
+once they are known to be installed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+
+import mujoco
+import mujoco_warp as mjw
+import numpy as np
+import warp as wp
+from mujoco_warp._src import types as mjw_types
+from mujoco_warp._src import warp_util
+
+from mjwalker.core.errors import InvalidArgumentError
+
+wp.config.quiet = True  # no banner
+# ... and no line per module loaded or compiled
+wp.config.log_level = max(wp.config.log_level, getattr(wp, "LOG_WARNING", 30))
+
+
+@wp.kernel
+def _set_controls(
+    controls: wp.array3d(dtype=float), step: wp.array(dtype=int), ctrl: wp.array2d(dtype=float)
+):
+    world, j = wp.tid()
+    ctrl[world, j] = controls[world, step[0], j]
+
+
+@wp.kernel
+def _log_sensors(
+    sensordata: wp.array2d(dtype=float), step: wp.array(dtype=int), log: wp.array3d(dtype=float)
+):
+    world, j = wp.tid()
+    log[world, step[0], j] = sensordata[world, j]
+
+
+@wp.kernel
+def _next_step(step: wp.array(dtype=int)):
+    step[0] = step[0] + 1
+
+
+def device_of(device: str | None) -> wp.context.Device:
+    """The Warp device named (``"cpu"``, ``"cuda"``, ``"cuda:1"``; ``None``: Warp's default, a
+    GPU where there is one)."""
+    try:
+        return wp.get_device(device)
+    except (RuntimeError, ValueError) as error:
+        known = ", ".join(str(d) for d in wp.get_devices())
+        raise InvalidArgumentError(
+            f"device {device!r}: Warp cannot use it ({str(error).splitlines()[0]}); "
+            f"this machine has {known}"
+        ) from None
+
+
+def _batched_fields(owner: type) -> list[str]:
+    """The fields of a MuJoCo Warp dataclass that may hold one value per world."""
+    return [
+        f.name
+        for f in dataclasses.fields(owner)
+        if warp_util.is_array_spec(f.type) and getattr(f.type, "shape", ())[:1] == ("*",)
+    ]
+
+
+MODEL_FIELDS = _batched_fields(mjw_types.Model)
+OPTION_FIELDS = _batched_fields(mjw_types.Option)
+
+
+def _differing(models: Sequence[mujoco.MjModel], names: list[str], of) -> list[str]:
+    first = models[0]
+    return [
+        name
+        for name in names
+        if hasattr(of(first), name)
+        and any(
+            not np.array_equal(getattr(of(other), name), getattr(of(first), name))
+            for other in models[1:]
+        )
+    ]
+
+
+def _unbatched_differences(models: Sequence[mujoco.MjModel]) -> list[str]:
+    """The MjModel fields, other than MuJoCo Warp's per-world ones, that differ between
+    ``models``: those the Warp engine cannot vary per body."""
+    fields = [
+        f.name
+        for f in dataclasses.fields(mjw_types.Model)
+        if warp_util.is_array_spec(f.type) and f.name not in MODEL_FIELDS
+    ]
+    return _differing(models, fields, lambda model: model)
+
+
+def put_worlds(models: Sequence[mujoco.MjModel]) -> mjw_types.Model:
+    """One MuJoCo Warp model of ``len(models)`` worlds, world ``i`` with the physics of
+    ``models[i]`` (copies of one model, varied only in MuJoCo Warp's per-world fields)."""
+    distinct = list({id(model): model for model in models}.values())
+    fixed = _unbatched_differences(distinct)
+    if fixed:
+        raise InvalidArgumentError(
+            f"the bodies' models differ in {', '.join(fixed)}, which MuJoCo Warp holds once "
+            "for all worlds: step those variations on the C engine"
+        )
+    put = mjw.put_model(models[0])
+    for names, of, target in (
+        (MODEL_FIELDS, lambda model: model, put),
+        (OPTION_FIELDS, lambda model: model.opt, put.opt),
+    ):
+        for name in _differing(distinct, names, of):
+            shared = getattr(target, name)
+            nominal = shared.numpy()
+            first = np.asarray(getattr(of(models[0]), name), dtype=nominal.dtype)
+            if first.size != nominal[0].size or not np.allclose(
+                first.reshape(nominal[0].shape), nominal[0]
+            ):
+                raise InvalidArgumentError(
+                    f"MuJoCo Warp holds {name} otherwise than MuJoCo does: the Warp engine "
+                    "cannot vary it per body; step those variations on the C engine"
+                )
+            values = np.stack(
+                [
+                    np.asarray(getattr(of(model), name), dtype=nominal.dtype).reshape(
+                        nominal[0].shape
+                    )
+                    for model in models
+                ]
+            )
+            varied = wp.array(values, dtype=shared.dtype, shape=(len(models), *shared.shape[1:]))
+            varied._is_batched = True
+            setattr(target, name, varied)
+    return put
+
+
+@dataclasses.dataclass
+class WorldState:
+    """What the C engine's data holds of each world that the next step starts from."""
+
+    qpos: np.ndarray  # (nworld, nq)
+    qvel: np.ndarray
+    act: np.ndarray
+    ctrl: np.ndarray
+    qacc_warmstart: np.ndarray
+    time: np.ndarray  # (nworld,)
+
+
+@dataclasses.dataclass
+class Stepped:
+    """What an action left in every world, read back to the host."""
+
+    qpos: np.ndarray  # (nworld, nq)
+    contacts: list[np.ndarray]  # each world's (ncon, 2) geom ids, as MjData.contact.geom
+    log: np.ndarray  # (nworld, steps, nsensordata): each step's sensordata
+    overflow: np.ndarray  # (nworld,) MuJoCo Warp's overflow bits (OverflowType)
+    time: np.ndarray  # (nworld,)
+
+
+def overflow_text(bits: int) -> str:
+    names = [
+        flag.name
+        for flag in mjw_types.OverflowType
+        if flag.value and not flag.value & (flag.value - 1) and bits & flag.value
+    ]
+    return ", ".join(names) or str(bits)
+
+
+class Worlds:
+    """``len(models)`` worlds stepped together through actions of ``steps`` physics steps on
+    ``device``; ``rest`` is a data of the model to size MuJoCo Warp's data by."""
+
+    def __init__(
+        self,
+        models: Sequence[mujoco.MjModel],
+        rest: mujoco.MjData,
+        steps: int,
+        device: wp.context.Device,
+        nconmax: int | None = None,
+        njmax: int | None = None,
+        recentre: Sequence[int] = (),
+    ):
+        self.nworld, self.steps, self.device = len(models), steps, device
+        # The qpos of the root's horizontal position, which is put back to 0 before every
+        # action and kept here in float64: the physics does not change along the floor, and
+        # float32 holds a position of 15 m only to 1e-6 m (a walk would drift by 1e-4 m).
+        self.recentre = np.asarray(recentre, dtype=int)
+        self.offset = np.zeros((self.nworld, len(self.recentre)))
+        model = models[0]
+        self.nu, self.nsensordata = model.nu, model.nsensordata
+        with wp.ScopedDevice(device):
+            self.model = put_worlds(models)
+            self.data = mjw.put_data(model, rest, nworld=self.nworld, nconmax=nconmax, njmax=njmax)
+            self.controls = wp.zeros((self.nworld, steps, model.nu), dtype=float)
+            self.log = wp.zeros((self.nworld, steps, model.nsensordata), dtype=float)
+            self.step = wp.zeros(1, dtype=int)
+            self._one_step()  # compiles (or loads) every kernel before the capture
+            wp.synchronize_device(device)
+            with wp.ScopedCapture(device) as capture:
+                self._one_step()
+            self.graph = capture.graph
+
+    def _one_step(self) -> None:
+        shape = (self.nworld, self.nu)
+        wp.launch(_set_controls, dim=shape, inputs=[self.controls, self.step, self.data.ctrl])
+        mjw.step(self.model, self.data)
+        wp.launch(
+            _log_sensors,
+            dim=(self.nworld, self.nsensordata),
+            inputs=[self.data.sensordata, self.step, self.log],
+        )
+        wp.launch(_next_step, dim=1, inputs=[self.step])
+
+    def put(self, state: WorldState) -> None:
+        """Start every world from ``state`` (nothing else of a step carries over to the next)."""
+        with wp.ScopedDevice(self.device):
+            data = self.data
+            qpos = state.qpos.copy()
+            self.offset = qpos[:, self.recentre].copy()
+            qpos[:, self.recentre] = 0.0
+            for name, values in (
+                ("qpos", qpos),
+                ("qvel", state.qvel),
+                ("act", state.act),
+                ("ctrl", state.ctrl),
+                ("qacc_warmstart", state.qacc_warmstart),
+                ("time", state.time),
+            ):
+                if values.size:
+                    getattr(data, name).assign(values.astype(np.float32))
+            data.overflow.zero_()
+
+    def act(self, controls: np.ndarray) -> Stepped:
+        """Step every world through its ``(steps, nu)`` controls (``controls[i]``, one row a
+        physics step) and read back where it ended."""
+        with wp.ScopedDevice(self.device):
+            self.controls.assign(np.ascontiguousarray(controls, dtype=np.float32))
+            self.step.zero_()
+            for _ in range(self.steps):
+                wp.capture_launch(self.graph)
+            return self.read()
+
+    def read(self) -> Stepped:
+        data = self.data
+        wp.synchronize_device(self.device)
+        ncon = min(int(data.nacon.numpy()[0]), data.naconmax)
+        geom = data.contact.geom.numpy()[:ncon]
+        world = data.contact.worldid.numpy()[:ncon]
+        order = np.argsort(world, kind="stable")
+        bounds = np.searchsorted(world[order], np.arange(self.nworld + 1))
+        contacts = [geom[order[bounds[i] : bounds[i + 1]]] for i in range(self.nworld)]
+        raw = data.qpos.numpy()
+        qpos = raw.astype(np.float64)
+        if self.recentre.size:
+            qpos[:, self.recentre] += self.offset
+            self.offset = qpos[:, self.recentre].copy()
+            raw[:, self.recentre] = 0.0
+            data.qpos.assign(raw)
+        return Stepped(
+            qpos=qpos,
+            contacts=contacts,
+            log=self.log.numpy(),
+            overflow=data.overflow.numpy(),
+            time=data.time.numpy().astype(np.float64),
+        )
