@@ -2,7 +2,8 @@
 
 Warp computes in float32, the C engine in float64, so the figures agree within tolerances, not
 bit for bit (docs/warp.md: Tolerances). The module stays small, as CI compiles Warp's kernels
-for the CPU device on a fresh machine (about 40 s on 2 cores, once a session, then cached): one
+for the CPU device on a fresh machine (once a session, then cached: the module took 98 s cold
+and 26 s warm on a shared 2-core machine): one
 model, two batches of worlds (every check pair from rest, of the default body and of each
 variation; and the 160-action walks), made once by module-scoped fixtures.
 """
