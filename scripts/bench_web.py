@@ -33,6 +33,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+WEB = ROOT / "web"  # the checkout's page
 BROWSER_ARGS = [
     "--headless=new",
     "--use-gl=angle",
@@ -93,7 +94,7 @@ def main(argv: list[str] | None = None) -> int:
         sys.exit("bench_web: pip install '.[browser]' (Playwright for Python)")
     from mjwalker.app import web
 
-    if not (web.WEB_DIR / "node_modules" / "@mujoco" / "mujoco" / "mujoco.js").is_file():
+    if not (WEB / "node_modules" / "@mujoco" / "mujoco" / "mujoco.js").is_file():
         sys.exit("bench_web: npm ci --prefix web")
 
     speed_actions, rounds = (20, 1) if args.quick else (200, 3)
@@ -104,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
         "body": args.body,
         "quick": args.quick,
     }
-    httpd = web.server(0)
+    httpd = web.server(0, WEB)
     thread = threading.Thread(target=httpd.serve_forever, daemon=True)
     thread.start()
     url = "http://{}:{}/index.html".format(*httpd.server_address[:2])

@@ -21,6 +21,8 @@ from mjwalker.app import web
 from mjwalker.lab import gaits, solvers, table
 from mjwalker.lab.settings import GAMMA, LAB_Q_SETTINGS, WALK_START
 
+WEB = Path(__file__).resolve().parent.parent / "web"  # the checkout's page (tests run there)
+
 pytestmark = pytest.mark.xdist_group("browser")
 
 WALK_STEPS = 160
@@ -49,7 +51,7 @@ def missing() -> str | None:
         return "Playwright for Python is not installed: pip install '.[browser]'"
     if chromium() is None:
         return "no Chromium: apt-get install chromium (the tests download no browser)"
-    modules = web.WEB_DIR / "node_modules"
+    modules = WEB / "node_modules"
     if (
         not (modules / "@mujoco" / "mujoco" / "mujoco.js").is_file()
         or not (modules / "three" / "build" / "three.module.js").is_file()
@@ -67,7 +69,7 @@ class Served:
     """web/ served on 127.0.0.1 at a free port, in a thread, for as long as the block runs."""
 
     def __enter__(self) -> str:
-        self.httpd = web.server(0)
+        self.httpd = web.server(0, WEB)
         self.thread = threading.Thread(target=self.httpd.serve_forever, daemon=True)
         self.thread.start()
         host, port = self.httpd.server_address[:2]

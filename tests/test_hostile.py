@@ -265,6 +265,7 @@ CLI_CASES = [
     ("web --port 70000", "port must be in 0..65535"),
     ("web --port x", "not an integer"),
     ("web --export {tmp}/file.txt", "exists and is not a folder"),
+    ("web --root {tmp}", "no page in"),
 ]
 
 

@@ -9,6 +9,7 @@ import shutil
 import subprocess
 import threading
 import urllib.request
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,8 +19,10 @@ from mjwalker.bodies import registry
 from mjwalker.lab import gaits, poses, solvers, table
 from mjwalker.lab.settings import GAMMA, LAB_Q_SETTINGS, WALK_START
 
+WEB = Path(__file__).resolve().parent.parent / "web"  # the checkout's page (tests run there)
+
 NODE = shutil.which("node")
-MUJOCO_JS = web.WEB_DIR / "node_modules" / "@mujoco" / "mujoco" / "mujoco.js"
+MUJOCO_JS = WEB / "node_modules" / "@mujoco" / "mujoco" / "mujoco.js"
 needs_node = pytest.mark.skipif(
     NODE is None or not MUJOCO_JS.is_file(),
     reason="the page's JavaScript runs in Node 20 with web/node_modules: install nodejs and npm, "
@@ -102,12 +105,12 @@ def answers(tmp_path_factory) -> tuple[dict, dict]:
     with (
         request.open() as stdin,
         subprocess.Popen(
-            [NODE, str(web.WEB_DIR / "test" / "parity.mjs")],
+            [NODE, str(WEB / "test" / "parity.mjs")],
             stdin=stdin,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
-            cwd=web.WEB_DIR,
+            cwd=WEB,
         ) as node,
     ):
         ours = _python_answers()  # while Node works
@@ -133,17 +136,17 @@ def test_the_committed_export_is_current(tmp_path):
     """web/data is what mjwalker web --export writes now: re-export it and compare bytes."""
     written = web.export(tmp_path)
     names = sorted(path.name for path in written)
-    assert names == sorted(path.name for path in web.DATA_DIR.iterdir()), (
+    assert names == sorted(path.name for path in (WEB / "data").iterdir()), (
         "web/data is stale: run mjwalker web --export web/data"
     )
     for path in written:
-        assert path.read_bytes() == (web.DATA_DIR / path.name).read_bytes(), (
+        assert path.read_bytes() == (WEB / "data" / path.name).read_bytes(), (
             f"web/data/{path.name} is stale: run mjwalker web --export web/data"
         )
 
 
 def test_the_export_holds_every_table_body_and_the_labs_definitions():
-    data = json.loads((web.DATA_DIR / "lab.json").read_text())
+    data = json.loads((WEB / "data" / "lab.json").read_text())
     assert data["body_names"] == registry.table_bodies()
     assert data["table"]["trans"] == [list(row) for row in table.TRANS]
     assert data["rewards"]["walk"] == table.REWARDS["walk"].tolist()
@@ -160,7 +163,7 @@ def test_the_compiled_models_are_the_ones_python_steps():
     from mjwalker.physics.model import load_model
 
     for name in registry.table_bodies():
-        exported = mujoco.MjModel.from_binary_path(str(web.DATA_DIR / f"{name}.mjb"))
+        exported = mujoco.MjModel.from_binary_path(str(WEB / "data" / f"{name}.mjb"))
         stepped = load_model(body=name)
         for field in ("body_mass", "geom_size", "geom_friction", "body_quat", "actuator_gainprm"):
             assert np.array_equal(getattr(exported, field), getattr(stepped, field)), (name, field)
@@ -264,7 +267,7 @@ def test_bad_input_is_refused_with_a_message(js):
 
 
 def test_the_server_serves_the_page_on_localhost_only():
-    httpd = web.server(0)
+    httpd = web.server(0, WEB)
     host, port = httpd.server_address[:2]
     assert host == "127.0.0.1"
     thread = threading.Thread(target=httpd.serve_forever, daemon=True)
@@ -283,8 +286,8 @@ def test_the_server_serves_the_page_on_localhost_only():
 def test_the_page_pins_the_mujoco_python_steps_and_three_exactly():
     import mujoco
 
-    package = json.loads((web.WEB_DIR / "package.json").read_text())
-    lock = json.loads((web.WEB_DIR / "package-lock.json").read_text())
+    package = json.loads((WEB / "package.json").read_text())
+    lock = json.loads((WEB / "package-lock.json").read_text())
     assert package["dependencies"] == {"@mujoco/mujoco": mujoco.__version__, "three": "0.187.0"}
     for name, version in package["dependencies"].items():
         assert lock["packages"][f"node_modules/{name}"]["version"] == version
@@ -294,5 +297,5 @@ def test_mjwalker_web_export_writes_the_data(tmp_path, capsys):
     from mjwalker.app import cli
 
     assert cli.main(["web", "--export", str(tmp_path / "data")]) == 0
-    assert (tmp_path / "data" / "lab.json").read_bytes() == (web.DATA_DIR / "lab.json").read_bytes()
+    assert (tmp_path / "data" / "lab.json").read_bytes() == (WEB / "data" / "lab.json").read_bytes()
     assert "wrote" in capsys.readouterr().out

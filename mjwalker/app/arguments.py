@@ -646,6 +646,11 @@ def _web(commands: Commands) -> None:
         default=8000,
         help="the port on 127.0.0.1 (default: 8000; 0: any free one)",
     )
+    parser.add_argument(
+        "--root",
+        metavar="DIR",
+        help="the page's folder (default: the checkout's web/, else ./web)",
+    )
 
 
 COMMANDS = (

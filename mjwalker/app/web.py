@@ -31,7 +31,6 @@ from mjwalker.core.errors import InvalidArgumentError
 from mjwalker.lab import gaits, planning, poses, qlearning, settings, solvers, table
 
 WEB_DIR = Path(__file__).resolve().parents[2] / "web"  # the page, in a source checkout
-DATA_DIR = WEB_DIR / "data"
 FORMAT = 1  # lab.json's layout; the page refuses another
 
 
@@ -288,6 +287,21 @@ class _Handler(http.server.SimpleHTTPRequestHandler):
         pass
 
 
+def page_dir(root: str | Path | None = None) -> Path:
+    """The page to serve: ``root``, or the source checkout's ``web/`` (an editable install, or
+    mjwalker run from its checkout), or ``web/`` in the working directory; one line if none
+    holds the page. (A wheel does not carry the page: it lives in the checkout, with its
+    node_modules.)"""
+    found = [Path(root)] if root is not None else [WEB_DIR, Path.cwd() / "web"]
+    for folder in found:
+        if (folder / "index.html").is_file():
+            return folder
+    raise InvalidArgumentError(
+        f"no page in {' or '.join(map(str, found))}: run mjwalker web in mjwalker's checkout "
+        "(after npm ci --prefix web), or give --root DIR"
+    )
+
+
 def server(port: int = 8000, root: str | Path = WEB_DIR) -> http.server.ThreadingHTTPServer:
     """A threading static server of ``root`` on 127.0.0.1 (port 0: any free one)."""
     root = Path(root)
@@ -324,5 +338,5 @@ def cmd_web(args: Any) -> int:
         for path in export(args.export):
             print(f"wrote {path}")
         return 0
-    serve(args.port)
+    serve(args.port, page_dir(args.root))
     return 0
