@@ -87,9 +87,10 @@ def leg_mask(image, geom, of="biped"):
 
 
 def watch_a_walk(display, *argv):
-    """Two screenshots of ``mjwalker view *argv`` walking for 3 s, 1 s apart, and what it
-    printed; it walked forward without a fall."""
-    viewer = start_view(display, *argv, "--seconds", "3")
+    """Two screenshots of ``mjwalker view *argv`` walking for 3 s at 4x real time, 1 s apart,
+    and what it printed; it walked forward without a fall. (At 1x, 3 s hold three or four
+    actions, and the walk's first push is its fourth: a busy machine made it none.)"""
+    viewer = start_view(display, *argv, "--seconds", "3", "--speed", "4")
     time.sleep(0.7)
     first = screenshot(display)
     time.sleep(1.0)
