@@ -1,21 +1,27 @@
-"""The Warp engine (mjwalker.warp.WarpBatch) against the C engine, on Warp's CPU device.
+"""The Warp engine (mjwalker.warp) against the C engine, on Warp's CPU device.
 
 Warp computes in float32, the C engine in float64, so the figures agree within tolerances, not
 bit for bit (docs/warp.md: Tolerances). The module stays small, as CI compiles Warp's kernels
-for the CPU device on a fresh machine (once a session, then cached: the module took 98 s cold
-and 26 s warm on a shared 2-core machine): one
-model, two batches of worlds (every check pair from rest, of the default body and of each
-variation; and the 160-action walks), made once by module-scoped fixtures.
+for the CPU device on a fresh machine: one model; one batch of three bodies (the default body
+and two physics variations), each doing on Warp what fidelity's gait run does on the C engine
+(the 64 check pairs from rest, then the 160-action table walk), while the C engine does the same
+on a thread beside it; and one small learning run on each engine. Warp compiles each kernel
+module once a process, the modules on all cores at once (mjwalker.warp.engine.preload). On a
+shared 2-core machine the module took 46 s with a cold kernel cache and 20 s with a warm one.
 """
+
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
+from mjwalker.app import cli
 from mjwalker.core.errors import InvalidArgumentError
-from mjwalker.lab import table
-from mjwalker.lab.settings import WALK_START
-from mjwalker.physics import trials
-from mjwalker.physics.batch import WalkerBatch
+from mjwalker.lab.settings import SIM_Q_SETTINGS
+from mjwalker.physics import trials, variations
+from mjwalker.physics.variations import GaitRun
 from mjwalker.warp import INSTALL, WarpBatch, available
 
 needs_warp = pytest.mark.skipif(not available(), reason=INSTALL)
@@ -33,83 +39,192 @@ VARIATIONS = [
     {"friction": 1.4, "leg_mass_scale": 0.75, "kp_scale": 1.2, "slope": -3.0, "joint_noise": 0.02},
 ]
 BODIES = [{}, *VARIATIONS]
-PAIRS = [(state, action) for state in range(table.N_STATES) for action in range(table.N_ACTIONS)]
+# fidelity's gait runs of the three bodies, each seeded (its reading noise) with its index
+RUNS = [GaitRun(body, WALK_ACTIONS, seed=k) for k, body in enumerate(BODIES)]
+# what variations.gait_figures gives of a run
+FIGURES = {"check_agree", "walk_agree", "walk_steps", "falls", "speed", "distance_per_push"}
 
 
 @pytest.fixture(scope="module")
-def pairs():
-    """Every (state, action) from rest, for the default body and each variation, in one batch
-    (64 worlds a body), and the C engine's check of each (WalkerSim's, through a WalkerBatch)."""
-    variations = [body for body in BODIES for _ in PAIRS]
-    seeds = [i for i, _ in enumerate(BODIES) for _ in PAIRS]
-    with WarpBatch(len(variations), device="cpu", seeds=seeds, variations=variations) as warp:
-        warp.reset([state for _ in BODIES for state, _ in PAIRS])
-        warp.go([action for _ in BODIES for _, action in PAIRS])
-        found = warp.last
-    with WalkerBatch(len(BODIES), seeds=list(range(len(BODIES))), variations=BODIES) as c:
-        checks = c.each(lambda i, walker: trials.check(walker))
-    return found, checks
+def engines():
+    """The runs on Warp (mjwalker.warp.gaits.gaits, fidelity --engine warp's) and on the C engine
+    (gaits.on_the_c_engine: variations.gait_runs's, in full), the C engine's in a process beside
+    this one once Warp has compiled its kernels (on the core Warp's CPU device leaves idle)."""
+    from mjwalker.warp import gaits
 
-
-@pytest.fixture(scope="module")
-def walks():
-    """The table's walk gait, WALK_ACTIONS actions from WALK_START, by each body on both
-    engines: the Warp batch's states follow its own readings, as trials.walk's do."""
-    policy = trials.table_walk_policy()
-    seeds = list(range(len(BODIES)))
-    with WarpBatch(len(BODIES), device="cpu", seeds=seeds, variations=BODIES) as warp:
-        states = warp.reset(WALK_START)
-        x, agree, falls = np.zeros(len(BODIES)), np.zeros(len(BODIES), int), 0
-        for _ in range(WALK_ACTIONS):
-            states, _ = warp.go(policy[states])
-            x += warp.last.dx
-            agree += warp.last.next_state == warp.last.expected
-            falls += warp.last.fell
-    with WalkerBatch(len(BODIES), seeds=seeds, variations=BODIES) as c:
-        reports = c.each(lambda i, walker: trials.walk(walker, policy, WALK_ACTIONS, WALK_START))
-    return {"distance": x, "agree": agree, "falls": falls, "final": warp.last}, reports
-
-
-def of_body(found, k: int, name: str) -> np.ndarray:
-    return getattr(found, name)[k * len(PAIRS) : (k + 1) * len(PAIRS)]
+    WarpBatch(1, device="cpu").close()  # Warp compiles its kernels first, on every core
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as aside:
+        reference = aside.submit(gaits.on_the_c_engine, RUNS, 1)
+        found = gaits.gaits(RUNS, device="cpu")
+        return found, reference.result()
 
 
 @needs_warp
-def test_every_pair_from_rest_gives_the_c_engines_next_state_and_fall(pairs):
-    found, checks = pairs
-    rows = checks[0]
-    assert of_body(found, 0, "next_state").tolist() == [row.next_state for row in rows]
-    assert of_body(found, 0, "fell").tolist() == [row.fell for row in rows]
-    assert of_body(found, 0, "expected").tolist() == [row.expected for row in rows]
-    dx = np.array([row.dx for row in rows])
-    assert np.abs(of_body(found, 0, "dx") - dx).max() < DX_TOLERANCE
+def test_every_pair_from_rest_gives_the_c_engines_next_state_and_fall(engines):
+    found, reference = engines
+    rows, expected = found[0].rows, reference[0].rows
+    assert [(row.state, row.action) for row in rows] == [(r.state, r.action) for r in expected]
+    assert [row.next_state for row in rows] == [row.next_state for row in expected]
+    assert [row.fell for row in rows] == [row.fell for row in expected]
+    assert [row.expected for row in rows] == [row.expected for row in expected]
+    dx = np.array([row.dx for row in expected])
+    assert np.abs(np.array([row.dx for row in rows]) - dx).max() < DX_TOLERANCE
     # the action's physics figures, from float32 sensor logs: energy within 0.1 mJ of up to ~1 J
-    energy = np.array([row.energy for row in rows])
-    assert np.abs(of_body(found, 0, "energy") - energy).max() < 1e-4
-    assert np.abs(of_body(found, 0, "reward") - [row.reward for row in rows]).max() < DX_TOLERANCE
+    energy = np.array([row.energy for row in expected])
+    assert np.abs(np.array([row.energy for row in rows]) - energy).max() < 1e-4
+    reward = np.array([row.reward for row in expected])
+    assert np.abs(np.array([row.reward for row in rows]) - reward).max() < DX_TOLERANCE
 
 
 @needs_warp
-def test_each_variation_gives_its_walkersims_check(pairs):
-    found, checks = pairs
+def test_each_variation_gives_its_walkersims_check(engines):
+    found, reference = engines
     for k in range(1, len(BODIES)):
-        rows = checks[k]
-        assert of_body(found, k, "next_state").tolist() == [row.next_state for row in rows], k
-        assert of_body(found, k, "fell").tolist() == [row.fell for row in rows], k
-        dx = np.array([row.dx for row in rows])
-        assert np.abs(of_body(found, k, "dx") - dx).max() < DX_TOLERANCE, k
+        rows, expected = found[k].rows, reference[k].rows
+        assert [row.next_state for row in rows] == [row.next_state for row in expected], k
+        assert [row.fell for row in rows] == [row.fell for row in expected], k
+        dx = np.array([row.dx for row in expected])
+        assert np.abs(np.array([row.dx for row in rows]) - dx).max() < DX_TOLERANCE, k
 
 
 @needs_warp
-def test_the_table_walk_covers_the_c_engines_distance(walks):
-    found, reports = walks
-    for k, walked in enumerate(reports):  # the default body, then each variation
-        assert walked.steps == WALK_ACTIONS
-        assert abs(found["distance"][k] - walked.distance) < WALK_TOLERANCE, k
-        assert found["agree"][k] == walked.agree, k
-        assert found["falls"][k] == walked.falls, k
-        assert found["final"].next_state[k] == walked.states[-1], k
-    assert reports[0].distance > 1.0  # it walked
+def test_the_table_walk_covers_the_c_engines_distance(engines):
+    found, reference = engines
+    for k, gait in enumerate(reference):  # the default body, then each variation
+        on_warp, walked = found[k].walked, gait.walked
+        assert walked.steps == on_warp.steps == WALK_ACTIONS
+        assert abs(on_warp.distance - walked.distance) < WALK_TOLERANCE, k
+        assert on_warp.states == walked.states, k  # every state read, so its agreement
+        assert on_warp.agree == walked.agree and on_warp.falls == walked.falls, k
+        assert on_warp.forward_pushes == walked.forward_pushes, k
+        assert abs(on_warp.sim_time - walked.sim_time) < 1e-9, k
+    assert reference[0].walked.distance > 1.0  # it walked
+
+
+@needs_warp
+def test_fidelitys_runner_gives_each_variations_figures(engines):
+    """fidelity --engine warp's figures of each variation (variations.gait_runs's): the check's
+    agreement, the walk's agreement, steps and falls equal; its speed and distance a push
+    within the walk's tolerance over its sim time and pushes."""
+    found, reference = engines
+    for k, gait in enumerate(reference):
+        rows, walked, figures = gait.rows, gait.walked, found[k].figures()
+        assert set(figures) == FIGURES, k
+        assert figures["check_agree"] == trials.agreement(rows), k
+        assert figures["walk_agree"] == walked.agree and figures["falls"] == walked.falls, k
+        assert figures["walk_steps"] == walked.steps, k
+        assert abs(figures["speed"] - walked.speed) < WALK_TOLERANCE / walked.sim_time, k
+        per_push = WALK_TOLERANCE / walked.forward_pushes
+        assert abs(figures["distance_per_push"] - walked.distance_per_push) < per_push, k
+
+
+@needs_warp
+def test_learning_on_warp_learns_as_on_the_c_engine(engines):
+    """``learn_in_sim`` of 4 bodies on Warp's CPU device against the same run on the C engine:
+    the same figures, of the same types; the same transitions seen (next states and falls are
+    the C engine's, above), so the same policy, and Q within 1e-4: float32 moves each reward
+    by about 1e-6, which could change the policy only where two actions' values tie to that
+    (none does here). The learnt gait is walked on the C engine on both."""
+    from mjwalker.app import learning
+
+    q = replace(SIM_Q_SETTINGS, steps=32)
+    runs = [
+        learning.learn_in_sim(q_settings=q, seed=5, bodies=4, evaluation_steps=16, **engine)
+        for engine in ({"engine": "warp", "device": "cpu"}, {})
+    ]
+    warp, c = (run.summary() for run in runs)
+    assert warp.pop("engine") == "warp" and "engine" not in c
+    assert {key: type(value) for key, value in warp.items()} == {
+        key: type(value) for key, value in c.items()
+    }
+    assert warp["steps"] == c["steps"] == 32 and warp["bodies"] == 4
+    assert runs[0].result.states.tolist() == runs[1].result.states.tolist()
+    assert warp["policy"] == c["policy"] and warp["gait"] == c["gait"]
+    assert np.abs(np.array(warp["Q"]) - np.array(c["Q"])).max() < 1e-4
+    assert warp["speed"] == c["speed"]
+    assert runs[0].record()["engine"] == "warp" and "engine" not in runs[1].record()
+
+
+def test_learn_passes_the_engine_on(monkeypatch):
+    """``learn --env sim --bodies 4 --engine warp --device cpu`` learns on Warp's CPU device;
+    without --engine, on the C engine, called as before there were two."""
+    from mjwalker.app import learning
+
+    seen = []
+
+    class Stop(Exception):
+        pass
+
+    def learn_in_sim(*args, **options):
+        seen.append(options)
+        raise Stop
+
+    monkeypatch.setattr(learning, "learn_in_sim", learn_in_sim)
+    argv = ["learn", "--env", "sim", "--bodies", "4", "--steps", "8", "--seed", "1"]
+    if available():
+        with pytest.raises(Stop):
+            cli.main([*argv, "--engine", "warp", "--device", "cpu"])
+        options = seen.pop()
+        assert options["engine"] == "warp" and options["device"] == "cpu"
+    with pytest.raises(Stop):
+        cli.main(argv)
+    assert "engine" not in seen[-1] and "device" not in seen[-1]
+
+
+def test_the_engine_options_are_one_line_errors(capsys, monkeypatch):
+    import mjwalker.warp.batch as batch
+
+    code = cli.main(["learn", "--env", "sim", "--bodies", "2", "--device", "cpu"])
+    assert code == 2
+    assert (
+        capsys.readouterr()
+        .err.strip()
+        .endswith("--device is for the Warp engine: add --engine warp")
+    )
+    code = cli.main(["learn", "--env", "sim", "--engine", "warp"])
+    assert code == 2 and "add --bodies N" in capsys.readouterr().err
+    monkeypatch.setattr(batch, "available", lambda: False)
+    monkeypatch.setattr("mjwalker.warp.available", lambda: False)
+    for argv in (["learn", "--env", "sim", "--bodies", "2"], ["fidelity"]):
+        assert cli.main([*argv, "--engine", "warp"]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and err.endswith(INSTALL), argv
+
+
+@needs_warp
+def test_a_device_warp_cannot_use_is_one_line(capsys):
+    code = cli.main(
+        ["learn", "--env", "sim", "--bodies", "2", "--engine", "warp", "--device", "nowhere"]
+    )
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1 and "device 'nowhere'" in err
+
+
+def test_fidelity_passes_the_warp_runner_on(monkeypatch, tmp_path):
+    """``fidelity --engine warp --device cpu`` runs the variations by mjwalker.warp.gaits on
+    the CPU device; without --engine, by the C engine (no runner)."""
+    seen = []
+
+    class Stop(Exception):
+        pass
+
+    def full(**options):
+        seen.append(options)
+        raise Stop
+
+    monkeypatch.setattr(variations, "full", full)
+    if available():
+        with pytest.raises(Stop):
+            cli.main(
+                ["fidelity", "--engine", "warp", "--device", "cpu", "--out-dir", str(tmp_path)]
+            )
+        runner = seen.pop()["runner"]
+        assert runner.func.__module__ == "mjwalker.warp.gaits" and runner.keywords == {
+            "device": "cpu"
+        }
+    with pytest.raises(Stop):
+        cli.main(["fidelity", "--out-dir", str(tmp_path)])
+    assert "runner" not in seen.pop()
 
 
 @needs_warp

@@ -111,7 +111,7 @@ def group_of(option: str) -> str:
     families = [
         ("body", ["body"]),
         ("physics", [item.name for item in settings.options_of(SimSettings)]),
-        ("learning", ["gamma", "seed", "bodies", "threads"]),
+        ("learning", ["gamma", "seed", "bodies", "threads", "engine", "device"]),
         ("learning", [item.name for item in settings.options_of(QSettings)]),
         ("output", ["out", "plot", "json", "csv", "out_dir"]),
         ("output", [item.name for item in settings.options_of(VideoSettings)]),
@@ -294,6 +294,8 @@ SIM_ONLY = [
     *(_option(item.name) for item in settings.options_of(SimSettings)),
     "--bodies",
     "--threads",
+    "--engine",
+    "--device",
 ]
 
 
@@ -312,6 +314,29 @@ def check_learn(args: argparse.Namespace) -> None:
         raise validate.InvalidArgumentError(
             "--bodies is for Q-learning in the sim: drop --method model, or --bodies"
         )
+    if args.engine == "warp" and args.bodies < 2:
+        raise validate.InvalidArgumentError(
+            "--engine warp steps a batch of bodies: add --bodies N (2 or more)"
+        )
+    check_engine(args)
+
+
+def check_engine(args: argparse.Namespace) -> None:
+    """Refuse ``--device`` without ``--engine warp``; with it, the engine must be installed and
+    the device one Warp can use (each a one-line error)."""
+    if args.engine != "warp":
+        if args.device is not None:
+            raise validate.InvalidArgumentError(
+                "--device is for the Warp engine: add --engine warp"
+            )
+        return
+    from mjwalker.warp import INSTALL, available  # the gpu extra; needs no warp to ask
+
+    if not available():
+        raise validate.InvalidArgumentError(INSTALL)
+    from mjwalker.warp import engine
+
+    engine.device_of(args.device)  # "cuda" where Warp finds no GPU: one line
 
 
 def frames(args: argparse.Namespace) -> dict[str, Any]:
@@ -417,6 +442,24 @@ def _add_threads(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_engine(parser: argparse.ArgumentParser, what: str) -> None:
+    parser.add_argument(
+        "--engine",
+        choices=["c", "warp"],
+        action=_Given,
+        default="c",
+        help=f"{what}: c, MuJoCo's C engine, the reference; or warp, MuJoCo Warp, within "
+        'docs/warp.md\'s tolerances of it (pip install "mjwalker[gpu]") (default: c)',
+    )
+    parser.add_argument(
+        "--device",
+        action=_Given,
+        default=None,
+        help="with --engine warp, Warp's device: cuda (a GPU) or cpu (slower than the C engine: "
+        "for checks) (default: a GPU where there is one)",
+    )
+
+
 def _add_out_dir(parser: argparse.ArgumentParser, default: str) -> None:
     parser.add_argument(
         "--out-dir",
@@ -476,6 +519,7 @@ def _learn(commands: Commands) -> None:
         "round's in body order (--env sim, Q-learning) (default: 1)",
     )
     _add_threads(learn)
+    _add_engine(learn, "the bodies' physics (--bodies N)")
     _add_settings(learn, SimSettings)
     _add_plot(learn, "the learning curve and the Q table")
     _add_json(learn)
@@ -572,6 +616,7 @@ def _fidelity(commands: Commands) -> None:
         help=f"{_body_help()} (default: biped)",
     )
     _add_threads(fidelity)
+    _add_engine(fidelity, "the physics of the variations")
     _add_out_dir(fidelity, "fidelity-out")
     _add_json(fidelity)
 

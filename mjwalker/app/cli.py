@@ -168,6 +168,7 @@ def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
             stop_on_interrupt=True,
             bodies=args.bodies,
             nthread=args.threads,
+            **_engine_of(args),
         )
     if learnt.method == "q":
         _stop_if_interrupted(args, learnt)
@@ -176,6 +177,11 @@ def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
     _plot(args, lambda: reports.sim_learning_plot(args, learnt))
     _emit(args, payload, lambda: reports.sim_learning_report(args, learnt, payload))
     return 0
+
+
+def _engine_of(args: argparse.Namespace) -> dict:
+    """--engine and --device, for the learners (none: the C engine, as before there were two)."""
+    return {} if args.engine == "c" else {"engine": args.engine, "device": args.device}
 
 
 def cmd_learn(args: argparse.Namespace) -> int:
@@ -342,9 +348,17 @@ def cmd_fidelity(args: argparse.Namespace) -> int:
     from mjwalker.app import fidelity_report
     from mjwalker.physics import variations
 
+    arguments.check_engine(args)
+    runner = {}
+    if args.engine == "warp":
+        from mjwalker.warp import gaits
+
+        runner = {"runner": gaits.runner(args.device)}
     out_dir = files.make_folder(args.out_dir)
     files.check_output(out_dir / "fidelity.json")
-    report = variations.full(variations=args.variations, nthread=args.threads, body=args.body)
+    report = variations.full(
+        variations=args.variations, nthread=args.threads, body=args.body, **runner
+    )
     payload = report.summary()
     json_path = out_dir / "fidelity.json"
     files.write_json(json_path, payload)

@@ -13,6 +13,7 @@ import contextlib
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
@@ -174,6 +175,7 @@ class SimLearning:
     walked: trials.WalkReport | None  # the learnt gait (trials.measure_gait)
     reference: trials.WalkReport | None  # the table's walk gait, walked the same way
     bodies: int = 1  # bodies exploring into the one Q table (solvers.q_learning_batch)
+    engine: str = "c"  # the physics the bodies learnt on: "c" (MuJoCo) or "warp" (MuJoCo Warp)
 
     @property
     def speed_ratio(self) -> float:
@@ -191,6 +193,7 @@ class SimLearning:
             method=self.method,
             interrupted=self.interrupted,
             **({"bodies": self.bodies} if self.bodies > 1 else {}),
+            **({"engine": self.engine} if self.engine != "c" else {}),
         )
 
     @property
@@ -224,6 +227,8 @@ class SimLearning:
             payload.update(eta=q.eta, epsilon=q.epsilon, epsilon_final=q.epsilon_final, q0=q.q0)
             if self.bodies > 1:  # one body's JSON is as it was before there were several
                 payload["bodies"] = self.bodies
+        if self.engine != "c":  # the C engine's JSON is as it was before there were two
+            payload["engine"] = self.engine
         payload["settings"] = asdict(self.settings)
         return payload
 
@@ -268,6 +273,8 @@ def learn_in_sim(
     bodies: int = 1,
     nthread: int | None = None,
     evaluation_steps: int = EVALUATION_STEPS,
+    engine: str = "c",
+    device: str | None = None,
 ) -> SimLearning:
     """Learn a policy in a fresh sim from ``start``, then measure it walking.
 
@@ -279,6 +286,11 @@ def learn_in_sim(
     (``walk_budget`` transitions of walking after the 64 probes). The learnt gait and the table's
     walk gait are each walked ``evaluation_steps`` actions to measure them; ``reference`` is the
     table walk gait's measurement, when already made (it does not depend on the method).
+
+    ``engine`` "warp" steps the ``bodies`` (more than one) on MuJoCo Warp
+    (:class:`mjwalker.warp.WarpBatch`, on ``device``: "cpu", "cuda" or None, a GPU where there
+    is one) in place of the C engine's WalkerBatch; the learnt gait and the table's are still
+    walked on the C engine, the reference.
     """
     if method not in METHODS:
         raise InvalidArgumentError(f"unknown method {method!r}: use q (Q-learning) or model")
@@ -287,7 +299,12 @@ def learn_in_sim(
         raise InvalidArgumentError("several bodies learn by Q-learning: use method q, or 1 body")
     gamma = validate.gamma(gamma)
     evaluation_steps = validate.positive_int(evaluation_steps, "evaluation_steps")
-    with _bodies(bodies, nthread, start, settings, seed) as env:
+    engine = _engine(engine, device)
+    if engine == "warp" and bodies < 2:  # one body learns through WalkerSim.go
+        raise InvalidArgumentError(
+            "the Warp engine steps a batch of bodies: give 2 bodies or more, or the C engine"
+        )
+    with _bodies(bodies, nthread, start, settings, seed, engine, device) as env:
         started = time.perf_counter()
         if method == "model":
             learnt = identify.identify(env, gamma=gamma, walk_budget=walk_budget)
@@ -295,7 +312,7 @@ def learn_in_sim(
             learnt = _q_learn(env, q_settings, gamma, seed, on_progress, stop_on_interrupt)
         wall_s = time.perf_counter() - started
         settings = env.sims[0].settings if bodies > 1 else env.settings
-    run = _SimRun(gamma, q_settings, settings, reference, evaluation_steps)
+    run = _SimRun(gamma, q_settings, settings, reference, evaluation_steps, engine)
     return run.measured(learnt, seed, wall_s, bodies)
 
 
@@ -309,22 +326,35 @@ def learn_seeds_in_sim(
     nthread: int | None = None,
     reference: trials.WalkReport | None = None,
     evaluation_steps: int = EVALUATION_STEPS,
+    engine: str = "c",
+    device: str | None = None,
 ) -> list[SimLearning]:
     """One Q-learning run per seed, the runs stepped together as the bodies of one WalkerBatch
     (on ``nthread`` threads): run ``i`` is ``learn_in_sim("q", seed=seeds[i], ...)``'s bit for
-    bit, but its ``wall_s``, which is the batch's time shared out evenly."""
+    bit, but its ``wall_s``, which is the batch's time shared out evenly. ``engine`` "warp":
+    the bodies are a :class:`mjwalker.warp.WarpBatch` on ``device`` (within docs/warp.md's
+    tolerances of the C engine, not bit for bit)."""
     gamma = validate.gamma(gamma)
     evaluation_steps = validate.positive_int(evaluation_steps, "evaluation_steps")
+    engine = _engine(engine, device)
     changes = {} if settings is None else asdict(settings)
     seeds = [validate.seed(seed) for seed in seeds]
-    with WalkerBatch(len(seeds), nthread=nthread, seeds=seeds, state=start, **changes) as batch:
+    if engine == "warp":
+        from mjwalker.warp import WarpBatch
+
+        made = WarpBatch(
+            len(seeds), device=device, nthread=nthread, seeds=seeds, state=start, **changes
+        )
+    else:
+        made = WalkerBatch(len(seeds), nthread=nthread, seeds=seeds, state=start, **changes)
+    with made as batch:
         started = time.perf_counter()
         results = solvers.q_learning_each(
             batch, q_settings.steps, seeds=seeds, gamma=gamma, **q_settings.options()
         )
         wall_s = (time.perf_counter() - started) / len(seeds)
         settings = batch.sims[0].settings
-    run = _SimRun(gamma, q_settings, settings, reference, evaluation_steps)
+    run = _SimRun(gamma, q_settings, settings, reference, evaluation_steps, engine)
     return [run.measured(result, seed, wall_s) for seed, result in zip(seeds, results, strict=True)]
 
 
@@ -337,6 +367,7 @@ class _SimRun:
     settings: SimSettings  # the sim's, as its bodies were made
     reference: trials.WalkReport | None  # the table's walk gait walked, when already measured
     evaluation_steps: int = EVALUATION_STEPS  # actions each gait is walked to measure it
+    engine: str = "c"  # the physics learnt on (the gaits are walked on the C engine)
 
     def measured(
         self,
@@ -374,21 +405,45 @@ class _SimRun:
             walked=walked,
             reference=reference,
             bodies=bodies,
+            engine=self.engine,
         )
 
 
+ENGINES = ("c", "warp")  # MuJoCo's C engine (the default, the reference), MuJoCo Warp
+
+
+def _engine(engine: str, device: str | None) -> str:
+    """The engine's name, checked (a device is the Warp engine's)."""
+    if engine not in ENGINES:
+        raise InvalidArgumentError(f"unknown engine {engine!r}: use c (MuJoCo) or warp")
+    if engine == "c" and device is not None:
+        raise InvalidArgumentError("a device is for the Warp engine: add engine warp")
+    return engine
+
+
 def _bodies(
-    n: int, nthread: int | None, start: int, settings: SimSettings | None, seed: int | None
-) -> contextlib.AbstractContextManager[WalkerSim | WalkerBatch]:
-    """The sim learning happens in: one WalkerSim, or a WalkerBatch of ``n`` bodies."""
+    n: int,
+    nthread: int | None,
+    start: int,
+    settings: SimSettings | None,
+    seed: int | None,
+    engine: str = "c",
+    device: str | None = None,
+) -> contextlib.AbstractContextManager[Any]:
+    """The sim learning happens in: one WalkerSim, or a WalkerBatch of ``n`` bodies (a
+    WarpBatch on the Warp engine)."""
     if n == 1:
         return contextlib.nullcontext(WalkerSim(start, settings=settings, seed=seed))
     changes = {} if settings is None else asdict(settings)
+    if engine == "warp":
+        from mjwalker.warp import WarpBatch  # the gpu extra: only when asked for
+
+        return WarpBatch(n, device=device, nthread=nthread, seed=seed, state=start, **changes)
     return WalkerBatch(n, nthread=nthread, seed=seed, state=start, **changes)
 
 
 def _q_learn(
-    env: WalkerSim | WalkerBatch,
+    env: Any,
     q_settings: QSettings,
     gamma: float,
     seed: int | None,
@@ -397,7 +452,7 @@ def _q_learn(
 ) -> solvers.QLearningResult:
     """Q-learning through the sim's ``go()``, or the batch's, progress told every 100
     transitions."""
-    learn = solvers.q_learning_batch if isinstance(env, WalkerBatch) else solvers.q_learning
+    learn = solvers.q_learning if isinstance(env, WalkerSim) else solvers.q_learning_batch
     return learn(
         env,
         q_settings.steps,

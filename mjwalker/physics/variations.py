@@ -7,6 +7,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 
@@ -143,17 +144,26 @@ def _random_table(runs: list[GaitRun], results: list[dict]) -> dict:
 
 
 def full(
-    variations: int = 20, seed: int = 0, nthread: int | None = None, body: str = "biped"
+    variations: int = 20,
+    seed: int = 0,
+    nthread: int | None = None,
+    body: str = "biped",
+    runner: Callable[[list[GaitRun], int | None, str], list[dict]] | None = None,
 ) -> Fidelity:
     """Everything: the default body's figures, the timestep convergence, one-setting sweeps and
     ``variations`` seeded random variations, all of them but the first in one batch of bodies
     on ``nthread`` threads; of the biped or the hexapod (``body``). The default body is
     measured on a thread of its own meanwhile: watched step by step, it is mostly Python, which
-    would otherwise leave the other cores idle for its few seconds."""
+    would otherwise leave the other cores idle for its few seconds.
+
+    ``runner(runs, nthread, body)`` runs the batch of variations in place of :func:`gait_runs`
+    (the C engine): ``mjwalker fidelity --engine warp`` passes
+    :func:`mjwalker.warp.gaits.runner`'s. The default body is measured on the C engine."""
     parts = [convergence_runs(), sweep_runs(), random_runs(variations, seed)]
+    run_all = gait_runs if runner is None else runner
     with ThreadPoolExecutor(1) as aside:
         measured = aside.submit(measure, body=body)
-        results = iter(gait_runs([run for part in parts for run in part], nthread, body))
+        results = iter(run_all([run for part in parts for run in part], nthread, body))
         report = measured.result()
     converged, swept, drawn = ([next(results) for _ in part] for part in parts)
     return replace(

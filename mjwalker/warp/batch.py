@@ -183,6 +183,9 @@ class WarpBatch(Closing):
         self._fault = [""] * self.n
         self._controls: dict = {}  # an action's controls, by all they depend on
         self.last: BatchTransitions | None = None
+        # each body's last action as WalkerSim.last holds it (with what BatchTransitions leaves
+        # out: the tripods' split, the free body's pose)
+        self.transitions: list = []
         self.physics_seconds = 0.0  # wall time spent stepping the worlds (and reading them)
 
     def close(self) -> None:
@@ -222,7 +225,7 @@ class WarpBatch(Closing):
                     time=np.array([rested[i][3] for i in group.bodies]),
                 )
             )
-        self.last = None
+        self.last, self.transitions = None, []
         return self._states.copy()
 
     def go(self, actions: object) -> tuple[np.ndarray, np.ndarray]:
@@ -250,7 +253,7 @@ class WarpBatch(Closing):
                 moved[i] = self._described(i, checked[i], group, world, stepped, engine, errors)
         if errors:
             raise PhysicsError(errors[0])
-        self.last = BatchTransitions.of(moved)
+        self.last, self.transitions = BatchTransitions.of(moved), moved
         return self.last.next_state.copy(), self.last.reward.copy()
 
     def _action_controls(self, i: int, action: int, group: _Group) -> np.ndarray:

@@ -1,7 +1,7 @@
 """The Warp side of :class:`mjwalker.warp.WarpBatch`: worlds of one model on one Warp device,
 each world's physics variation in MuJoCo Warp's per-world model fields, stepped through one
-action's controls by a captured graph of one physics step (a CUDA graph on a GPU, Warp's CPU
-graph on its CPU device), each step's sensors logged on the device.
+action's controls by captured graphs of a run of physics steps (CUDA graphs on a GPU, Warp's
+CPU graphs on its CPU device), each step's sensors logged on the device.
 
 This module imports ``warp`` and ``mujoco_warp``: :mod:`mjwalker.warp.batch` imports it only
 once they are known to be installed.
@@ -9,8 +9,10 @@ once they are known to be installed.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
-from collections.abc import Sequence
+import os
+from collections.abc import Callable, Sequence
 
 import mujoco
 import mujoco_warp as mjw
@@ -169,6 +171,70 @@ def overflow_text(bits: int) -> str:
     return ", ".join(names) or str(bits)
 
 
+@contextlib.contextmanager
+def _recording(kernels: dict) -> object:
+    """Within it, ``wp.launch`` and ``wp.launch_tiled`` (as MuJoCo Warp calls them) only note
+    the kernel launched (and its block size) in ``kernels``, running nothing; ``capture_if``
+    and ``capture_while`` run their branches once, so every launch in them is noted."""
+
+    def launch(kernel, dim=None, *args, **kwargs) -> None:
+        dims = [dim] if isinstance(dim, int) else list(dim or ())
+        if dims and min(dims) > 0:  # Warp launches nothing, and loads nothing, over no threads
+            kernels.setdefault(kernel.module, kwargs.get("block_dim"))
+
+    def capture_if(condition, on_true=None, on_false=None, stream=None, **kwargs) -> None:
+        for branch in (on_true, on_false):
+            if callable(branch):
+                branch(**kwargs)
+
+    def capture_while(condition, while_body, stream=None, **kwargs) -> None:
+        if callable(while_body):
+            while_body(**kwargs)
+
+    saved = {name: getattr(wp, name) for name in _RECORDED}
+    replaced = dict(zip(_RECORDED, (launch, launch, capture_if, capture_while), strict=True))
+    try:
+        for name, stand_in in replaced.items():
+            setattr(wp, name, stand_in)
+        yield kernels
+    finally:
+        for name, kept in saved.items():
+            setattr(wp, name, kept)
+
+
+_RECORDED = ("launch", "launch_tiled", "capture_if", "capture_while")
+
+
+def preload(step: Callable[[], None], device: wp.context.Device, workers: int | None = None) -> int:
+    """Compile (or load from Warp's cache) every kernel module that ``step`` launches, on
+    ``workers`` threads at once (default: the machine's cores, up to 8): Warp otherwise
+    compiles each module when it is first launched, one after another, which on a fresh
+    machine's CPU device takes most of a minute. ``step`` is first run with its launches only
+    noted (MuJoCo Warp's step launches kernels and reads nothing back, as a graph capture needs);
+    what it misses still loads at its first launch. Returns how many modules it loaded."""
+    workers = workers if workers is not None else min(os.cpu_count() or 1, 8)
+    kernels: dict = {}
+    try:
+        with _recording(kernels):
+            step()
+    except Exception:  # the noting is only a head start: the step loads the rest
+        pass
+    by_block: dict = {}
+    # the largest modules first, so that the last to finish is a small one
+    largest = sorted(kernels, key=lambda m: len(m.kernels) + len(m.functions), reverse=True)
+    for module, block_dim in ((module, kernels[module]) for module in largest):
+        by_block.setdefault(block_dim, []).append(module)
+    for block_dim, modules in by_block.items():
+        wp.force_load(device=device, modules=modules, block_dim=block_dim, max_workers=workers)
+    return len(kernels)
+
+
+# Physics steps a captured graph: recording a step costs a few ms of Python, once; replaying it
+# tens of microseconds (on the CPU device, for a few worlds), each replay a call from Python
+# that gives up the GIL and takes it back.
+GRAPH_STEPS = 1
+
+
 class Worlds:
     """``len(models)`` worlds stepped together through actions of ``steps`` physics steps on
     ``device``; ``rest`` is a data of the model to size MuJoCo Warp's data by."""
@@ -197,11 +263,21 @@ class Worlds:
             self.controls = wp.zeros((self.nworld, steps, model.nu), dtype=float)
             self.log = wp.zeros((self.nworld, steps, model.nsensordata), dtype=float)
             self.step = wp.zeros(1, dtype=int)
+            preload(self._one_step, device)  # compiles (or loads) the kernels, in parallel
             self._one_step()  # compiles (or loads) every kernel before the capture
             wp.synchronize_device(device)
-            with wp.ScopedCapture(device) as capture:
+            # GRAPH_STEPS physics steps a graph, and a graph of the rest: an action replays a
+            # few graphs, not one a physics step (each replay a call from Python)
+            self.runs = [(self._captured(GRAPH_STEPS), steps // GRAPH_STEPS)]
+            if steps % GRAPH_STEPS:
+                self.runs.append((self._captured(steps % GRAPH_STEPS), 1))
+
+    def _captured(self, steps: int):
+        """A graph of ``steps`` physics steps."""
+        with wp.ScopedCapture(self.device) as capture:
+            for _ in range(steps):
                 self._one_step()
-            self.graph = capture.graph
+        return capture.graph
 
     def _one_step(self) -> None:
         shape = (self.nworld, self.nu)
@@ -239,8 +315,9 @@ class Worlds:
         with wp.ScopedDevice(self.device):
             self.controls.assign(np.ascontiguousarray(controls, dtype=np.float32))
             self.step.zero_()
-            for _ in range(self.steps):
-                wp.capture_launch(self.graph)
+            for graph, times in self.runs:
+                for _ in range(times):
+                    wp.capture_launch(graph)
             return self.read()
 
     def read(self) -> Stepped:
