@@ -13,6 +13,7 @@ and walks its gait in physics against the tripod gait.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import sys
@@ -27,14 +28,36 @@ from mjwalker.physics.model import load_model
 from mjwalker.physics.sim import WalkerSim
 
 
+def _batch(args: argparse.Namespace):
+    """The bodies' batch factory for ``--engine warp`` (None: the C engine's WalkerBatch)."""
+    if args.engine == "c":
+        if args.device is not None:
+            raise SystemExit("--device is for the Warp engine: add --engine warp")
+        return None
+    from mjwalker.core.errors import MjwalkerError
+    from mjwalker.warp import INSTALL, WarpBatch, available
+
+    if not available():
+        raise SystemExit(INSTALL)
+    try:
+        from mjwalker.warp import engine
+
+        engine.device_of(args.device)
+    except MjwalkerError as error:
+        raise SystemExit(str(error)) from None
+    return functools.partial(WarpBatch, device=args.device)
+
+
 def _probe(args: argparse.Namespace) -> int:
-    run = stage2.probe(nthread=args.threads, bodies=args.bodies)
+    made = _batch(args)
+    run = stage2.probe(nthread=args.threads, bodies=args.bodies, batch=made)
     payload = {
         "wall_s": run.wall_s,
         "physics_steps": run.physics_steps,
         "steps_per_s": run.steps_per_s,
         "nthread": run.nthread,
         "bodies": run.bodies,
+        **({"engine": args.engine, "device": args.device} if made is not None else {}),
         "probes": [list(asdict(p).values()) for p in run.probes],
         "columns": [item.name for item in fields(stage2.Probe)],
     }
@@ -116,6 +139,14 @@ def main(argv: list[str] | None = None) -> int:
     probe.add_argument("--out", default="stage2.json")
     probe.add_argument("--threads", type=int, default=os.cpu_count() or 1)
     probe.add_argument("--bodies", type=int, default=64)
+    probe.add_argument(
+        "--engine",
+        choices=["c", "warp"],
+        default="c",
+        help="c: MuJoCo's C engine (the reference); warp: MuJoCo Warp, the bodies' pairs in "
+        'rounds, all at once (pip install "mjwalker[gpu]"; docs/warp.md) (default: c)',
+    )
+    probe.add_argument("--device", default=None, help="with --engine warp: cuda or cpu")
     report = commands.add_parser("report")
     report.add_argument("run")
     report.add_argument("--steps", type=int, default=160)

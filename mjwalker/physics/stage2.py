@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import time
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -97,15 +98,60 @@ def _probe_queue(walker, queue: list[tuple[int, int]]) -> list[Probe]:
     return found
 
 
+def _probe_rounds(batch, queues: list[list[tuple[int, int]]]) -> list[Probe]:
+    """:func:`_probe_queue` of every body at once, in rounds: round ``r`` resets every body
+    into the state of its ``r``-th pair and takes that pair's action (a body whose queue is
+    done takes its last pair again, unrecorded). ``batch`` has ``reset``, ``go``, ``readings``
+    (each body's reading at rest) and ``transitions`` (each body's last action), as
+    :class:`mjwalker.warp.WarpBatch` has."""
+    found: list[Probe] = []
+    for r in range(max(len(queue) for queue in queues)):
+        taken = [queue[min(r, len(queue) - 1)] for queue in queues]
+        batch.reset([state for state, _ in taken])
+        rests = batch.readings
+        batch.go([action for _, action in taken])
+        for i, moved in enumerate(batch.transitions):
+            if r >= len(queues[i]):
+                continue
+            rest = rests[i]
+            found.append(
+                Probe(
+                    taken[i][0],
+                    taken[i][1],
+                    moved.next_state,
+                    moved.expected,
+                    moved.split,
+                    not rest.down,
+                    moved.fell,
+                    moved.fallen,
+                    moved.dx,
+                    moved.reward,
+                    moved.tilt,
+                    moved.torso_z,
+                    moved.torso_contact,
+                    rest.tilt,
+                    rest.torso_z,
+                    rest.torso_contact,
+                )
+            )
+    return found
+
+
 def probe(
     pairs: Sequence[tuple[int, int]] | None = None,
     *,
     nthread: int = 2,
     bodies: int = 64,
+    batch: Callable[..., Any] | None = None,
     **settings: object,
 ) -> ProbeRun:
     """Take each of ``pairs`` (default: all 49,152) once from rest, ``bodies`` at a time on
-    ``nthread`` threads; each body takes every pair of its states, and settles each state once."""
+    ``nthread`` threads; each body takes every pair of its states, and settles each state once.
+
+    ``batch(bodies, nthread=, body=, **settings)`` makes the bodies in place of a WalkerBatch:
+    :class:`mjwalker.warp.WarpBatch` (``scripts/hexapod_stage2.py probe --engine warp``), whose
+    bodies take their pairs in rounds, all at once (:func:`_probe_rounds`); each state's rest
+    is the C engine's either way."""
     pairs = ALL_PAIRS if pairs is None else [(int(s), int(a)) for s, a in pairs]
     by_state: dict[int, list[int]] = {}
     for state, action in pairs:
@@ -116,15 +162,21 @@ def probe(
     queues = [[(s, a) for s in states[i::bodies] for a in by_state[s]] for i in range(bodies)]
     probes: list[Probe] = []
     start = time.perf_counter()
-    with WalkerBatch(bodies, nthread=nthread, body=BODY, **settings) as batch:
-        settle_steps = round(0.5 / batch.sims[0].model.opt.timestep)
-        n_substeps = batch.sims[0].n_substeps
+    if batch is not None:
+        with batch(bodies, nthread=nthread, body=BODY, **settings) as made:
+            settle_steps = round(0.5 / made.sims[0].model.opt.timestep)
+            n_substeps = made.sims[0].n_substeps
+            probes.extend(_probe_rounds(made, queues))
+    else:
+        with WalkerBatch(bodies, nthread=nthread, body=BODY, **settings) as batch:
+            settle_steps = round(0.5 / batch.sims[0].model.opt.timestep)
+            n_substeps = batch.sims[0].n_substeps
 
-        def run(i: int, walker) -> list[Probe]:
-            return _probe_queue(walker, queues[i])
+            def run(i: int, walker) -> list[Probe]:
+                return _probe_queue(walker, queues[i])
 
-        for found in batch.each(run):
-            probes.extend(found)
+            for found in batch.each(run):
+                probes.extend(found)
     wall = time.perf_counter() - start
     steps = len(pairs) * n_substeps + len(states) * settle_steps
     probes.sort(key=lambda p: (p.state, p.action))

@@ -197,6 +197,12 @@ class WarpBatch(Closing):
         return self._states.copy()
 
     @property
+    def readings(self) -> list[Reading | None]:
+        """Each body's reading that its next action starts from (after ``reset``: the C
+        engine's, at rest)."""
+        return list(self._before)
+
+    @property
     def physics_steps(self) -> int:
         """Physics steps of one action of every body."""
         return sum(group.steps.total * len(group.bodies) for group in self._groups)

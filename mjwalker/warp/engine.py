@@ -49,9 +49,43 @@ def _next_step(step: wp.array(dtype=int)):
     step[0] = step[0] + 1
 
 
+# What Warp's native start says on a machine without a GPU, where the CPU device is the point
+NO_DRIVER = "Warp CUDA warning: Could not find or load the NVIDIA CUDA driver"
+
+
+def _start_warp() -> None:
+    """``wp.init()`` (once a process: later calls do nothing), without the line its native code
+    writes to stderr where there is no CUDA driver (expected there: the CPU device is used);
+    anything else it writes is passed on."""
+    import sys
+    import tempfile
+
+    sys.stderr.flush()
+    with tempfile.TemporaryFile() as caught:
+        kept = os.dup(2)
+        try:
+            os.dup2(caught.fileno(), 2)
+            wp.init()
+        finally:
+            os.dup2(kept, 2)
+            os.close(kept)
+        caught.seek(0)
+        said = caught.read().decode(errors="replace").splitlines()
+    rest = [line for line in said if not line.startswith(NO_DRIVER)]
+    if rest:
+        print("\n".join(rest), file=sys.stderr)
+
+
 def device_of(device: str | None) -> wp.context.Device:
     """The Warp device named (``"cpu"``, ``"cuda"``, ``"cuda:1"``; ``None``: Warp's default, a
     GPU where there is one)."""
+    _start_warp()
+    if str(device).startswith("cuda") and not wp.is_cuda_available():
+        raise InvalidArgumentError(
+            f"device {device!r}: Warp finds no GPU (no CUDA driver); this machine has "
+            + ", ".join(str(d) for d in wp.get_devices())
+            + ": use the cpu device (for checks), or a machine with a GPU"
+        )
     try:
         return wp.get_device(device)
     except (RuntimeError, ValueError) as error:
@@ -229,9 +263,10 @@ def preload(step: Callable[[], None], device: wp.context.Device, workers: int | 
     return len(kernels)
 
 
-# Physics steps a captured graph: recording a step costs a few ms of Python, once; replaying it
-# tens of microseconds (on the CPU device, for a few worlds), each replay a call from Python
-# that gives up the GIL and takes it back.
+# Physics steps a captured graph. Recording a step costs milliseconds of Python, once; replaying
+# it, on Warp's CPU device for a few worlds, 70 to 110 us whether the graph holds 1 step or 25
+# (measured): 1 there. On a GPU, where a graph's launch costs microseconds, more may pay (not
+# measured: no GPU lent).
 GRAPH_STEPS = 1
 
 
