@@ -10,7 +10,7 @@ from packaging.utils import canonicalize_name
 tomllib = pytest.importorskip("tomllib")  # Python 3.11+
 
 ROOT = Path(__file__).resolve().parent.parent
-TESTED_EXTRAS = ("test", "run-notebook", "browser")  # what README's test command installs
+TESTED_EXTRAS = ("test", "run-notebook", "browser", "gpu")  # what README's test command installs
 
 
 def pins() -> dict[str, Requirement]:

@@ -2,12 +2,13 @@
 
 Warp computes in float32, the C engine in float64, so the figures agree within tolerances, not
 bit for bit (docs/warp.md: Tolerances). The module stays small, as CI compiles Warp's kernels
-for the CPU device on a fresh machine: one model; one batch of three bodies (the default body
-and two physics variations), each doing on Warp what fidelity's gait run does on the C engine
-(the 64 check pairs from rest, then the 160-action table walk), while the C engine does the same
-on a thread beside it; and one small learning run on each engine. Warp compiles each kernel
+for the CPU device on a fresh machine: one model; fidelity's gait runs of three bodies (the
+default body and two physics variations) on Warp (their 64 check pairs from rest as 192 bodies,
+then their 160-action table walks as 3), while the C engine makes the same runs in a process
+beside it; and one small learning run on each engine. Warp compiles each kernel
 module once a process, the modules on all cores at once (mjwalker.warp.engine.preload). On a
-shared 2-core machine the module took 46 s with a cold kernel cache and 20 s with a warm one.
+shared 2-core machine the module took 48 to 59 s with a cold kernel cache (45 to 54 s by
+pytest's count) and 22 to 28 s with a warm one (docs/warp.md: Kernel compilation).
 """
 
 import multiprocessing
@@ -246,3 +247,48 @@ def test_without_the_extra_it_says_how_to_install_it(monkeypatch):
         WarpBatch(1, device="cpu")
     assert str(raised.value) == INSTALL
     assert INSTALL == 'the Warp engine needs MuJoCo Warp: pip install "mjwalker[gpu]"'
+
+
+def test_a_sweeps_engine_warp_goes_to_the_learners(monkeypatch, tmp_path):
+    """A spec's ``engine = "warp"`` (with ``device`` and, for learner q, ``bodies``) reaches
+    learn_in_sim and fidelity's Warp runner (the numbers are theirs, tested above); runs
+    without it are called as before; a key that does not fit is one line naming it."""
+    from mjwalker.app import learning, sweep
+    from mjwalker.core.errors import InvalidFileError
+    from mjwalker.warp import gaits
+
+    seen = []
+
+    class Stop(Exception):
+        pass
+
+    def stop(*args, **options):
+        seen.append((args, options))
+        raise Stop
+
+    monkeypatch.setattr(learning, "learn_in_sim", stop)
+    monkeypatch.setattr(gaits, "gait_runs", stop)
+    spec = tmp_path / "spec.toml"
+    spec.write_text(
+        '[[grid]]\nlearner = "q"\nengine = "warp"\ndevice = "cpu"\nbodies = 4\nseed = 1\n'
+        '[[grid]]\nlearner = "variation"\nengine = "warp"\nfriction = 0.8\nseed = 2\n'
+        '[[grid]]\nlearner = "q"\nseed = 3\n'
+    )
+    q_warp, variation_warp, q_c = sweep.load_spec(spec).runs
+    for run in (q_warp, variation_warp, q_c):
+        with pytest.raises(Stop):
+            sweep.execute(run)
+    (_, q), (walks, options), (_, c) = seen
+    assert (q["engine"], q["device"], q["bodies"]) == ("warp", "cpu", 4)
+    (walk,) = walks[0]
+    assert walk.settings == {"friction": 0.8} and walk.seed == 2 and options["device"] is None
+    assert not {"engine", "device", "bodies"} & set(c)
+    for grid, said in (
+        ('learner = "model"\nengine = "warp"', 'engine = "warp" is for learner q or variation'),
+        ('learner = "q"\nengine = "warp"', "add bodies = N"),
+        ('learner = "q"\ndevice = "cpu"', "device is for the Warp engine"),
+        ('learner = "q"\nengine = "gpu"', "engine = 'gpu'"),
+    ):
+        spec.write_text(f"[[grid]]\n{grid}\n")
+        with pytest.raises(InvalidFileError, match=said):
+            sweep.load_spec(spec)

@@ -24,6 +24,10 @@ settings (``steps``, ``eta``, ...) and the sim's (``energy_cost_weight``, ``slid
 them from the seed) for ``walk_steps`` actions (160), and a learner walks its learnt gait and the
 table's ``walk_steps`` actions (80) to measure them. A run without a seed is seeded from its key,
 so a run's figures depend on nothing but the spec: not the backend, the workers or the order.
+
+``engine = "warp"`` (and ``device = "cuda"`` or ``"cpu"``) runs a ``q`` run's ``bodies`` (2 or
+more: bodies exploring into its one table) or a ``variation`` run on MuJoCo Warp
+(docs/warp.md), within its tolerances of the C engine, the default; each run is still one task.
 """
 
 from __future__ import annotations
@@ -62,8 +66,12 @@ Q_KEYS = tuple(field.name for field in dataclasses.fields(QSettings))
 SIM_KEYS = tuple(field.name for field in dataclasses.fields(SimSettings))
 RUN_KEYS = (
     *("learner", "seed", "gamma", "variation", "walk_steps", "chunk", "chunks"),
+    *("engine", "device", "bodies"),
     *(*Q_KEYS, *SIM_KEYS),
 )
+# engine = "warp": a run's bodies on MuJoCo Warp (docs/warp.md), for these learners
+WARP_LEARNERS = ("q", "variation")
+MAX_BODIES = 1000  # bodies = N: a q run's bodies exploring into its one table
 STAGE2_FIGURES = ("pairs", "agree", "failures", "rest_states_agree", "rest_states")
 STAGE2_FIGURES += ("statics_falls", "physics_falls")
 
@@ -165,11 +173,34 @@ def _check_run(path: Path, run: dict[str, Any]) -> None:
         validate.integer(run.get("chunk", 0), "chunk", 0, chunks - 1)
         if run.get("variation", "random") != "random":
             raise InvalidFileError(f'variation = {run["variation"]!r}: the one kind is "random"')
+        _check_engine(run)
         registry.get(run.get("body", SimSettings().body))
         SimSettings(**{key: run[key] for key in SIM_KEYS if key in run})
         run_q_settings(run)
     except MjwalkerError as error:
         raise InvalidFileError(f"spec {path}: run {run_key(run)}: {error}") from None
+
+
+def _check_engine(run: dict[str, Any]) -> None:
+    """``engine``, ``device`` and ``bodies`` as the learners take them."""
+    engine = run.get("engine", "c")
+    if engine not in ("c", "warp"):
+        raise InvalidFileError(f'engine = {engine!r}: use "c" (MuJoCo) or "warp" (MuJoCo Warp)')
+    if "device" in run and engine != "warp":
+        raise InvalidFileError('device is for the Warp engine: add engine = "warp"')
+    if "device" in run and not isinstance(run["device"], str):
+        raise InvalidFileError(f'device = {run["device"]!r}: a Warp device, "cuda" or "cpu"')
+    bodies = validate.integer(run.get("bodies", 1), "bodies", 1, MAX_BODIES)
+    if bodies > 1 and run["learner"] != "q":
+        raise InvalidFileError("bodies is for learner q (bodies exploring into one table)")
+    if engine == "warp" and run["learner"] not in WARP_LEARNERS:
+        raise InvalidFileError(
+            f'engine = "warp" is for learner {" or ".join(WARP_LEARNERS)}, not {run["learner"]}'
+        )
+    if engine == "warp" and run["learner"] == "q" and bodies < 2:
+        raise InvalidFileError(
+            'engine = "warp" steps a batch of bodies: add bodies = N (2 or more)'
+        )
 
 
 def run_q_settings(run: dict[str, Any]) -> QSettings:
@@ -215,6 +246,12 @@ def _figures(run: dict[str, Any], seed: int) -> dict[str, Any]:
     if run["learner"] == "variation":
         if run.get("variation") == "random":
             sim.update(draw_variation(np.random.default_rng(seed)))
+        if run.get("engine", "c") == "warp":
+            from mjwalker.warp import gaits
+
+            body = sim.pop("body", SimSettings().body)
+            walk = variations.GaitRun(sim, run.get("walk_steps", WALK_STEPS), seed)
+            return gaits.gait_runs([walk], body=body, device=run.get("device"))[0]
         return variations.gait_figures(run.get("walk_steps", WALK_STEPS), seed, **sim)
     settings, steps = SimSettings(**sim), run.get("walk_steps", EVALUATION_STEPS)
     learnt = learning.learn_in_sim(
@@ -225,6 +262,7 @@ def _figures(run: dict[str, Any], seed: int) -> dict[str, Any]:
         settings=settings,
         walk_budget=0 if run["learner"] == "probes" else 64,
         evaluation_steps=steps,
+        **_engine_options(run),
     )
     walked = learnt.walked
     return {
@@ -238,6 +276,17 @@ def _figures(run: dict[str, Any], seed: int) -> dict[str, Any]:
         "peak": walked.peak,
         "falls": walked.falls,
     }
+
+
+def _engine_options(run: dict[str, Any]) -> dict[str, Any]:
+    """A q run's ``bodies`` and engine for ``learn_in_sim`` (none given: as before there were
+    these keys)."""
+    options: dict[str, Any] = {}
+    if run.get("bodies", 1) > 1:
+        options["bodies"] = run["bodies"]
+    if run.get("engine", "c") == "warp":
+        options.update(engine="warp", device=run.get("device"))
+    return options
 
 
 def _stage2(chunk: int, chunks: int) -> dict[str, Any]:

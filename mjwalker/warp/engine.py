@@ -239,6 +239,32 @@ def _recording(kernels: dict) -> object:
 _RECORDED = ("launch", "launch_tiled", "capture_if", "capture_while")
 
 
+# The modules that took longest to compile on the CPU device (MuJoCo Warp 4.0.0, the biped:
+# forward 9 s, sensor 8 s, ...), started first so that the last to finish is a short one; the
+# rest follow, those of more kernels first. Only an order: a name not here still compiles.
+SLOW_FIRST = (
+    "mujoco_warp._src.forward",
+    "mujoco_warp._src.sensor",
+    "mujoco_warp._src.smooth",
+    "_update_gradient_cholesky_",
+    "mujoco_warp._src.passive",
+    "mujoco_warp._src.derivative",
+    "mujoco_warp._src.solver",
+    "_tile_cholesky_",
+    "_efc_contact_jac_",
+    "_linesearch_",
+    "_nxn_broadphase_",
+    "_primitive_narrowphase_",
+    "_transmission_",
+    "_sensor_touch_",
+)
+
+
+def _order(module) -> tuple[int, int]:
+    known = [i for i, name in enumerate(SLOW_FIRST) if module.name.startswith(name)]
+    return (known[0] if known else len(SLOW_FIRST), -len(module.kernels))
+
+
 def preload(step: Callable[[], None], device: wp.context.Device, workers: int | None = None) -> int:
     """Compile (or load from Warp's cache) every kernel module that ``step`` launches, on
     ``workers`` threads at once (default: the machine's cores, up to 8): Warp otherwise
@@ -254,9 +280,7 @@ def preload(step: Callable[[], None], device: wp.context.Device, workers: int | 
     except Exception:  # the noting is only a head start: the step loads the rest
         pass
     by_block: dict = {}
-    # the largest modules first, so that the last to finish is a small one
-    largest = sorted(kernels, key=lambda m: len(m.kernels) + len(m.functions), reverse=True)
-    for module, block_dim in ((module, kernels[module]) for module in largest):
+    for module, block_dim in ((module, kernels[module]) for module in sorted(kernels, key=_order)):
         by_block.setdefault(block_dim, []).append(module)
     for block_dim, modules in by_block.items():
         wp.force_load(device=device, modules=modules, block_dim=block_dim, max_workers=workers)
