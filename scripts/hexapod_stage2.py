@@ -32,20 +32,26 @@ def _batch(args: argparse.Namespace):
     """The bodies' batch factory for ``--engine warp`` (None: the C engine's WalkerBatch)."""
     if args.engine == "c":
         if args.device is not None:
-            raise SystemExit("--device is for the Warp engine: add --engine warp")
+            _refuse("--device is for the Warp engine: add --engine warp")
         return None
     from mjwalker.core.errors import MjwalkerError
     from mjwalker.warp import INSTALL, WarpBatch, available
 
     if not available():
-        raise SystemExit(INSTALL)
+        _refuse(INSTALL)
     try:
         from mjwalker.warp import engine
 
         engine.device_of(args.device)
     except MjwalkerError as error:
-        raise SystemExit(str(error)) from None
+        _refuse(str(error))
     return functools.partial(WarpBatch, device=args.device)
+
+
+def _refuse(line: str) -> None:
+    """A usage error: one line on stderr, exit 2."""
+    print(f"hexapod_stage2.py probe: error: {line}", file=sys.stderr)
+    raise SystemExit(2)
 
 
 def _probe(args: argparse.Namespace) -> int:
