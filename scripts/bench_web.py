@@ -34,14 +34,6 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 WEB = ROOT / "web"  # the checkout's page
-BROWSER_ARGS = [
-    "--headless=new",
-    "--use-gl=angle",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--no-first-run",
-    "--no-default-browser-check",
-]
 SPEED_TARGET = 10.0  # x real time, at least
 SKIP_TARGET = 60.0  # s, at most
 HEAP_TARGET = 0.10  # growth over 10,000 actions, at most
@@ -111,7 +103,7 @@ def main(argv: list[str] | None = None) -> int:
     url = "http://{}:{}/index.html".format(*httpd.server_address[:2])
     try:
         with sync_playwright() as playwright:
-            browser = playwright.chromium.launch(executable_path=chromium(), args=BROWSER_ARGS)
+            browser = playwright.chromium.launch(executable_path=chromium(), args=web.CHROMIUM_ARGS)
             figures["chromium"] = browser.version
             page = browser.new_page(viewport={"width": 1400, "height": 1000})
             started = time.perf_counter()

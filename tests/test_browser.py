@@ -27,14 +27,6 @@ pytestmark = pytest.mark.xdist_group("browser")
 
 WALK_STEPS = 160
 DX_TOLERANCE = 1e-9  # m
-BROWSER_ARGS = [
-    "--headless=new",
-    "--use-gl=angle",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--no-first-run",
-    "--no-default-browser-check",
-]
 
 
 def chromium() -> str | None:
@@ -62,7 +54,7 @@ def missing() -> str | None:
 
 def launch(playwright):
     """Headless Chromium with WebGL2 on SwiftShader (no GPU needed)."""
-    return playwright.chromium.launch(executable_path=chromium(), args=BROWSER_ARGS)
+    return playwright.chromium.launch(executable_path=chromium(), args=web.CHROMIUM_ARGS)
 
 
 class Served:

@@ -32,6 +32,16 @@ from mjwalker.lab import gaits, planning, poses, qlearning, settings, solvers, t
 
 WEB_DIR = Path(__file__).resolve().parents[2] / "web"  # the page, in a source checkout
 FORMAT = 1  # lab.json's layout; the page refuses another
+# Headless Chromium with WebGL2 on a machine without a GPU (SwiftShader through ANGLE): how the
+# tests and scripts/bench_web.py open the page.
+CHROMIUM_ARGS = [
+    "--headless=new",
+    "--use-gl=angle",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--no-first-run",
+    "--no-default-browser-check",
+]
 
 
 def _floats(values: Any) -> list:

@@ -49,6 +49,30 @@ class Probe:
     rest_z: float  # m
     rest_contact: bool
 
+    @classmethod
+    def of(cls, state: int, action: int, moved, rest) -> Probe:
+        """The probe of ``(state, action)``: its :class:`~mjwalker.physics.action.Transition`
+        ``moved``, taken from ``rest`` (the body's :class:`~mjwalker.physics.measure.Reading`
+        before it)."""
+        return cls(
+            state,
+            action,
+            moved.next_state,
+            moved.expected,
+            moved.split,
+            not rest.down,
+            moved.fell,
+            moved.fallen,
+            moved.dx,
+            moved.reward,
+            moved.tilt,
+            moved.torso_z,
+            moved.torso_contact,
+            rest.tilt,
+            rest.torso_z,
+            rest.torso_contact,
+        )
+
 
 @dataclass(frozen=True)
 class ProbeRun:
@@ -70,31 +94,9 @@ def _probe_queue(walker, queue: list[tuple[int, int]]) -> list[Probe]:
     for state, action in queue:
         walker.reset(state)
         if state not in rest:
-            reading = walker.body.reading()
-            rest[state] = (not reading.down, reading.tilt, reading.torso_z, reading.torso_contact)
+            rest[state] = walker.body.reading()
         walker.go(action)
-        moved = walker.last
-        stood, rest_tilt, rest_z, rest_contact = rest[state]
-        found.append(
-            Probe(
-                state,
-                action,
-                moved.next_state,
-                moved.expected,
-                moved.split,
-                stood,
-                moved.fell,
-                moved.fallen,
-                moved.dx,
-                moved.reward,
-                moved.tilt,
-                moved.torso_z,
-                moved.torso_contact,
-                rest_tilt,
-                rest_z,
-                rest_contact,
-            )
-        )
+        found.append(Probe.of(state, action, walker.last, rest[state]))
     return found
 
 
@@ -111,29 +113,8 @@ def _probe_rounds(batch, queues: list[list[tuple[int, int]]]) -> list[Probe]:
         rests = batch.readings
         batch.go([action for _, action in taken])
         for i, moved in enumerate(batch.transitions):
-            if r >= len(queues[i]):
-                continue
-            rest = rests[i]
-            found.append(
-                Probe(
-                    taken[i][0],
-                    taken[i][1],
-                    moved.next_state,
-                    moved.expected,
-                    moved.split,
-                    not rest.down,
-                    moved.fell,
-                    moved.fallen,
-                    moved.dx,
-                    moved.reward,
-                    moved.tilt,
-                    moved.torso_z,
-                    moved.torso_contact,
-                    rest.tilt,
-                    rest.torso_z,
-                    rest.torso_contact,
-                )
-            )
+            if r < len(queues[i]):
+                found.append(Probe.of(*taken[i], moved, rests[i]))
     return found
 
 
