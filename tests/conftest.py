@@ -12,10 +12,18 @@ if os.environ.get("CI"):
     settings.load_profile("ci")
 
 
+# The modules whose tests take longest (pytest --durations), run first: pytest-xdist hands out
+# work in collection order, so that a long module collected last (alphabetically) would keep one
+# worker busy while the other waits.
+SLOW_FIRST = ["test_warp", "test_viewer", "test_notebook", "test_hexapod", "test_browser",
+              "test_web", "test_scripts", "test_fidelity", "test_learning"]  # fmt: skip
+
+
 def pytest_collection_modifyitems(items):
     """Under pytest-xdist (pyproject's addopts: -n auto --dist loadgroup), the tests that share a
     module-scoped fixture run on one worker, so that the fixture (a walk, a check, a probe) is
-    built once rather than once a worker; the other tests go to whichever worker is free."""
+    built once rather than once a worker; the other tests go to whichever worker is free, the
+    slowest modules' first (SLOW_FIRST)."""
     import pytest
 
     for item in items:
@@ -23,3 +31,9 @@ def pytest_collection_modifyitems(items):
         defs = getattr(info, "name2fixturedefs", {}) if info is not None else {}
         if any(d.scope == "module" for chain in defs.values() for d in chain):
             item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
+
+    def rank(item) -> int:
+        module = item.nodeid.split("::")[0].rsplit("/", 1)[-1].removesuffix(".py")
+        return SLOW_FIRST.index(module) if module in SLOW_FIRST else len(SLOW_FIRST)
+
+    items.sort(key=rank)  # stable: each module's tests keep their order

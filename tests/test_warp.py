@@ -196,14 +196,18 @@ def test_the_engine_options_are_one_line_errors(capsys, monkeypatch):
 def test_a_device_warp_cannot_use_is_one_line(capfd):
     """A device Warp does not know, and (on a machine without a GPU) cuda: one line, exit 2,
     Warp's own native lines about the missing driver held back."""
-    import warp as wp
-
     argv = ["learn", "--env", "sim", "--bodies", "2", "--engine", "warp", "--device"]
-    devices = ["nowhere"] + ([] if wp.is_cuda_available() else ["cuda"])
-    for device in devices:
+
+    def refused(device):
         code = cli.main([*argv, device])
         err = capfd.readouterr().err.strip()
         assert code == 2 and len(err.splitlines()) == 1 and f"device {device!r}" in err, err
+
+    refused("nowhere")  # first, so that the command is what starts Warp where nothing has
+    import warp as wp
+
+    if not wp.is_cuda_available():
+        refused("cuda")
 
 
 def test_fidelity_passes_the_warp_runner_on(monkeypatch, tmp_path):
