@@ -30,7 +30,12 @@ def gait_figures(steps: int = WALK_STEPS, seed: int | None = None, **settings: o
 def _gait(walker: WalkerSim, steps: int, seed: int | None) -> dict:
     walker.reset(seed=seed)
     rows = trials.check(walker)
-    walked = trials.walk(walker, trials.table_walk_policy(), steps, WALK_START)
+    return figures_of(rows, trials.walk(walker, trials.table_walk_policy(), steps, WALK_START))
+
+
+def figures_of(rows: list[trials.CheckRow], walked) -> dict:
+    """A run's figures from its check's ``rows`` and its walk (a
+    :class:`~mjwalker.physics.trials.WalkReport`, or anything with its counts and speeds)."""
     return {
         "check_agree": trials.agreement(rows),
         "walk_agree": walked.agree,

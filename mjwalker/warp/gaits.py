@@ -24,7 +24,7 @@ import numpy as np
 from mjwalker.core import validate
 from mjwalker.lab import table
 from mjwalker.lab.settings import WALK_START
-from mjwalker.physics import trials
+from mjwalker.physics import trials, variations
 from mjwalker.physics.batch import body_seeds
 from mjwalker.physics.variations import GaitRun
 from mjwalker.warp.batch import WarpBatch
@@ -57,19 +57,11 @@ class Gait:
     its walk."""
 
     rows: list[trials.CheckRow]
-    walked: Walked
+    walked: Walked | trials.WalkReport  # the Warp engine's counts, or the C engine's walk
 
     def figures(self) -> dict:
         """The run's figures, as :func:`mjwalker.physics.variations.gait_figures` gives them."""
-        walked = self.walked
-        return {
-            "check_agree": trials.agreement(self.rows),
-            "walk_agree": walked.agree,
-            "walk_steps": walked.steps,
-            "falls": walked.falls,
-            "speed": walked.speed,
-            "distance_per_push": walked.distance_per_push,
-        }
+        return variations.figures_of(self.rows, self.walked)
 
 
 def gaits(
@@ -177,19 +169,7 @@ def on_the_c_engine(
     def gait(i: int, walker) -> Gait:
         walker.reset(seed=runs[i].seed)
         rows = trials.check(walker)
-        walked = trials.walk(walker, policy, runs[i].steps, WALK_START)
-        return Gait(
-            rows,
-            Walked(
-                steps=walked.steps,
-                agree=walked.agree,
-                falls=walked.falls,
-                forward_pushes=walked.forward_pushes,
-                distance=walked.distance,
-                sim_time=walked.sim_time,
-                states=walked.states,
-            ),
-        )
+        return Gait(rows, trials.walk(walker, policy, runs[i].steps, WALK_START))
 
     variations = [run.settings for run in runs]
     with WalkerBatch(len(runs), nthread=nthread, variations=variations, body=body) as bodies:
