@@ -302,7 +302,7 @@ def _stage2(chunk: int, chunks: int) -> dict[str, Any]:
 
 @functools.cache
 def hexapod_statics():
-    """The hexapod's statics-derived table, derived once a process (12 s)."""
+    """The hexapod's statics-derived table, derived once a process (about 6 s)."""
     from mjwalker.physics import statics
     from mjwalker.physics.model import load_model
 

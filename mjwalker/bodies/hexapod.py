@@ -23,6 +23,7 @@ Importing this module loads no MuJoCo: the composition imports it when it runs.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import replace
 
@@ -94,22 +95,33 @@ def support_margin(com: np.ndarray, feet: np.ndarray) -> float:
     """How far (m) the ``(x, y)`` centre of mass ``com`` lies inside the convex hull of the down
     feet's ``(n, 2)`` contact points: + inside, - outside; -inf for fewer than three feet (no
     polygon: a line or a point cannot hold a rigid body up against a tip)."""
-    # Plain floats: stage 2 asks this half a million times of at most six points, where numpy's
-    # per-call cost would be most of the time (the same IEEE operations, so the same margins).
-    points = np.asarray(feet, dtype=float).reshape(-1, 2).tolist()
+    # Plain floats, and each support polygon's edges made once: stage 2 asks this half a million
+    # times of at most six points, where numpy's per-call cost would be most of the time (the
+    # same IEEE operations, so the same margins).
+    points = np.asarray(feet, dtype=float).reshape(-1, 2)
     if len(points) < 3:
         return -math.inf
-    hull = _convex_hull(points)
-    if len(hull) < 3:
+    edges = _inward_edges(points.tobytes())
+    if not edges:
         return -math.inf
-    x, y = (float(c) for c in com)
-    margin = math.inf
+    x, y = np.asarray(com, dtype=float).tolist()
+    return min(nx * (x - x0) + ny * (y - y0) for x0, y0, nx, ny in edges)
+
+
+@functools.lru_cache(maxsize=1 << 16)
+def _inward_edges(points: bytes) -> tuple[tuple[float, float, float, float], ...]:
+    """Each edge of the convex hull of ``(x, y)`` points (float64 bytes) as its start ``(x0, y0)``
+    and its inward unit normal ``(nx, ny)``; none for a hull of fewer than three points. Cached:
+    along an action the feet that carry the body mostly stay where they are."""
+    hull = _convex_hull(np.frombuffer(points).reshape(-1, 2).tolist())
+    if len(hull) < 3:
+        return ()
+    edges = []
     for (x0, y0), (x1, y1) in zip(hull, hull[1:] + hull[:1], strict=True):
         ex, ey = x1 - x0, y1 - y0
         length = math.sqrt(ex * ex + ey * ey)
-        # the edge's inward normal, (-ey, ex) / length: the hull is counter-clockwise
-        margin = min(margin, -ey / length * (x - x0) + ex / length * (y - y0))
-    return margin
+        edges.append((x0, y0, -ey / length, ex / length))  # counter-clockwise: (-ey, ex) inward
+    return tuple(edges)
 
 
 def _convex_hull(points: list[list[float]]) -> list[tuple[float, float]]:

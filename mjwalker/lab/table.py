@@ -9,6 +9,7 @@ number of legs: two legs give the lab's 16x4 table.
 from __future__ import annotations
 
 import enum
+import functools
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -61,6 +62,7 @@ def encode(poses: Sequence[int]) -> int:
     return sum(int(pose) * N_POSES**leg for leg, pose in enumerate(poses))
 
 
+@functools.lru_cache(maxsize=1 << 16)  # a many-legged body's tables decode every state many times
 def decode(state: int, n_legs: int = 2) -> tuple[Pose, ...]:
     """The leg poses of a state, ``(right, left)`` for the biped."""
     state = validate.state(state, n_states(n_legs))

@@ -54,18 +54,20 @@ class _Stance:
     the origin and the legs at given joint angles, by MuJoCo's kinematics."""
 
     def __init__(self, body: Body):
-        self.body, self.torso = body, body.model.body("torso").id
-        self.level = body.model.qpos0.copy()
-        self.level[body.rootx : body.rootz + 1] = 0.0
-        self.level[body.root_quat] = (1.0, 0.0, 0.0, 0.0)
+        model, data = body.model, body.data
+        self.model, self.data, self.torso = model, data, model.body("torso").id
+        data.qpos[:] = model.qpos0
+        data.qpos[body.rootx : body.rootz + 1] = 0.0
+        data.qpos[body.root_quat] = (1.0, 0.0, 0.0, 0.0)
+        # only the legs' angles change from here on (kinematics reads qpos, never writes it)
+        self.qpos, self.legs, self.feet = data.qpos, body.leg_qpos, body.feet
+        self.com, self.feet_xy = data.subtree_com, data.geom_xpos
 
     def __call__(self, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        model, data, body = self.body.model, self.body.data, self.body
-        data.qpos[:] = self.level
-        data.qpos[body.leg_qpos] = joint_angles
-        mujoco.mj_kinematics(model, data)
-        mujoco.mj_comPos(model, data)
-        return data.subtree_com[self.torso, :2].copy(), data.geom_xpos[body.feet, :2]
+        self.qpos[self.legs] = joint_angles
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)
+        return self.com[self.torso, :2].copy(), self.feet_xy[self.feet, :2]
 
 
 def derive(
@@ -82,6 +84,7 @@ def derive(
     along = np.full((n_states, n_actions), -np.inf)
     shape, margin_of = plan.legs[0].shape, plan.support_margin
     targets = {pose: shape.pose_targets(pose) for pose in table.Pose}
+    schedules: dict[tuple, np.ndarray] = {}  # a leg's move, by its start, end and slide
     for state in range(n_states):
         legs = table.decode(state, n_legs)
         down = [leg for leg, pose in enumerate(legs) if not pose.up]
@@ -94,12 +97,14 @@ def derive(
             support = [other for other in down if other != leg or sliding]
             if len(support) < 3:
                 continue  # -inf: no polygon without the moving leg
-            design = slide_of(state, action, slide, plan.moves)
-            schedule = poses.ease_schedule(start, end, SAMPLES, design, shape)
-            worst = np.inf
-            for point in (targets[start], *schedule):
-                moved = angles.copy()
-                moved[plan.joint_slices[leg]] = point
+            if (start, end, sliding) not in schedules:
+                design = slide_of(state, action, slide, plan.moves)
+                schedule = poses.ease_schedule(start, end, SAMPLES, design, shape)
+                schedules[start, end, sliding] = schedule
+            worst = margin_of(com, feet[support])  # the action's start: the state at rest
+            moved, joints = angles.copy(), plan.joint_slices[leg]
+            for point in schedules[start, end, sliding]:
+                moved[joints] = point
                 com_t, feet_t = stance(moved)
                 worst = min(worst, margin_of(com_t, feet_t[support]))
             along[state, action] = worst
