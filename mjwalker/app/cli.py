@@ -1,30 +1,28 @@
 """The ``mjwalker`` command line: ``solve``, ``learn``, ``check``, ``walk``, ``video``, ``view``,
 ``fidelity`` and ``demo``.
 
-It parses options and prints reports (:mod:`mjwalker.app.reports`); the work is done by the
-package (:mod:`mjwalker.app.learning`, :mod:`mjwalker.physics.trials`,
-:mod:`mjwalker.clients.render`, ...). Every command prints a human report by default and JSON
-with ``--json``. Bad input ends the command with exit code 2 and one line on
-stderr naming the problem and the fix.
+It parses options (:mod:`mjwalker.app.arguments`) and prints reports (:mod:`mjwalker.app.reports`,
+:mod:`mjwalker.app.outputs`); the work is done by the package (:mod:`mjwalker.app.learning`,
+:mod:`mjwalker.physics.trials`, :mod:`mjwalker.clients.render`, ...). Every command prints a human
+report by default and JSON with ``--json``. Bad input ends the command with exit code 2 and one
+line on stderr naming the problem and the fix.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import os
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import asdict
 from typing import Any
 
 import numpy as np
 
-from mjwalker.app import arguments, demo, reports, sweeping, teaching, web
-from mjwalker.app.arguments import EXIT_USAGE
+from mjwalker.app import arguments, demo, outputs, reports, sweeping, teaching, web
+from mjwalker.app.parser import EXIT_USAGE
 from mjwalker.clients import live
-from mjwalker.core import figures, files, signals, validate
+from mjwalker.core import files, signals, validate
 from mjwalker.core.errors import MjwalkerError
 from mjwalker.lab import solvers, table
 from mjwalker.lab.settings import (
@@ -38,36 +36,8 @@ from mjwalker.lab.settings import (
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE
 
 
-def _emit(args: argparse.Namespace, payload: dict[str, Any], report: Callable[[], str]) -> None:
-    print(json.dumps(_finite(payload), indent=2, allow_nan=False) if args.json else report())
-
-
-def _finite(value: Any) -> Any:
-    """``value`` with NaN and infinities as None: JSON has no such numbers (a walk without a push
-    has no distance per push, one without forward motion no cost of transport), so null."""
-    if isinstance(value, dict):
-        return {key: _finite(item) for key, item in value.items()}
-    if isinstance(value, list | tuple):
-        return [_finite(item) for item in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
-def _check_plot(args: argparse.Namespace) -> None:
-    """Refuse a bad --plot name before the work starts."""
-    if args.plot:
-        figures.check_png(args.plot)
-
-
-def _plot(args: argparse.Namespace, draw: Callable[[], Any]) -> None:
-    """Write ``draw()``'s figure to ``--plot``, when given."""
-    if args.plot:
-        figures.save(draw(), args.plot)
-
-
 def cmd_solve(args: argparse.Namespace) -> int:
-    _check_plot(args)
+    outputs.check_plot(args)
     rew = table.rewards(args.reward)
     mdp = solvers.MDP.checked(table.TRANS, rew, args.gamma)
     policy, value = mdp.solve()
@@ -82,8 +52,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
         "reward_per_step": gait.reward_per_step,
     }
     title = f"policy iteration, reward {args.reward}, gamma {args.gamma}"
-    _plot(args, lambda: reports.policy_grid(policy, value, args.start, rew, title))
-    _emit(
+    outputs.plot(args, lambda: reports.policy_grid(policy, value, args.start, rew, title))
+    outputs.emit(
         args,
         payload,
         lambda: (
@@ -92,20 +62,6 @@ def cmd_solve(args: argparse.Namespace) -> int:
         ),
     )
     return 0
-
-
-def _progress(total: int, description: str, enabled: bool) -> Any:
-    from tqdm import tqdm
-
-    # disable=None: tqdm draws only on a terminal, so pipes and CI logs stay clean.
-    return tqdm(
-        total=total,
-        desc=description,
-        unit="step",
-        disable=None if enabled else True,
-        file=sys.stderr,
-        leave=False,
-    )
 
 
 def _stop_if_interrupted(args: argparse.Namespace, learnt: Any) -> None:
@@ -129,7 +85,7 @@ def _save_policy(args: argparse.Namespace, learnt: Any, policy: Any, q: Any) -> 
 def _learn_table(args: argparse.Namespace, q: QSettings) -> int:
     from mjwalker.app import learning
 
-    with _progress(q.steps, "Q-learning", q.steps >= 100_000) as bar:
+    with outputs.progress(q.steps, "Q-learning", q.steps >= 100_000) as bar:
         learnt = learning.learn_on_table(
             args.reward,
             settings=q,
@@ -143,8 +99,8 @@ def _learn_table(args: argparse.Namespace, q: QSettings) -> int:
     _stop_if_interrupted(args, learnt)
     payload = learnt.summary()
     _save_policy(args, learnt, result.policy, result.Q)
-    _plot(args, lambda: reports.table_learning_plot(args, q, learnt))
-    _emit(args, payload, lambda: reports.table_learning_report(args, q, learnt))
+    outputs.plot(args, lambda: reports.table_learning_plot(args, q, learnt))
+    outputs.emit(args, payload, lambda: reports.table_learning_report(args, q, learnt))
     return 0
 
 
@@ -156,7 +112,7 @@ def _table_reward(args: argparse.Namespace) -> Any:
 def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
     from mjwalker.app import learning
 
-    with _progress(q.steps, "Q-learning in the sim", args.method == "q") as bar:
+    with outputs.progress(q.steps, "Q-learning in the sim", args.method == "q") as bar:
         learnt = learning.learn_in_sim(
             args.method,
             gamma=args.gamma,
@@ -174,8 +130,8 @@ def _learn_sim(args: argparse.Namespace, q: QSettings) -> int:
         _stop_if_interrupted(args, learnt)
     payload = learnt.summary()
     _save_policy(args, learnt, learnt.policy, learnt.Q)
-    _plot(args, lambda: reports.sim_learning_plot(args, learnt))
-    _emit(args, payload, lambda: reports.sim_learning_report(args, learnt, payload))
+    outputs.plot(args, lambda: reports.sim_learning_plot(args, learnt))
+    outputs.emit(args, payload, lambda: reports.sim_learning_report(args, learnt, payload))
     return 0
 
 
@@ -185,7 +141,7 @@ def _engine_of(args: argparse.Namespace) -> dict:
 
 
 def cmd_learn(args: argparse.Namespace) -> int:
-    _check_plot(args)
+    outputs.check_plot(args)
     arguments.check_learn(args)
     if args.env == "table":  # in the sim, None is the sim's own reward
         args.reward = table.DEFAULT_REWARD if args.reward is None else args.reward
@@ -225,7 +181,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         "settings": asdict(walker.settings),
     }
 
-    _emit(args, payload, lambda: reports.check_report(walker, rows, agree))
+    outputs.emit(args, payload, lambda: reports.check_report(walker, rows, agree))
     return 0
 
 
@@ -242,7 +198,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
     }
     payload.update(policy=policy.tolist(), source=source, action_time=walker.action_time)
     payload["settings"] = asdict(walker.settings)
-    _emit(args, payload, lambda: reports.walk_lines(source, args.start, walker, walked))
+    outputs.emit(args, payload, lambda: reports.walk_lines(source, args.start, walker, walked))
     return 0
 
 
@@ -250,7 +206,7 @@ def _video_learning(args: argparse.Namespace) -> int:
     from mjwalker.clients import render
 
     q = arguments.q_settings(args, "sim")
-    with _progress(q.steps, "learning", True) as bar:
+    with outputs.progress(q.steps, "learning", True) as bar:
         recorded = render.record_learning(
             args.out,
             q_settings=q,
@@ -265,7 +221,7 @@ def _video_learning(args: argparse.Namespace) -> int:
         f"{recorded['steps']} actions learnt, {recorded['shown']} of them shown; the learnt "
         f"gait, {recorded['gait']}, walked {recorded['distance']:.2f} m at the end"
     )
-    _emit(
+    outputs.emit(
         args,
         recorded,
         lambda: f"a time-lapse of Q-learning in the sim: {reports.wrote(recorded, what)}",
@@ -281,7 +237,7 @@ def cmd_video(args: argparse.Namespace) -> int:
     arguments.refuse_learn_only(args)
     args.seconds = VideoSettings().seconds if args.seconds is None else args.seconds
     policy, source = _policy_from(args)
-    with _progress(round(args.seconds * args.fps), "rendering", True) as bar:
+    with outputs.progress(round(args.seconds * args.fps), "rendering", True) as bar:
         recorded = render.record_walk(
             policy,
             args.out,
@@ -292,7 +248,7 @@ def cmd_video(args: argparse.Namespace) -> int:
             on_frame=lambda: bar.update(1),
         )
     what = f"the robot walked {recorded['distance']:.2f} m in {recorded['steps']} actions"
-    _emit(args, recorded, lambda: f"{source}: {reports.wrote(recorded, what)}")
+    outputs.emit(args, recorded, lambda: f"{source}: {reports.wrote(recorded, what)}")
     return 0
 
 
@@ -311,6 +267,7 @@ def _view_learning(args: argparse.Namespace) -> int:
         gamma=GAMMA if args.gamma is None else args.gamma,
         q_settings=q,
         seed=args.seed,
+        skip=args.skip,
         report=lambda line: print(line, flush=True),
     )
     walked = trials.measure_gait(learner.greedy_policy(), learner.env.settings)
@@ -364,7 +321,9 @@ def cmd_fidelity(args: argparse.Namespace) -> int:
     files.write_json(json_path, payload)
     map_path = fidelity_report.plot_map(report, out_dir / "fidelity.png")
     wrote = [f"wrote {json_path} (every figure)", f"wrote {map_path} (the fidelity map)"]
-    _emit(args, payload, lambda: "\n".join([*fidelity_report.summary_lines(report), "", *wrote]))
+    outputs.emit(
+        args, payload, lambda: "\n".join([*fidelity_report.summary_lines(report), "", *wrote])
+    )
     return 0
 
 

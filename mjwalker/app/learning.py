@@ -60,11 +60,11 @@ class TableLearning:
         """How the policy was learnt, as its policy file records it (:func:`policy_record`)."""
         return policy_record(
             "table",
-            self.result.steps,
-            self.gamma,
-            self.seed,
-            self.settings,
-            None,
+            steps=self.result.steps,
+            gamma=self.gamma,
+            seed=self.seed,
+            q_settings=self.settings,
+            settings=None,
             interrupted=self.result.interrupted,
         )
 
@@ -185,11 +185,11 @@ class SimLearning:
         """How the policy was learnt, as its policy file records it (:func:`policy_record`)."""
         return policy_record(
             "sim",
-            self.steps,
-            self.gamma,
-            self.seed,
-            self.q_settings,
-            self.settings,
+            steps=self.steps,
+            gamma=self.gamma,
+            seed=self.seed,
+            q_settings=self.q_settings,
+            settings=self.settings,
             method=self.method,
             interrupted=self.interrupted,
             **({"bodies": self.bodies} if self.bodies > 1 else {}),

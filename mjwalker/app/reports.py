@@ -12,7 +12,7 @@ import numpy as np
 from mjwalker.bodies import registry
 from mjwalker.clients import plots
 from mjwalker.lab import cartoon, gaits, solvers, table
-from mjwalker.lab.settings import EVALUATION_STEPS, WALK_START, QSettings
+from mjwalker.lab.settings import WALK_START, QSettings
 
 CURVE_WINDOW = 100  # steps the learning curves average over
 
@@ -148,7 +148,7 @@ def sim_learning_report(args: argparse.Namespace, learnt: Any, payload: dict) ->
         gait_report(learnt.gait),
         "",
         f"learnt: {learning.gait_line(learnt.gait, learnt.walked)}",
-        f"walked continuously for {EVALUATION_STEPS} actions from state {WALK_START}; the "
+        f"walked continuously for {learnt.walked.steps} actions from state {WALK_START}; the "
         f"table's walk gait: {reference.speed:.3f} m/s, "
         f"{gaits.transport_text(reference.cost_of_transport)} "
         f"(speed ratio {learnt.speed_ratio:.2f})",

@@ -23,27 +23,6 @@ from mjwalker.core import files
 from mjwalker.core.errors import InvalidArgumentError
 
 
-def add_parser(commands: argparse._SubParsersAction) -> None:
-    parser = commands.add_parser(
-        "sweep",
-        help="run a spec's grid of runs into SQLite (resumable); sweep report DB tables them",
-        description="mjwalker sweep SPEC.toml [--db FILE] [--dask ADDRESS] | "
-        "mjwalker sweep report DB [--csv | --json] [--plot FILE]",
-    )
-    parser.add_argument("target", nargs="+", metavar="SPEC.toml | report DB")
-    parser.add_argument("--db", help="the results database (default: the spec's name, .db)")
-    parser.add_argument(
-        "--dask",
-        metavar="tcp://HOST:PORT | local:N",
-        help="run on a Dask scheduler, or on N worker processes started here (default: threads)",
-    )
-    parser.add_argument("--threads", type=int, help="the local backend's threads (default: cores)")
-    shown = parser.add_mutually_exclusive_group()
-    shown.add_argument("--csv", action="store_true", help="report: every row as CSV")
-    shown.add_argument("--json", action="store_true", help="report: every row as JSON")
-    parser.add_argument("--plot", help="report: draw each learner's speed and cost over the grid")
-
-
 def cmd_sweep(args: argparse.Namespace) -> int:
     if args.target[0] == "report" and len(args.target) == 2:
         return _report(Path(args.target[1]), args)

@@ -81,20 +81,33 @@ def _body(name: str) -> tuple[dict, str, bytes]:
         if plan.compose is not None
         else mujoco.MjSpec.from_file(str(plan.scene_path))
     )
-    xml = spec.to_xml()
     model = load_model(body=name, textures=False)  # bit-identical physics (model.load_model)
     binary = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
     mujoco.mj_saveModel(model, None, binary)
     body = Body(model, mujoco.MjData(model), plan)
-    at = body.log_columns
-    optional = {
-        key: None if value is None else int(value)
-        for key, value in (("rooty", body.rooty), ("pitch", body.pitch))
-    }
     entry = {
         "name": name,
         "scene": f"{name}.xml",
         "model": f"{name}.mjb",
+        **_plan(plan),
+        "sizes": {
+            "nq": model.nq,
+            "nv": model.nv,
+            "nu": model.nu,
+            "nsensordata": model.nsensordata,
+        },
+        "timestep": float(model.opt.timestep),
+        "weight": float(model.body_mass.sum()) * gravity(model),
+        "index": _index(body, model, plan),
+        "log": _log_columns(body.log_columns),
+    }
+    return entry, spec.to_xml(), binary.tobytes()
+
+
+def _plan(plan: Any) -> dict:
+    """What a body's plan (:mod:`mjwalker.bodies.registry`) says: its root, legs, poses and
+    moves, its camera and its fall rule."""
+    return {
         "root": plan.root,
         "free": plan.free,
         "n_legs": plan.n_legs,
@@ -102,18 +115,7 @@ def _body(name: str) -> tuple[dict, str, bytes]:
         "n_actions": plan.n_actions,
         "groups": [list(group) for group in plan.groups],
         "leg_names": list(plan.leg_names),
-        "legs": [
-            {
-                "name": leg.name,
-                "joints": list(leg.joints),
-                "foot": leg.foot,
-                "links": list(leg.links),
-                "shape": _shape(leg.shape),
-                # the joint targets of each pose 0..3 (table.Pose)
-                "pose_targets": _floats([leg.shape.pose_targets(p) for p in table.Pose]),
-            }
-            for leg in plan.legs
-        ],
+        "legs": [_leg(leg) for leg in plan.legs],
         "joints": plan.joints,
         "camera": plan.camera,
         "view": list(plan.view),
@@ -126,53 +128,67 @@ def _body(name: str) -> tuple[dict, str, bytes]:
         "leg_moves": [[[int(x) for x in move] for move in row] for row in plan.leg_moves],
         "moves": [[move.name for move in row] for row in plan.moves],
         "trans": [list(row) for row in plan.trans],
-        "sizes": {
-            "nq": model.nq,
-            "nv": model.nv,
-            "nu": model.nu,
-            "nsensordata": model.nsensordata,
-        },
-        "timestep": float(model.opt.timestep),
-        "weight": float(model.body_mass.sum()) * gravity(model),
-        "index": {
-            "rootx": int(body.rootx),
-            "rootz": int(body.rootz),
-            **optional,
-            "root_quat": None if body.root_quat is None else int(body.root_quat.start),
-            "torso_origin": _floats(body.torso_origin),
-            "leg_qpos": _ints(body.leg_qpos),
-            "leg_ctrl": _ints(body.leg_ctrl),
-            "group_ctrl": [_ints(cols) for cols in body.group_ctrl],
-            "floor": int(body.floor),
-            "torso_geom": int(body.torso_geom),
-            "feet": _ints(body.feet),
-            "foot_radius": _floats(body.foot_radius),
-            "torso_body": int(model.body(plan.torso).id),
-            "body_masses": [plan.torso, *plan.leg_bodies],
-            "friction_geoms": ["floor", *plan.feet],
-        },
-        "log": {
-            "force": _columns(at.force),
-            "speed": _columns(at.speed),
-            "touch": _columns(at.touch),
-            "torso_velocity": _columns(at.torso_velocity),
-            "foot_velocity": [_columns(cols) for cols in at.foot_velocity],
-            "foot_spin": [_columns(cols) for cols in at.foot_spin],
-        },
     }
-    return entry, xml, binary.tobytes()
+
+
+def _leg(leg: Any) -> dict:
+    """A leg of a body's plan: its joints, foot, links, shape and the targets of its poses."""
+    return {
+        "name": leg.name,
+        "joints": list(leg.joints),
+        "foot": leg.foot,
+        "links": list(leg.links),
+        "shape": _shape(leg.shape),
+        # the joint targets of each pose 0..3 (table.Pose)
+        "pose_targets": _floats([leg.shape.pose_targets(p) for p in table.Pose]),
+    }
+
+
+def _index(body: Any, model: Any, plan: Any) -> dict:
+    """The model's indices the sim reads (:class:`mjwalker.physics.measure.Body`)."""
+    optional = {
+        key: None if value is None else int(value)
+        for key, value in (("rooty", body.rooty), ("pitch", body.pitch))
+    }
+    return {
+        "rootx": int(body.rootx),
+        "rootz": int(body.rootz),
+        **optional,
+        "root_quat": None if body.root_quat is None else int(body.root_quat.start),
+        "torso_origin": _floats(body.torso_origin),
+        "leg_qpos": _ints(body.leg_qpos),
+        "leg_ctrl": _ints(body.leg_ctrl),
+        "group_ctrl": [_ints(cols) for cols in body.group_ctrl],
+        "floor": int(body.floor),
+        "torso_geom": int(body.torso_geom),
+        "feet": _ints(body.feet),
+        "foot_radius": _floats(body.foot_radius),
+        "torso_body": int(model.body(plan.torso).id),
+        "body_masses": [plan.torso, *plan.leg_bodies],
+        "friction_geoms": ["floor", *plan.feet],
+    }
+
+
+def _log_columns(at: Any) -> dict:
+    """The sensordata columns of each logged quantity."""
+    return {
+        "force": _columns(at.force),
+        "speed": _columns(at.speed),
+        "touch": _columns(at.touch),
+        "torso_velocity": _columns(at.torso_velocity),
+        "foot_velocity": [_columns(cols) for cols in at.foot_velocity],
+        "foot_spin": [_columns(cols) for cols in at.foot_spin],
+    }
 
 
 def _settings_defaults(family: type) -> dict:
     return {item.name: item.default for item in dataclasses.fields(family)}
 
 
-def lab_data() -> tuple[dict, dict[str, str], dict[str, bytes]]:
-    """lab.json's content, and each body's MJCF text and MJB bytes by file name."""
-    import mujoco
-
+def _bodies() -> tuple[dict, dict[str, str], dict[str, bytes]]:
+    """Each table body's entry in lab.json by its name, and its MJCF text and MJB bytes by file
+    name."""
     from mjwalker.bodies import registry
-    from mjwalker.physics import action, measure, trials
 
     bodies, xmls, binaries = {}, {}, {}
     for name in registry.table_bodies():
@@ -180,30 +196,20 @@ def lab_data() -> tuple[dict, dict[str, str], dict[str, bytes]]:
         bodies[name] = entry
         xmls[entry["scene"]] = xml
         binaries[entry["model"]] = binary
-    known = [
-        {"pairs": sorted([int(s), int(a)] for s, a in pairs), "name": gait}
-        for pairs, gait in gaits.KNOWN_GAITS.items()
-    ]
+    return bodies, xmls, binaries
+
+
+def lab_data() -> tuple[dict, dict[str, str], dict[str, bytes]]:
+    """lab.json's content, and each body's MJCF text and MJB bytes by file name."""
+    import mujoco
+
+    from mjwalker.physics import action, measure, trials
+
+    bodies, xmls, binaries = _bodies()
     data = {
         "format": FORMAT,
         "mujoco": mujoco.__version__,
-        "table": {
-            "n_poses": table.N_POSES,
-            "n_states": table.N_STATES,
-            "n_actions": table.N_ACTIONS,
-            "leg_names": list(table.LEG_NAMES),
-            "poses": [
-                {"name": p.name, "label": p.label, "up": p.up, "forward": p.forward}
-                for p in table.Pose
-            ],
-            "trans": [list(row) for row in table.TRANS],
-            "moves": [[move.name for move in row] for row in table.MOVES],
-            "move_names": {move.name: move.value for move in table.Move},
-            "leg_moves": [[[int(x) for x in move] for move in row] for row in table.LEG_MOVES],
-            "action_names": list(table.ACTION_NAMES),
-            "standing_states": list(table.STANDING_STATES),
-            "crouch_states": list(table.CROUCH_STATES),
-        },
+        "table": _table(),
         "rewards": {name: _floats(matrix) for name, matrix in table.REWARDS.items()},
         "default_reward": table.DEFAULT_REWARD,
         "solvers": {
@@ -217,11 +223,7 @@ def lab_data() -> tuple[dict, dict[str, str], dict[str, bytes]]:
         "walk_start": settings.WALK_START,
         "evaluation_steps": settings.EVALUATION_STEPS,
         "table_walk_policy": _ints(trials.table_walk_policy()),
-        "gaits": {
-            "known": known,
-            "move_words": {move.name: word for move, word in gaits.MOVE_WORDS.items()},
-            "told": {name: [m.name for m in moves] for name, moves in gaits._TOLD.items()},
-        },
+        "gaits": _gaits(),
         "action": {
             "ease_fraction": action.EASE_FRACTION,
             "control_period": measure.CONTROL_PERIOD,
@@ -250,6 +252,39 @@ def lab_data() -> tuple[dict, dict[str, str], dict[str, bytes]]:
     }
     _check_finite(data)
     return data, xmls, binaries
+
+
+def _table() -> dict:
+    """The abstract table (:mod:`mjwalker.lab.table`): its poses, transitions and moves."""
+    return {
+        "n_poses": table.N_POSES,
+        "n_states": table.N_STATES,
+        "n_actions": table.N_ACTIONS,
+        "leg_names": list(table.LEG_NAMES),
+        "poses": [
+            {"name": p.name, "label": p.label, "up": p.up, "forward": p.forward} for p in table.Pose
+        ],
+        "trans": [list(row) for row in table.TRANS],
+        "moves": [[move.name for move in row] for row in table.MOVES],
+        "move_names": {move.name: move.value for move in table.Move},
+        "leg_moves": [[[int(x) for x in move] for move in row] for row in table.LEG_MOVES],
+        "action_names": list(table.ACTION_NAMES),
+        "standing_states": list(table.STANDING_STATES),
+        "crouch_states": list(table.CROUCH_STATES),
+    }
+
+
+def _gaits() -> dict:
+    """The gaits' names (:mod:`mjwalker.lab.gaits`)."""
+    known = [
+        {"pairs": sorted([int(s), int(a)] for s, a in pairs), "name": gait}
+        for pairs, gait in gaits.KNOWN_GAITS.items()
+    ]
+    return {
+        "known": known,
+        "move_words": {move.name: word for move, word in gaits.MOVE_WORDS.items()},
+        "told": {name: [m.name for m in moves] for name, moves in gaits._TOLD.items()},
+    }
 
 
 def _check_finite(value: Any) -> None:

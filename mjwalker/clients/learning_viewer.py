@@ -32,10 +32,12 @@ class LearningViewer(viewer.Viewer):
         learner,
         *,
         speed: float = 1.0,
+        skip: int = live.SKIP_ACTIONS,
         report: Callable[[str], None] = print,
     ):
         super().__init__(walker, None, speed=speed, report=report)
         self.learner = learner
+        self.skip = validate.positive_int(skip, "skip")  # actions the Insert key learns
         self.controls = live.LearnControls(learner, self.speed)
         self._synced = 0.0  # wall time of the last frame drawn at full speed
         self.interruption: KeyboardInterrupt | None = None  # what ended learning, if not the end
@@ -47,7 +49,7 @@ class LearningViewer(viewer.Viewer):
 
     def _opening_line(self, seconds: float | None) -> str:
         until = f"closes after {seconds:g} s" if seconds is not None else "close it to stop"
-        keys = ", ".join(f"{key}: {does}" for key, does in live.legend())
+        keys = ", ".join(f"{key}: {does}" for key, does in live.legend(self.skip))
         return (
             f"MuJoCo's viewer is open, Q-learning at {live.speed_label(self.speed)} ({until}); "
             f"keys {keys}"
@@ -117,7 +119,7 @@ class LearningViewer(viewer.Viewer):
         started, falls, done = time.perf_counter(), self.learner.falls, 0
         self.walker.watch(None)  # learnt at full speed, a frame of its progress after each chunk
         try:
-            for done in self.learner.skipping(live.SKIP_ACTIONS, stop=self._stopping):
+            for done in self.learner.skipping(self.skip, stop=self._stopping):
                 self._skipped = done
                 self._show()
         finally:
@@ -139,8 +141,8 @@ class LearningViewer(viewer.Viewer):
             ("speed", "paused" if controls.paused else live.speed_label(controls.speed)),
         ]
         if self._skipped is not None:
-            lines.append(live.skip_line(self._skipped, live.SKIP_ACTIONS))
-        keys = live.legend()
+            lines.append(live.skip_line(self._skipped, self.skip))
+        keys = live.legend(self.skip)
         font, grid = mujoco.mjtFontScale.mjFONTSCALE_100, mujoco.mjtGridPos
         return [
             (font, grid.mjGRID_TOPLEFT, *_columns(lines)),
@@ -162,13 +164,15 @@ def learn(
     gamma: float = GAMMA,
     q_settings=None,
     seed: int | None = None,
+    skip: int = live.SKIP_ACTIONS,
     report: Callable[[str], None] = print,
 ):
     """Q-learn in the sim from ``start`` in MuJoCo's viewer, live, until the window is closed
     (or ``seconds`` have passed), as ``mjwalker learn --env sim`` learns: the same sim
     (``settings``, :class:`mjwalker.lab.settings.SimSettings`), the same ``q_settings`` (default:
     ``mjwalker.lab.settings.SIM_Q_SETTINGS``; epsilon falls over its ``steps`` and stays there),
-    ``gamma`` and ``seed`` give the same actions and Q table. Returns the
+    ``gamma`` and ``seed`` give the same actions and Q table; the Insert key learns ``skip``
+    actions without drawing them. Returns the
     :class:`mjwalker.clients.viewer.ViewReport`, the :class:`mjwalker.clients.live.LiveLearner`
     and the interruption (Ctrl-C or a signal that ended it, which closed the window; None).
 
@@ -179,6 +183,7 @@ def learn(
     if seconds is not None:
         seconds = validate.duration(seconds, "seconds", validate.MAX_VIEW_SECONDS)
     gamma, seed = validate.gamma(gamma), validate.seed(seed)
+    skip = validate.integer(skip, "skip", 1, validate.MAX_SIM_STEPS)
     q = q_settings if q_settings is not None else SIM_Q_SETTINGS
     if not isinstance(q, QSettings):  # a QSettings has checked its fields itself
         raise validate.InvalidArgumentError("q_settings must be a mjwalker.lab.settings.QSettings")
@@ -188,6 +193,6 @@ def learn(
 
     walker = WalkerSim(start, settings=settings, seed=seed)
     learner = live.LiveLearner(walker, gamma=gamma, seed=seed, **live.learner_options(q))
-    window = LearningViewer(walker, learner, speed=speed, report=report)
+    window = LearningViewer(walker, learner, speed=speed, skip=skip, report=report)
     shown = window.run(seconds)
     return shown, learner, window.interruption

@@ -298,7 +298,7 @@ KEYS = (
     Key(267, "Page_Down", "gamma -0.05"),
     Key(268, "Home", "faster"),
     Key(269, "End", "slower"),
-    Key(260, "Insert", f"skip {SKIP_ACTIONS} actions"),
+    Key(260, "Insert", "skip ahead"),  # the legend says how far
     Key(257, "Return", "pause / go on"),
     Key(261, "Delete", "reset the Q table"),
 )
@@ -367,9 +367,12 @@ class LearnControls:
         )
 
 
-def legend() -> list[tuple[str, str]]:
-    """The keys and what they do, for a corner of the window."""
-    return [(key.name.replace("_", " "), key.does) for key in KEYS]
+def legend(skip: int = SKIP_ACTIONS) -> list[tuple[str, str]]:
+    """The keys and what they do, for a corner of the window; Insert skips ``skip`` actions."""
+    return [
+        (key.name.replace("_", " "), f"skip {skip} actions" if key.name == "Insert" else key.does)
+        for key in KEYS
+    ]
 
 
 # -- the overlay -------------------------------------------------------------------------------

@@ -100,8 +100,26 @@ def falls_as_table(rows: list[CheckRow]) -> bool:
     return fell == set(table.pairs_of(table.Move.FALL))
 
 
+class Pace:
+    """A walk's speed and distance per forward push, from its ``distance`` (m), ``sim_time``
+    (s) and ``forward_pushes``."""
+
+    distance: float
+    sim_time: float
+    forward_pushes: int
+
+    @property
+    def speed(self) -> float:
+        """m/s of sim time."""
+        return self.distance / self.sim_time
+
+    @property
+    def distance_per_push(self) -> float:
+        return self.distance / self.forward_pushes if self.forward_pushes else float("nan")
+
+
 @dataclass(frozen=True)
-class WalkReport:
+class WalkReport(Pace):
     steps: int  # actions taken
     agree: int  # transitions whose sim next state matched the table
     falls: int
@@ -120,15 +138,6 @@ class WalkReport:
     sideways: float = 0.0  # m, the torso's sideways displacement over the walk, + left
     yaw: float = 0.0  # rad, its heading at the end, + left
     tilt_max: float = 0.0  # rad, its largest tilt after an action
-
-    @property
-    def speed(self) -> float:
-        """m/s of sim time."""
-        return self.distance / self.sim_time
-
-    @property
-    def distance_per_push(self) -> float:
-        return self.distance / self.forward_pushes if self.forward_pushes else float("nan")
 
     @property
     def cost_of_transport(self) -> float:

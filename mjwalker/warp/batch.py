@@ -22,8 +22,6 @@ from __future__ import annotations
 
 import importlib.util
 import time
-from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 import mujoco
@@ -124,10 +122,11 @@ class WarpBatch(Closing):
         n: how many bodies (one Warp world each).
         device: the Warp device: ``"cuda"`` (a GPU), ``"cpu"`` (Warp's CPU device: for checks,
             it is slower than the C engine), or None for Warp's default (a GPU if there is one).
-        seed, seeds, variations, state, model_path, settings: as for ``WalkerBatch``.
-        nthread: threads of the C engine that makes the bodies and their rest states.
         nconmax, njmax: MuJoCo Warp's contacts and constraint rows a world (default: its
             guess from the model); an action that overflows them is a ``PhysicsError``.
+        bodies: ``WalkerBatch``'s arguments (``seed``, ``seeds``, ``variations``, ``state``,
+            ``model_path``, the settings), which make the bodies; its ``nthread``: the threads
+            of the C engine that makes them and their rest states.
 
     Needs ``pip install "mjwalker[gpu]"``; without it, making one says so in one line.
     """
@@ -137,30 +136,15 @@ class WarpBatch(Closing):
         n: int,
         *,
         device: str | None = None,
-        seed: int | None = None,
-        seeds: Sequence[int] | None = None,
-        variations: Sequence[Mapping[str, Any]] | None = None,
-        state: int = 0,
-        model_path: str | Path | None = None,
-        nthread: int | None = None,
         nconmax: int | None = None,
         njmax: int | None = None,
-        **settings: Any,
+        **bodies: Any,
     ):
         engine = _engine()
         self.n = validate.integer(n, "n", 1, MAX_BODIES)
         self.device = engine.device_of(device)
         # The bodies as the C engine makes them: settings, models, seeds and rest states.
-        self._c = WalkerBatch(
-            self.n,
-            nthread=nthread,
-            seed=seed,
-            seeds=seeds,
-            variations=variations,
-            state=state,
-            model_path=model_path,
-            **settings,
-        )
+        self._c = WalkerBatch(self.n, **bodies)
         self.seeds = self._c.seeds
         self.sims = self._c.sims  # each body's settings, steps and generator (its physics: here)
         self.n_states, self.n_actions = self.sims[0].n_states, self.sims[0].n_actions

@@ -31,7 +31,7 @@ from mjwalker.warp.batch import WarpBatch
 
 
 @dataclass(frozen=True)
-class Walked:
+class Walked(trials.Pace):
     """One run's walk, as :func:`mjwalker.physics.trials.walk` counts it."""
 
     steps: int
@@ -41,14 +41,6 @@ class Walked:
     distance: float  # m: the sum of the actions' dx
     sim_time: float  # s: the actions' physics steps times the timestep
     states: list[int]  # the states read, from the start
-
-    @property
-    def speed(self) -> float:
-        return self.distance / self.sim_time
-
-    @property
-    def distance_per_push(self) -> float:
-        return self.distance / self.forward_pushes if self.forward_pushes else float("nan")
 
 
 @dataclass(frozen=True)
