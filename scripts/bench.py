@@ -158,10 +158,13 @@ def sim_loop(transitions: int, repeats: int) -> None:
         )
 
 
-def batched_probing(rounds: int) -> None:
+def batched_probing(rounds: int, warm: bool = True) -> None:
+    """64 probes on 2 threads against 1, ``rounds`` times in turns, after a probe of each to warm
+    them (unless ``warm`` is False: --quick, whose timings are not figures)."""
     walker = sim.WalkerSim()
     with identify.BatchProber(walker, 1) as single, identify.BatchProber(walker, 2) as double:
-        single.probe(), double.probe()  # rest states and controls made, as in repeated use
+        if warm:
+            single.probe(), double.probe()  # rest states and controls made, as in repeated use
         one, two = median_times(single.probe, double.probe, rounds, time.perf_counter)
     report(
         "batched probing: 2 threads vs 1",
@@ -606,7 +609,7 @@ def main() -> None:
         "--device", default=None, help="--engine warp's Warp device (default: a GPU if any)"
     )
     args = parser.parse_args()
-    transitions, repeats, frames = (20, 1, 3) if args.quick else (600, 5, 40)
+    transitions, repeats, frames = (8, 1, 1) if args.quick else (600, 5, 40)
     started = time.perf_counter()
     print(
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
@@ -619,10 +622,10 @@ def main() -> None:
         print(f"took {RESULTS['wall_s']:.0f} s; wrote {args.json}")
         return
     sim_loop(transitions, repeats)
-    batched_probing(1 if args.quick else 3 * repeats)
-    many_bodies(max(2, transitions // 60), repeats, *((16, 100) if args.quick else (64, 1000)))
-    fidelity_batch(*((1, 1, 16) if args.quick else (20, 3)))
-    vector_env(max(2, transitions // 20), repeats)
+    batched_probing(*((1, False) if args.quick else (3 * repeats,)))
+    many_bodies(max(2, transitions // 60), repeats, *((8, 20) if args.quick else (64, 1000)))
+    fidelity_batch(*((1, 1, 8) if args.quick else (20, 3)))
+    vector_env(max(2, transitions // 20), repeats, *((2,) if args.quick else ()))
     if not args.quick:
         fidelity_against_old(100, args.threads)
     solver_comparison(repeats)

@@ -100,7 +100,7 @@ def main() -> None:
     parser.add_argument(
         "--quick",
         action="store_true",
-        help="1 seed, 100 steps, gamma 0.9, 16-action walks: a smoke test",
+        help="1 seed, 16 steps, gamma 0.9, 8-action walks: a smoke test",
     )
     parser.add_argument("--json", default="bench_learning.json")
     parser.add_argument(
@@ -109,10 +109,10 @@ def main() -> None:
     args = parser.parse_args()
     if args.threads < 1:
         parser.error(f"--threads must be at least 1, got {args.threads}")
-    seeds, steps = (1, 100) if args.quick else (args.seeds, SIM_Q_SETTINGS.steps)
+    seeds, steps = (1, 16) if args.quick else (args.seeds, SIM_Q_SETTINGS.steps)
     gammas = (0.9,) if args.quick else (0.9, 0.99)
 
-    walked = trials.table_walk(steps=16 if args.quick else 80)
+    walked = trials.table_walk(steps=8 if args.quick else 80)
     reference = walked.speed
     report: dict = {"table_walk_speed": reference, "q_learning": {}, "model": {}}
     print(f"table 'walk' gait walked in the sim: {reference:.3f} m/s")

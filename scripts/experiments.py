@@ -439,7 +439,7 @@ def swept(name: str, out: Path, quick: dict | None, dask: str | None, threads: i
     return sweeping.flat_rows(db)
 
 
-QUICK_STEPS, QUICK_WALK = 30, 16
+QUICK_STEPS, QUICK_WALK = 20, 8
 
 
 def shortened(runs, match: dict):
@@ -453,7 +453,7 @@ def shortened(runs, match: dict):
 
 
 QUICK = {  # the specs' runs --quick keeps: a value of each listed setting
-    "epsilon": {"seed": (0,)},
+    "epsilon": {"epsilon": (0.1,), "seed": (0,)},
     "energy": {"energy_cost_weight": (0.01,), "seed": (None, 0)},
     "flight": {"flight_cost_weight": (1.0,), "learner": ("model",)},
 }

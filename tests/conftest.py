@@ -4,6 +4,9 @@ import os
 # backend at import, headless EGL.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+from functools import partial
+
+import pytest
 from hypothesis import settings
 
 # CI runs the same examples every time (a failure there must reproduce); local runs explore anew.
@@ -24,8 +27,6 @@ def pytest_collection_modifyitems(items):
     module-scoped fixture run on one worker, so that the fixture (a walk, a check, a probe) is
     built once rather than once a worker; the other tests go to whichever worker is free, the
     slowest modules' first (SLOW_FIRST)."""
-    import pytest
-
     for item in items:
         info = getattr(item, "_fixtureinfo", None)
         defs = getattr(info, "name2fixturedefs", {}) if info is not None else {}
@@ -37,3 +38,14 @@ def pytest_collection_modifyitems(items):
         return SLOW_FIRST.index(module) if module in SLOW_FIRST else len(SLOW_FIRST)
 
     items.sort(key=rank)  # stable: each module's tests keep their order
+
+
+@pytest.fixture
+def short_walks(monkeypatch):
+    """Learning in the sim (``learn --env sim``, the demo) walks the learnt gait and the table's
+    one 8-step cycle each to measure them, not EVALUATION_STEPS' ten: for the tests of what the
+    commands learn, record and say, which read no walk's figures."""
+    from mjwalker.app import learning
+
+    shortened = partial(learning.learn_in_sim, evaluation_steps=8)
+    monkeypatch.setattr(learning, "learn_in_sim", shortened)

@@ -35,15 +35,24 @@ def run(batch: WalkerBatch) -> list:
     return record
 
 
-def test_thread_count_never_changes_a_result():
-    one = run(WalkerBatch(len(VARIATIONS), nthread=1, seed=4, variations=VARIATIONS))
-    with WalkerBatch(len(VARIATIONS), nthread=2, seed=4, variations=VARIATIONS) as batch:
-        assert run(batch) == one
+BATCH = {"seed": 9, "variations": VARIATIONS, "fall_penalty": 2}
 
 
-def test_each_body_is_bit_identical_to_its_own_walkersim():
-    batch = WalkerBatch(len(VARIATIONS), nthread=2, seed=9, variations=VARIATIONS, fall_penalty=2)
-    run(batch)
+@pytest.fixture(scope="module")
+def threaded():
+    """A batch of the VARIATIONS stepped on two threads through ACTIONS, and its record (two
+    tests read it)."""
+    with WalkerBatch(len(VARIATIONS), nthread=2, **BATCH) as batch:
+        yield batch, run(batch)
+
+
+def test_thread_count_never_changes_a_result(threaded):
+    one = run(WalkerBatch(len(VARIATIONS), nthread=1, **BATCH))
+    assert threaded[1] == one
+
+
+def test_each_body_is_bit_identical_to_its_own_walkersim(threaded):
+    batch, _ = threaded
     for i, variation in enumerate(VARIATIONS):
         walker = sim.WalkerSim(1, seed=batch.seeds[i], fall_penalty=2, **variation)
         steps = [walker.go(int(action)) for action in ACTIONS[:, i]]

@@ -109,6 +109,8 @@ def test_learn_saves_a_policy_that_reads_back(capsys, tmp_path):
         (["view", "--eta", "0.5"], "--eta: only with --learn"),
         (["view", "--learn", "--steps", "100001"], "steps must be in 1..100000,"),
         (["view", "--learn", "--gamma", "1"], "gamma must be in (0, 1)"),
+        (["view", "--skip", "100"], "--skip: only with --learn"),
+        (["view", "--learn", "--skip", "0"], "skip must be in 1..100000,"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_code_2(capsys, argv, message):
@@ -263,16 +265,17 @@ def test_sim_settings_are_options_of_every_sim_command(capsys):
         assert "--friction" in out and "--joint-noise" in out, command
 
 
-def test_demo_writes_what_it_says(capsys, tmp_path, monkeypatch):
-    # Its learning and films shortened (snapshot.py records the demo as shipped); its check and
-    # its walks are the demo's own.
+def test_demo_writes_what_it_says(capsys, tmp_path, monkeypatch, short_walks):
+    # Its learning, walks and films shortened (snapshot.py records the demo as shipped); its
+    # check is the demo's own.
     from mjwalker.app import demo
 
     small = {"width": 160, "height": 120}
     lapse_film = replace(demo.DEMO_LAPSE_FILM, seconds=0.8, **small)
-    monkeypatch.setattr(demo, "DEMO_SIM_Q", replace(demo.DEMO_SIM_Q, steps=200))
+    monkeypatch.setattr(demo, "DEMO_SIM_Q", replace(demo.DEMO_SIM_Q, steps=100))
     monkeypatch.setattr(demo, "DEMO_LAPSE", replace(demo.DEMO_LAPSE, steps=12))
     monkeypatch.setattr(demo, "DEMO_LAPSE_FIRST", 1)
+    monkeypatch.setattr(demo, "DEMO_CYCLES", 2)  # the walks on both bodies: 16 actions
     monkeypatch.setattr(demo, "DEMO_FILM", replace(demo.DEMO_FILM, seconds=1.6, **small))
     monkeypatch.setattr(demo, "DEMO_LAPSE_FILM", lapse_film)
     code, out, _ = run(capsys, "demo", "--out-dir", str(tmp_path))
@@ -287,7 +290,7 @@ def test_demo_writes_what_it_says(capsys, tmp_path, monkeypatch):
         "learning.mp4",
     ):
         assert (tmp_path / name).stat().st_size > 0 and f"wrote {tmp_path / name}" in out
-    assert "64/64 agree" in out and "160/160 agree, 0 falls" in out
+    assert "64/64 agree" in out and out.count("16/16 agree, 0 falls") == 2  # biped, hexapod
     assert len(files.read_policy(tmp_path / "sim_policy.json")) == 16
 
 
@@ -309,10 +312,10 @@ def test_learn_in_the_sim_by_model_identification(capsys, tmp_path):
     assert code == 0 and json.loads(out)["speed"] == pytest.approx(payload["speed"], rel=0.05)
 
 
-def test_learn_in_the_sim_by_q_learning_reports_its_settings(capsys):
-    code, out, _ = run(capsys, "learn", "--env", "sim", "--steps", "200", "--seed", "0", "--json")
+def test_learn_in_the_sim_by_q_learning_reports_its_settings(capsys, short_walks):
+    code, out, _ = run(capsys, "learn", "--env", "sim", "--steps", "20", "--seed", "0", "--json")
     payload = json.loads(out)
-    assert code == 0 and payload["method"] == "q" and payload["steps"] == 200
+    assert code == 0 and payload["method"] == "q" and payload["steps"] == 20
     assert len(payload["Q"]) == 16
     assert (payload["eta"], payload["epsilon"], payload["epsilon_final"], payload["q0"]) == (
         0.3,
@@ -344,18 +347,23 @@ def test_a_policy_file_records_how_to_learn_it_again(capsys, tmp_path):
     assert (repeated["policy"], repeated["Q"]) == (recorded["policy"], recorded["Q"])
 
 
-def test_a_policy_learnt_in_the_sim_records_the_body_and_the_settings(capsys, tmp_path):
+def test_a_policy_learnt_in_the_sim_records_the_body_and_the_settings(
+    capsys, tmp_path, short_walks
+):
     path = tmp_path / "sim.json"
     argv = ["learn", "--env", "sim", "--steps", "30", "--seed", "4", "--slope", "1"]
     code, out, _ = run(capsys, *argv, "--out", str(path))
     recorded = json.loads(path.read_text())
     assert code == 0 and ", seed 4\n" in out and set(recorded) >= RECORDED
+    assert "walked continuously for 8 actions from state 1" in out  # the walk it measured
     assert recorded["method"] == "q" and recorded["body"] == "biped"
     assert recorded["settings"] == asdict(SimSettings(slope=1.0))
     assert (recorded["seed"], recorded["epsilon_final"], recorded["q0"]) == (4, 0.0, 1.0)
 
 
-def test_a_reward_file_rewards_learning_in_the_sim_pair_by_pair(capsys, tmp_path, monkeypatch):
+def test_a_reward_file_rewards_learning_in_the_sim_pair_by_pair(
+    capsys, tmp_path, monkeypatch, short_walks
+):
     # --reward with --env sim was refused ("--reward is the table's"); now each transition gets
     # R[s, a] of the pair the sim observed
     from mjwalker.physics.sim import WalkerSim
@@ -450,16 +458,16 @@ def test_version_names_mjwalker_and_the_mujoco_it_steps(capsys):
     )
 
 
-def test_learn_with_bodies_gives_one_table_whatever_the_threads(capsys):
-    argv = ["learn", "--env", "sim", "--steps", "60", "--seed", "4", "--bodies", "3", "--json"]
+def test_learn_with_bodies_gives_one_table_whatever_the_threads(capsys, short_walks):
+    argv = ["learn", "--env", "sim", "--steps", "30", "--seed", "4", "--bodies", "3", "--json"]
     payloads = []
     for threads in ("1", "2"):
         code, out, _ = run(capsys, *argv, "--threads", threads)
         payloads.append(json.loads(out))
         assert code == 0
     one, two = payloads
-    assert one["bodies"] == 3 and one["steps"] == 60 and one["Q"] == two["Q"]
-    code, out, _ = run(capsys, "learn", "--env", "sim", "--steps", "60", "--seed", "4")
+    assert one["bodies"] == 3 and one["steps"] == 30 and one["Q"] == two["Q"]
+    code, out, _ = run(capsys, "learn", "--env", "sim", "--steps", "30", "--seed", "4")
     assert code == 0 and "of 3 bodies" not in out
 
 

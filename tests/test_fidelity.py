@@ -23,6 +23,17 @@ def measured():
     return fidelity.measure()
 
 
+CONVERGENCE_STEPS = 40  # the walk of each timestep's run
+
+
+@pytest.fixture(scope="module")
+def converged():
+    """The timestep convergence's runs (the model's timestep, halved, halved again) and their
+    figures, as the fidelity command batches them."""
+    runs = variations.convergence_runs(halvings=2, steps=CONVERGENCE_STEPS)
+    return runs, variations.gait_runs(runs)
+
+
 def test_stroke_is_the_hip_travel_over_a_fixed_rolling_foot():
     # 2 x hip height over the foot centre x tan(th), plus the sphere rolling through 2 th
     expected = 2 * poses.STAND_HEIGHT * math.tan(poses.LEG_ANGLE) + poses.FOOT_RADIUS * (
@@ -96,13 +107,13 @@ def test_fall_margins(measured):
     assert measured.walk_margin >= 30 * MM and measured.crouch_margin >= 30 * MM
 
 
-def test_halving_the_timestep_leaves_a_short_walk_where_it_was():
-    runs = variations.convergence(halvings=2, steps=40)
-    assert [run["timestep"] for run in runs] == [1e-3, 5e-4, 2.5e-4]
-    for run in runs:
+def test_halving_the_timestep_leaves_a_short_walk_where_it_was(converged):
+    runs, found = converged
+    assert [run.settings["timestep"] for run in runs] == [1e-3, 5e-4, 2.5e-4]
+    for run in found:
         assert run["check_agree"] == 64 and run["walk_agree"] == 40 and run["falls"] == 0
         for key in ("speed", "distance_per_push"):
-            assert run[key] == pytest.approx(runs[0][key], rel=0.03), key
+            assert run[key] == pytest.approx(found[0][key], rel=0.03), key
 
 
 @pytest.mark.parametrize(
@@ -190,30 +201,38 @@ def test_dm_env_steps_the_varied_physics():
     assert env.step(1).reward == pytest.approx(walker.go(1)[1], abs=1e-9)
 
 
-def test_fidelity_command_writes_the_map_and_the_figures(capsys, tmp_path, monkeypatch, measured):
+def test_fidelity_command_writes_the_map_and_the_figures(
+    capsys, tmp_path, monkeypatch, measured, converged
+):
     def default_body(body):  # the module's fidelity.measure(), made once
         assert body == "biped"
         return measured
 
     monkeypatch.setattr(variations, "measure", default_body)
     monkeypatch.setattr(variations, "SWEEPS", {"friction": [0.5, 1.0]})
-    convergence, swept, drawn = (
-        variations.convergence_runs,
-        variations.sweep_runs,
-        variations.random_runs,
-    )  # each with 16-action walks: the three timesteps, the two frictions, the one variation
-    monkeypatch.setattr(variations, "convergence_runs", lambda: convergence(steps=16))
+    swept, drawn = variations.sweep_runs, variations.random_runs
+    # the module's convergence runs, and 16-action walks: the two frictions, the one variation
+    monkeypatch.setattr(variations, "convergence_runs", lambda: converged[0])
     monkeypatch.setattr(variations, "sweep_runs", lambda: swept(steps=16))
     monkeypatch.setattr(
         variations,
         "random_runs",
         lambda count, seed: [dataclasses.replace(r, steps=16) for r in drawn(count, seed)],
     )
+    runs, found = converged
+    batched, known = variations.gait_runs, dict(zip(map(repr, runs), found, strict=True))
+
+    def gait_runs(runs, nthread, body):  # the convergence runs' figures, as the module found them
+        fresh = iter(batched([run for run in runs if repr(run) not in known], nthread, body))
+        return [known[repr(run)] if repr(run) in known else next(fresh) for run in runs]
+
+    monkeypatch.setattr(variations, "gait_runs", gait_runs)
     code = cli.main(["fidelity", "--variations", "1", "--out-dir", str(tmp_path)])
     out = capsys.readouterr().out
     assert code == 0 and "kinematic stroke" in out and "random variations: 1/1" in out
     figures = json.loads((tmp_path / "fidelity.json").read_text())
     assert figures["walk"]["flight_steps"] == 0 and len(figures["convergence"]) == 3
+    assert figures["convergence"][2] == {"timestep": 2.5e-4, **found[2]}
     assert [run["value"] for run in figures["sweeps"]["friction"]] == [0.5, 1.0]
     assert (tmp_path / "fidelity.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -221,7 +240,7 @@ def test_fidelity_command_writes_the_map_and_the_figures(capsys, tmp_path, monke
 def test_gait_runs_in_one_batch_are_bit_identical_to_one_at_a_time_at_any_thread_count():
     runs = [
         variations.GaitRun({"friction": 0.6, "joint_noise": 0.05}, 16, seed=3),
-        variations.GaitRun({"timestep": 5e-4}, 8),
+        variations.GaitRun({"action_time": 0.4}, 8),  # 400 physics steps an action, not 800
         *(dataclasses.replace(run, steps=16) for run in variations.random_runs(1, seed=1)),
     ]
     one_at_a_time = [variations.gait_figures(r.steps, r.seed, **r.settings) for r in runs]

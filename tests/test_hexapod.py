@@ -19,6 +19,7 @@ from mjwalker.bodies.hexapod import HEXAPOD
 from mjwalker.bodies.layout import model_dir
 from mjwalker.core.errors import InvalidArgumentError
 from mjwalker.lab import poses, table
+from mjwalker.lab.settings import EVALUATION_STEPS, WALK_START
 from mjwalker.physics import fidelity, statics, trials
 from mjwalker.physics.measure import Body, orientation
 from mjwalker.physics.model import gravity, load_model
@@ -45,11 +46,11 @@ def checked(walker):
 
 @pytest.fixture(scope="module")
 def walked(walker):
-    """The table's walk, 160 actions, with every physics step's tilt."""
+    """The table's walk, EVALUATION_STEPS (80) actions, with every physics step's tilt."""
     tilts = []
     walker.watch(lambda: tilts.append(walker.body.orientation()[3]), walker.model.opt.timestep)
     try:
-        report = trials.walk(walker, trials.table_walk_policy(), fidelity.WALK_STEPS, 1)
+        report = trials.walk(walker, trials.table_walk_policy(), EVALUATION_STEPS, WALK_START)
     finally:
         walker.watch(None)
     return report, np.array(tilts)
@@ -164,7 +165,7 @@ def test_check_agrees_64_of_64_and_falls_exactly_at_the_tables_fall_pairs(walker
 
 def test_the_tripod_walk_holds_its_targets(walker, walked):
     report, tilts = walked
-    assert report.agree == report.steps == fidelity.WALK_STEPS and report.falls == 0
+    assert report.agree == report.steps == EVALUATION_STEPS and report.falls == 0
     assert report.flight_fraction == 0.0
     stroke = fidelity.stroke(walker.model, walker.layout)
     assert 0.9 <= report.distance_per_push / stroke <= 1.02
@@ -172,8 +173,7 @@ def test_the_tripod_walk_holds_its_targets(walker, walked):
     assert abs(report.sideways) <= 0.01 * report.distance  # drift
     assert abs(report.yaw) <= 0.02 * report.distance / 10.0  # rad per 10 m
     # The tripod walks as fast as the railed biped, within 5%.
-    biped = trials.walk(WalkerSim(seed=0), trials.table_walk_policy(), 80, 1)
-    assert report.speed == pytest.approx(biped.speed, rel=0.05)
+    assert report.speed == pytest.approx(trials.table_walk().speed, rel=0.05)  # the biped's
 
 
 def test_info_and_json_carry_the_free_bodys_figures(capsys):
@@ -321,7 +321,7 @@ def test_walks_take_a_policy_of_the_bodys_own_table():
         trials.walk(walker, [0] * 16, 1, standing)
 
 
-def test_learning_in_the_sim_names_the_tripods_and_walks_the_hexapod(capsys):
+def test_learning_in_the_sim_names_the_tripods_and_walks_the_hexapod(capsys, short_walks):
     code = cli.main(["learn", "--env", "sim", "--method", "model", "--body", "hexapod"])
     out = capsys.readouterr().out
     assert code == 0

@@ -1101,7 +1101,9 @@ def test_learning_memory_does_not_grow_with_steps():
         )
         return int(done.stdout)
 
-    small, large = peak_kib(200_000), peak_kib(2_000_000)
+    # Both above solvers.TRACE_STEPS (100,000), past which no per-step history is kept (kept, it
+    # takes some 180 bytes a step: the million steps more, some 170 MiB)
+    small, large = peak_kib(120_000), peak_kib(1_200_000)
     assert large < small + 20_000  # KiB: ten times the steps, at most 20 MiB more
 
 

@@ -24,7 +24,7 @@ def test_the_notebook_is_stored_without_outputs(stored):
 # Small budgets, injected after the cell tagged "parameters" as papermill injects them: the claim is
 # that every cell runs and shows its pictures and films, not what the lab's full budgets learn.
 SMALL = """\
-sim_q_settings = dataclasses.replace(sim_q_settings, steps=200)
+sim_q_settings = dataclasses.replace(sim_q_settings, steps=100)
 energy_weights = [0.01]
 lapse_steps, lapse_first = 12, 1
 film_seconds, lapse_walk_seconds = 1.6, 0.8

@@ -74,9 +74,13 @@ def test_a_plot_name_must_end_in_png(tmp_path, capsys):
         figures.save(plots.learning(np.zeros((16, 4))), tmp_path / "q.svg")
 
 
-def test_learn_in_the_sim_plots_metres_per_step_against_the_table_gait(tmp_path, capsys):
+def test_learn_in_the_sim_plots_metres_per_step_against_the_table_gait(
+    tmp_path, capsys, short_walks
+):
+    # The table's gait, walked one cycle, gives the metres per step; the curve still averages a
+    # whole window (100 steps).
     curve = tmp_path / "sim.png"
-    argv = ["learn", "--env", "sim", "--steps", "200", "--seed", "0", "--plot", str(curve)]
+    argv = ["learn", "--env", "sim", "--steps", "120", "--seed", "0", "--plot", str(curve)]
     assert cli.main(argv) == 0
     assert f"wrote {curve}" in capsys.readouterr().out
     assert np.asarray(Image.open(curve).convert("RGB")).shape == (620, 1120, 3)

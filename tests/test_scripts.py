@@ -67,14 +67,15 @@ def load_script(name):
 def test_short_soak_is_healthy(tmp_path):
     report_path = tmp_path / "soak.json"
     subprocess.run(
-        [sys.executable, str(SCRIPTS / "soak.py"), "--steps", "400", "--json", report_path],
+        [sys.executable, str(SCRIPTS / "soak.py"), "--steps", "200", "--json", report_path],
         check=True,
         capture_output=True,
         cwd=tmp_path,
     )
     report = json.loads(report_path.read_text())
-    assert report["steps"] == 400 and report["faults"] == report["warnings"] == 0
-    assert report["non_fall_agree"] == report["non_fall_steps"] > 250
+    assert report["steps"] == 200 and report["faults"] == report["warnings"] == 0
+    # 177 of the 200 here; the floor is 62.5% of the steps, as 250 of 400 was
+    assert report["non_fall_agree"] == report["non_fall_steps"] > 125
     assert report["falls"] > 0  # random actions do fall, and the sim reports it
 
 

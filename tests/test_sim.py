@@ -1,6 +1,8 @@
 """WalkerSim and its rules (mjwalker.physics.sim): settings, rest, one action, falls, reward,
 faults."""
 
+import contextlib
+import io
 import subprocess
 import sys
 
@@ -170,7 +172,7 @@ from mjwalker.physics import sim, trials
 walker = sim.WalkerSim()
 parts = [
     solvers.q_learning(table.Environment(), 3000, seed=7).Q.tobytes(),
-    solvers.q_learning(sim.WalkerSim(), 60, seed=7).Q.tobytes(),
+    solvers.q_learning(sim.WalkerSim(), 30, seed=7).Q.tobytes(),
     repr(trials.check(walker)).encode(),
     np.array(trials.walk(walker, trials.table_walk_policy(), 24, 1).dx).tobytes(),
     # the reading noise comes from the seed too
@@ -181,13 +183,14 @@ print(hashlib.sha256(b"".join(parts)).hexdigest())
 
 
 def test_same_seed_gives_bit_identical_results_across_processes():
-    prints = [
-        subprocess.run(
-            [sys.executable, "-c", FINGERPRINT], capture_output=True, text=True, check=True
-        ).stdout
-        for _ in range(2)
-    ]
-    assert prints[0] == prints[1] and len(prints[0].strip()) == 64
+    # This process (which has run whatever tests ran before) and a fresh one
+    here = io.StringIO()
+    with contextlib.redirect_stdout(here):
+        exec(FINGERPRINT, {})
+    fresh = subprocess.run(
+        [sys.executable, "-c", FINGERPRINT], capture_output=True, text=True, check=True
+    ).stdout
+    assert here.getvalue() == fresh and len(fresh.strip()) == 64
 
 
 # -- the native path: one mujoco.rollout call per action, bit-identical to the Python loop ------
@@ -251,10 +254,13 @@ def test_native_steps_are_bit_identical_to_the_loop_on_a_160_action_walk():
 
 def test_native_steps_are_bit_identical_to_the_loop_on_300_random_actions_with_noise():
     # Joint noise: the commanded targets of the leg that stays can differ from the read poses.
+    # Half the action time (400 physics steps an action, chunked as its own: the 64 pairs and the
+    # walk above take the default's 800), so that 300 actions cost 150 of the default's.
     rng = np.random.default_rng(18)
     episodes = [(int(rng.integers(16)), rng.integers(4, size=25).tolist()) for _ in range(12)]
-    native = sim.WalkerSim(seed=5, joint_noise=0.2, friction=0.6)
-    loop = looping(seed=5, joint_noise=0.2, friction=0.6)
+    changes = {"seed": 5, "joint_noise": 0.2, "friction": 0.6, "action_time": 0.4}
+    native, loop = sim.WalkerSim(**changes), looping(**changes)
+    assert native.n_substeps == loop.n_substeps == 400
     assert assert_same_runs(native, loop, episodes) == 300
 
 

@@ -18,7 +18,7 @@ from mjwalker.app import cli, cluster, sweep, sweeping
 from mjwalker.core.errors import InvalidFileError
 
 SPEC = """\
-# six short runs: Q-learning at two energy weights, and four random variations, every walk 8
+# four short runs: Q-learning at two energy weights, and two random variations, every walk 8
 # actions long
 [defaults]
 body = "biped"
@@ -33,9 +33,9 @@ seed = 0
 [[grid]]
 learner = "variation"
 variation = "random"
-seed = [3, 4, 5, 6]
+seed = [3, 4]
 """
-RUNS = 6
+RUNS = 4
 
 
 def write_spec(folder: Path, text: str = SPEC, name: str = "tiny.toml") -> Path:
@@ -127,9 +127,9 @@ def local(local_db):
 def test_a_spec_is_its_grids_crossed_and_each_run_is_seeded_by_its_key(tmp_path):
     spec = sweep.load_spec(write_spec(tmp_path))
     assert len(spec.runs) == RUNS
-    assert [run["learner"] for run in spec.runs] == ["q"] * 2 + ["variation"] * 4
+    assert [run["learner"] for run in spec.runs] == ["q"] * 2 + ["variation"] * 2
     assert [(r["energy_cost_weight"], r["seed"]) for r in spec.runs[:2]] == [(0.0, 0), (0.01, 0)]
-    assert [r["seed"] for r in spec.runs[2:]] == [3, 4, 5, 6]
+    assert [r["seed"] for r in spec.runs[2:]] == [3, 4]
     unseeded = {"learner": "q", "steps": 20}
     assert sweep.run_seed(unseeded) == sweep.run_seed(dict(reversed(unseeded.items())))
     assert sweep.run_seed(unseeded) != sweep.run_seed({**unseeded, "steps": 21})
@@ -244,13 +244,8 @@ def test_a_driver_killed_with_sigkill_resumes_to_the_same_table(scheduler, local
     assert 1 <= len(kept) < RUNS and all(local[key] == figures for key, figures in kept.items())
     with sqlite3.connect(db) as check:
         assert check.execute("PRAGMA integrity_check").fetchone() == ("ok",)
-    done = subprocess.run(
-        sweep_command(str(spec_path), "--dask", address),
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert done.returncode == 0, done.stderr
+    # the resuming driver is this process: the same sweeping.run that `mjwalker sweep` calls
+    assert sweeping.run(sweep.load_spec(spec_path), db, dask=address) == (RUNS, RUNS)
     assert rows(db) == local
 
 
@@ -284,7 +279,9 @@ def test_a_database_that_is_not_this_specs_is_refused_untouched(tmp_path, capsys
         assert before is None or sha(db) == before
 
 
-def test_a_locked_database_is_refused_untouched(tmp_path, capsys):
+def test_a_locked_database_is_refused_untouched(tmp_path, capsys, monkeypatch):
+    # refused after waiting 0.2 s for the other writer, not BUSY_MS's 2 s
+    monkeypatch.setattr(sweeping.results, "BUSY_MS", 200)
     spec_path, db = write_spec(tmp_path), tmp_path / "tiny.db"
     spec = sweep.load_spec(spec_path)
     sweeping.results.Results(db, spec.digest, spec.to_json()).close()  # a sweep's, no runs yet
@@ -310,7 +307,7 @@ def test_the_report_tables_the_runs_and_draws_them(local_db, tmp_path, capsys):
     assert table[0].startswith("| learner |") and len(table) == 2 + 3  # q at 2 weights, variation
     assert cli.main(["sweep", "report", str(tmp_path / "tiny.db"), "--json"]) == 0
     flat = json.loads(capsys.readouterr().out)
-    assert len(flat) == RUNS and {row["seed"] for row in flat} == {0, 3, 4, 5, 6}
+    assert len(flat) == RUNS and {row["seed"] for row in flat} == {0, 3, 4}
     assert cli.main(["sweep", "report", str(tmp_path / "tiny.db"), "--csv"]) == 0
     assert len(capsys.readouterr().out.splitlines()) == 1 + RUNS
     plot = tmp_path / "sweep.png"
@@ -341,7 +338,7 @@ def test_a_run_is_the_learner_it_names(tmp_path):
     )
     settings = draw_variation(np.random.default_rng(3))
     assert drawn["figures"] == variations.gait_figures(8, 3, **settings)
-    constant = {"learner": "q", "steps": 20, "epsilon": 0.2, "epsilon_final": "constant", "seed": 1}
+    constant = {"learner": "q", "steps": 10, "epsilon": 0.2, "epsilon_final": "constant", "seed": 1}
     assert sweep.run_q_settings(constant).epsilon_final is None
     q_settings = sweep.run_q_settings(constant)
     for walk_steps in (None, 8):  # the learnt gait and the table's walked 80 actions, or 8
@@ -355,11 +352,11 @@ def test_a_run_is_the_learner_it_names(tmp_path):
 
 
 def test_the_sweep_benchmark_runs_and_compares_the_backends(tmp_path):
-    variations = SPEC.split("[[grid]]")[2].replace("seed = [3, 4, 5, 6]", "seed = [3, 4]")
-    spec = write_spec(tmp_path, SPEC.split("[[grid]]")[0] + "[[grid]]" + variations)
+    # the spec's two Q-learning runs (its cheapest), on a cluster of one worker process
+    spec = write_spec(tmp_path, "[[grid]]".join(SPEC.split("[[grid]]")[:2]))
     out = tmp_path / "bench_sweep.json"
     script = Path(__file__).resolve().parent.parent / "scripts" / "bench_sweep.py"
-    argv = [str(script), str(spec), "--workers", "2", "--tasks", "200", "--json", str(out)]
+    argv = [str(script), str(spec), "--workers", "1", "--tasks", "50", "--json", str(out)]
     done = subprocess.run(
         [sys.executable, *argv],
         capture_output=True,

@@ -89,13 +89,13 @@ def test_walk_gait_walks_continuously(walker):
 
 
 def test_gait_cache_walks_each_table_path_once():
-    gaits = trials.GaitCache()
+    gaits = trials.GaitCache(steps=16)  # two cycles of the walk: the length is the cache's own
     policy = trials.table_walk_policy()
     other = policy.copy()
     other[0] = (policy[0] + 1) % 4  # state 0 is off the walk's path from state 1
     first = gaits.measure(policy)
     assert gaits.measure(other) is first and len(gaits) == 1
-    assert first == trials.measure_gait(policy)
+    assert first == trials.measure_gait(policy, steps=16) and first.steps == 16
 
 
 def test_the_table_walk_is_walked_once_a_process_unless_the_body_is_a_users_file():

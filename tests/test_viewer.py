@@ -28,6 +28,10 @@ needs_x = pytest.mark.skipif(
     reason="needs Xvfb and xdotool (Debian: apt-get install xvfb xdotool)",
 )
 WALK = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
+# The processes that open MuJoCo's window, at a lower priority: under Xvfb there is no vsync, so
+# the viewer's render loop draws as fast as it can, and would take the cores the suite's other
+# tests need; niced, it draws with what they leave (the viewer's real-time pacing needs little).
+WINDOWED = ("nice", "-n", "10", sys.executable)
 TRANSITION = re.compile(
     r"state\s+(\d+)\s+action (\d) \(.*\)\s+->\s+state\s+(\d+)\s+dx ([+-]\d+\.\d+) m\s+fall (yes|no)"
 )
@@ -60,7 +64,7 @@ def start_view(display, *argv):
     if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
         signal.signal(signal.SIGINT, signal.default_int_handler)
     viewer = subprocess.Popen(
-        [sys.executable, "-m", "mjwalker", "view", *argv],
+        [*WINDOWED, "-m", "mjwalker", "view", *argv],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -179,7 +183,7 @@ def test_view_selects_glfw_before_mujoco_loads_whatever_mujoco_gl_says(display):
         "print(mujoco.GLContext.__module__)\n"
     )
     done = subprocess.run(
-        [sys.executable, "-c", code],
+        [*WINDOWED, "-c", code],
         capture_output=True,
         text=True,
         env={**os.environ, "DISPLAY": display, "MUJOCO_GL": "egl"},
@@ -249,7 +253,7 @@ def test_a_failure_after_the_window_opens_closes_it(fake_window, monkeypatch):
     walker = sim.WalkerSim(1)
     moves = failing_after(walker, 3, monkeypatch)
     with pytest.raises(PhysicsError, match="injected"):
-        Viewer(walker, WALK, report=lambda line: None).run(5.0)
+        Viewer(walker, WALK, speed=validate.MAX_SPEED, report=lambda line: None).run(5.0)
     assert fake_window.closed and len(moves) == 3
 
 
@@ -290,7 +294,7 @@ def failing_go(self, action):
     moves.append(action)
     return go(self, action)
 sim.WalkerSim.go = failing_go
-sys.exit(cli.main(["view", "--seconds", "30"]))
+sys.exit(cli.main(["view", "--seconds", "30", "--speed", "8"]))
 """
 
 
@@ -298,7 +302,7 @@ sys.exit(cli.main(["view", "--seconds", "30"]))
 @pytest.mark.parametrize(("error", "code"), [("PhysicsError", 2), ("RuntimeError", 1)])
 def test_a_failure_in_the_open_window_ends_the_process_cleanly(display, error, code):
     done = subprocess.run(
-        [sys.executable, "-c", FAILING_VIEW.format(error=error)],
+        [*WINDOWED, "-c", FAILING_VIEW.format(error=error)],
         capture_output=True,
         text=True,
         env={**os.environ, "DISPLAY": display},
@@ -342,7 +346,7 @@ class Lines:
 ACTIONS = r"actions (\d+);"
 CLOSING = (
     r"learnt (\d+) actions; epsilon ([\d.]+), alpha ([\d.]+), gamma ([\d.]+); "
-    r"greedy gait: (.+) \((\d+(?: -> \d+)+)\), walked ([\d.]+) m/s in the sim"
+    r"greedy gait: (.+) \((\d+(?: -> \d+)+)\), walked (-?[\d.]+) m/s in the sim"
 )
 
 
@@ -367,7 +371,8 @@ def overlay(shot):
 
 @needs_x
 def test_view_learn_learns_and_its_keys_change_it(display):
-    viewer = start_view(display, "--learn", "--seed", "0", "--speed", "4", "--seconds", "90")
+    argv = ("--learn", "--seed", "0", "--speed", "4", "--seconds", "90", "--skip", "100")
+    viewer = start_view(display, *argv)
     lines = Lines(viewer)
     try:
         press(display, "End")  # slower: 2x
@@ -394,7 +399,7 @@ def test_view_learn_learns_and_its_keys_change_it(display):
         press(display, "Insert")
         skipped = lines.wait_for(r"skipped (\d+) actions in [\d.]+ s: " + ACTIONS, timeout=60)
         assert time.monotonic() - asked < 30  # within seconds, on a busy 2-core machine too
-        assert int(skipped.group(1)) == 500 and int(skipped.group(2)) >= going_on + 500
+        assert int(skipped.group(1)) == 100 and int(skipped.group(2)) >= going_on + 100
         viewer.send_signal(signal.SIGINT)  # Ctrl-C: the window closes; the closing line says it all
         closing = lines.wait_for(CLOSING)
     finally:
@@ -406,21 +411,22 @@ def test_view_learn_learns_and_its_keys_change_it(display):
 
 @needs_x
 def test_view_learn_seeded_with_a_skip_ends_with_a_named_gait(display):
-    # epsilon falls over 500 actions (--steps). The skip of 500, asked for during the first action
-    # (1.6 s at half speed), follows it, and Ctrl-C comes during the next: 501 actions take epsilon
+    # epsilon falls over 300 actions (--steps). The skip of 300, asked for during the first action
+    # (1.6 s at half speed), follows it, and Ctrl-C comes during the next: 301 actions take epsilon
     # to 0, whatever the machine's load. (Queued skips: test_live; full speed: above.)
-    argv = ("--learn", "--seed", "0", "--steps", "500", "--speed", "0.5", "--seconds", "300")
+    argv = ("--learn", "--seed", "0", "--steps", "300", "--speed", "0.5", "--seconds", "300")
+    argv = (*argv, "--skip", "300")
     viewer = start_view(display, *argv)
     lines = Lines(viewer)
     try:
         press(display, "Insert")
-        skipped = lines.wait_for(r"skipped 500 actions in [\d.]+ s: " + ACTIONS, timeout=120)
+        skipped = lines.wait_for(r"skipped 300 actions in [\d.]+ s: " + ACTIONS, timeout=120)
         viewer.send_signal(signal.SIGINT)
         closing = lines.wait_for(CLOSING)
     finally:
         err = ended(viewer)
     assert viewer.returncode == 130, err
-    assert int(skipped.group(1)) == int(closing.group(1)) == 501 and float(closing.group(2)) == 0.0
+    assert int(skipped.group(1)) == int(closing.group(1)) == 301 and float(closing.group(2)) == 0.0
     # the gait the sim's reward pays most for (docs/learning.md: Learning in physics), or the
     # table's walk
     assert closing.group(5) in ("the 4-step scoot", "the 8-step walk"), closing.group(0)
@@ -445,9 +451,13 @@ def test_a_skip_in_the_window_shows_its_progress_and_learns_what_one_skip_learns
     from mjwalker.clients import live
     from mjwalker.clients.learning_viewer import LearningViewer
 
-    shown = []
-    monkeypatch.setattr(fake_window, "set_texts", lambda texts: shown.append(texts[0][3]))
-    monkeypatch.setattr(live, "SKIP_ACTIONS", 120)  # two chunks of 50 and one of 20
+    shown, legends = [], []
+
+    def set_texts(texts):  # the overlay's values, top left; the keys' legend, bottom right
+        shown.append(texts[0][3])
+        legends.append(texts[1][3])
+
+    monkeypatch.setattr(fake_window, "set_texts", set_texts)
 
     def report(line):  # the window closes once the skip is told
         if line.startswith("skipped"):
@@ -455,11 +465,12 @@ def test_a_skip_in_the_window_shows_its_progress_and_learns_what_one_skip_learns
 
     walker = sim.WalkerSim(0, seed=0)
     learner = live.LiveLearner(walker, seed=0)
-    window = LearningViewer(walker, learner, report=report)
+    window = LearningViewer(walker, learner, skip=120, report=report)  # chunks of 50, 50, 20
     window.keys.put(next(key.code for key in live.KEYS if key.name == "Insert"))
     assert window.run(60).steps == 120
     progress = [values.splitlines()[-1] for values in shown]
     assert progress == ["50/120 actions", "100/120 actions", "120/120 actions", "1x"]
+    assert "skip 120 actions" in legends[-1].splitlines()
     alone = live.LiveLearner(sim.WalkerSim(0, seed=0), seed=0)
     assert alone.skip(120) == 120  # the skip in one go, as the window skipped before
     assert np.array_equal(learner.Q, alone.Q) and learner.last == alone.last

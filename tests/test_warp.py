@@ -4,7 +4,7 @@ Warp computes in float32, the C engine in float64, so the figures agree within t
 bit for bit (docs/warp.md: Tolerances). The module stays small, as CI compiles Warp's kernels
 for the CPU device on a fresh machine: one model; fidelity's gait runs of three bodies (the
 default body and two physics variations) on Warp (their 64 check pairs from rest as 192 bodies,
-then their 160-action table walks as 3), while the C engine makes the same runs in a process
+then their 80-action table walks as 3), while the C engine makes the same runs in a process
 beside it; and one small learning run on each engine. Warp compiles each kernel
 module once a process, the modules on all cores at once (mjwalker.warp.engine.preload). On a
 shared 2-core machine the module took 48 to 59 s with a cold kernel cache (45 to 54 s by
@@ -30,9 +30,9 @@ needs_warp = pytest.mark.skipif(not available(), reason=INSTALL)
 # m: the largest difference of one action's dx (from rest) between the engines: float32 holds
 # them to about 1e-6 m (of dx up to 0.37 m)
 DX_TOLERANCE = 1e-5
-# m: the 160-action walk's distance (about 8 m)
+# m: the 80-action walk's distance (about 7 m)
 WALK_TOLERANCE = 1e-4
-WALK_ACTIONS = 160
+WALK_ACTIONS = 80
 # Physics variations of the default body (as fidelity draws them: lab.settings.VARIATION_RANGES),
 # each at the default timestep, so that every world steps in one group.
 VARIATIONS = [

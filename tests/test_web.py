@@ -29,7 +29,7 @@ needs_node = pytest.mark.skipif(
     "then npm ci --prefix web",
 )
 
-WALK_STEPS = 160
+WALK_STEPS = 80  # the biped's table walk (tests/test_browser.py walks 160 in Chromium)
 CHECKED = ("biped", "hexapod", "dm_walker")  # every body of the lab's table, each 64 pairs
 DX_TOLERANCE = 1e-9  # m
 SEEDS = (0, 1)  # the JS Q-learning runs
@@ -88,10 +88,7 @@ def _python_answers() -> dict:
     for name in CHECKED:
         walker = WalkerSim(body=name)
         answers[name] = {"check": trials.check(walker)}
-        if name == "biped":
-            answers[name]["walk"] = trials.walk(
-                walker, trials.table_walk_policy(), WALK_STEPS, WALK_START
-            )
+    answers["biped"]["walk"] = trials.table_walk(steps=WALK_STEPS)  # from WALK_START
     return answers
 
 
@@ -200,7 +197,7 @@ def test_the_tables_walk_covers_pythons_distance(js, py):
     assert theirs["states"] == ours.states
     assert theirs["falls"] == ours.falls
     assert abs(theirs["distance"] - ours.distance) <= DX_TOLERANCE
-    assert ours.distance > 10  # it walks
+    assert ours.steps == WALK_STEPS and ours.distance > 5  # it walks
 
 
 @needs_node
