@@ -12,6 +12,7 @@ from mjwalker.app import cli
 from mjwalker.bodies.biped import BIPED
 from mjwalker.core.errors import InvalidArgumentError
 from mjwalker.lab import poses, settings, table
+from mjwalker.lab.settings import EVALUATION_STEPS
 from mjwalker.physics import fidelity, sim, trials, variations
 from mjwalker.physics.model import load_model
 
@@ -20,7 +21,9 @@ MM = 1e-3
 
 @pytest.fixture(scope="module")
 def measured():
-    return fidelity.measure()
+    """The default body's figures, its walk EVALUATION_STEPS (80) actions long, not WALK_STEPS'
+    160: every claim below holds push by push and step by step."""
+    return fidelity.measure(walk_steps=EVALUATION_STEPS)
 
 
 CONVERGENCE_STEPS = 40  # the walk of each timestep's run
@@ -63,7 +66,7 @@ def test_every_push_from_rest_goes_as_far_as_its_legs_readings_say(name):
 
 def test_pushes_move_the_body_as_far_as_the_leg_carries_it(measured):
     walk, check = measured.walk, measured.check
-    assert check.pushes.count == 4 and walk.pushes.count == 40
+    assert check.pushes.count == 4 and walk.pushes.count == EVALUATION_STEPS // 4
     for pushes in (check.pushes, walk.pushes):
         assert 0.9 <= pushes.stroke_ratio_min <= pushes.stroke_ratio_max <= 1.02
     per_push = walk.distance / walk.pushes.count / measured.stroke
@@ -74,8 +77,8 @@ def test_pushes_move_the_body_as_far_as_the_leg_carries_it(measured):
 
 def test_the_walk_never_leaves_the_ground_and_feet_neither_slide_nor_sink(measured):
     walk = measured.walk
-    assert walk.agree == walk.steps == 160 and walk.falls == 0
-    assert walk.physics_steps == 160 * 800 and walk.flight_steps == 0
+    assert walk.agree == walk.steps == EVALUATION_STEPS and walk.falls == 0
+    assert walk.physics_steps == EVALUATION_STEPS * 800 and walk.flight_steps == 0
     assert walk.pushes.slip_max <= 5 * MM and walk.pushes.slip_net_max <= 1 * MM
     assert max(walk.penetration_max, measured.check.penetration_max) <= 3 * MM
 

@@ -27,7 +27,7 @@ def test_learning_on_the_table_reaches_the_optimum():
 
 @pytest.fixture(scope="module")
 def reference():
-    return trials.measure_gait(trials.table_walk_policy())
+    return trials.table_walk()  # as learn_in_sim measures it: once a process
 
 
 @pytest.fixture(scope="module")

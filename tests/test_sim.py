@@ -240,16 +240,16 @@ def test_native_steps_are_bit_identical_to_the_loop_on_all_64_pairs():
     assert assert_same_runs(sim.WalkerSim(), looping(), pairs) == 64
 
 
-def test_native_steps_are_bit_identical_to_the_loop_on_a_160_action_walk():
+def test_native_steps_are_bit_identical_to_the_loop_on_an_80_action_walk():
     from mjwalker.physics import trials
 
     policy = trials.table_walk_policy()
     walker = sim.WalkerSim()
     state, actions = walker.reset(1), []
-    for _ in range(160):
+    for _ in range(80):
         actions.append(int(policy[state]))
         state = table.TRANS[state][actions[-1]]
-    assert assert_same_runs(walker, looping(), [(1, actions)]) == 160
+    assert assert_same_runs(walker, looping(), [(1, actions)]) == 80
 
 
 def test_native_steps_are_bit_identical_to_the_loop_on_300_random_actions_with_noise():

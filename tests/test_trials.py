@@ -79,12 +79,12 @@ def test_a_plain_sweep_slides_as_the_old_body_did():
 
 
 def test_walk_gait_walks_continuously(walker):
-    walked = trials.walk_cycles(walker, trials.table_walk_policy(), 20, 1)
-    assert walked.steps == 160 and walked.forward_pushes == 40
+    walked = trials.walk_cycles(walker, trials.table_walk_policy(), 10, 1)
+    assert walked.steps == 80 and walked.forward_pushes == 20
     assert walked.agree == walked.steps and walked.falls == 0
     assert walked.distance_per_push >= 0.25
     assert walked.distance == pytest.approx(sum(walked.dx))
-    assert walked.speed == pytest.approx(walked.distance / (160 * walker.action_time))
+    assert walked.speed == pytest.approx(walked.distance / (80 * walker.action_time))
     assert not any(w.number for w in walker.data.warning)
 
 

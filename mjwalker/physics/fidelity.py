@@ -455,11 +455,12 @@ class Fidelity:
         return asdict(self)
 
 
-def measure(**settings: object) -> Fidelity:
-    """The fidelity figures of a body (WalkerSim keywords), without convergence and sweeps."""
+def measure(walk_steps: int = WALK_STEPS, **settings: object) -> Fidelity:
+    """The fidelity figures of a body (WalkerSim keywords), its walk ``walk_steps`` actions long,
+    without convergence and sweeps."""
     walker = WalkerSim(**settings)
     length = stroke(walker.model, walker.layout)
-    checked, walked = check_trial(walker), walk_trial(walker)
+    checked, walked = check_trial(walker), walk_trial(walker, steps=walk_steps)
     crouch = crouch_height(walker)
     return Fidelity(
         stroke=length,
