@@ -28,10 +28,6 @@ needs_x = pytest.mark.skipif(
     reason="needs Xvfb and xdotool (Debian: apt-get install xvfb xdotool)",
 )
 WALK = solvers.policy_iteration(table.TRANS, table.REWARDS["walk"], 0.9).policy
-# The processes that open MuJoCo's window, at a lower priority: under Xvfb there is no vsync, so
-# the viewer's render loop draws as fast as it can, and would take the cores the suite's other
-# tests need; niced, it draws with what they leave (the viewer's real-time pacing needs little).
-WINDOWED = ("nice", "-n", "10", sys.executable)
 TRANSITION = re.compile(
     r"state\s+(\d+)\s+action (\d) \(.*\)\s+->\s+state\s+(\d+)\s+dx ([+-]\d+\.\d+) m\s+fall (yes|no)"
 )
@@ -64,7 +60,7 @@ def start_view(display, *argv):
     if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
         signal.signal(signal.SIGINT, signal.default_int_handler)
     viewer = subprocess.Popen(
-        [*WINDOWED, "-m", "mjwalker", "view", *argv],
+        [sys.executable, "-m", "mjwalker", "view", *argv],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -183,7 +179,7 @@ def test_view_selects_glfw_before_mujoco_loads_whatever_mujoco_gl_says(display):
         "print(mujoco.GLContext.__module__)\n"
     )
     done = subprocess.run(
-        [*WINDOWED, "-c", code],
+        [sys.executable, "-c", code],
         capture_output=True,
         text=True,
         env={**os.environ, "DISPLAY": display, "MUJOCO_GL": "egl"},
@@ -302,7 +298,7 @@ sys.exit(cli.main(["view", "--seconds", "30", "--speed", "8"]))
 @pytest.mark.parametrize(("error", "code"), [("PhysicsError", 2), ("RuntimeError", 1)])
 def test_a_failure_in_the_open_window_ends_the_process_cleanly(display, error, code):
     done = subprocess.run(
-        [*WINDOWED, "-c", FAILING_VIEW.format(error=error)],
+        [sys.executable, "-c", FAILING_VIEW.format(error=error)],
         capture_output=True,
         text=True,
         env={**os.environ, "DISPLAY": display},
