@@ -7,8 +7,8 @@ default body and two physics variations) on Warp (their 64 check pairs from rest
 then their 80-action table walks as 3), while the C engine makes the same runs in a process
 beside it; and one small learning run on each engine. Warp compiles each kernel
 module once a process, the modules on all cores at once (mjwalker.warp.engine.preload). On a
-shared 2-core machine the module took 48 to 59 s with a cold kernel cache (45 to 54 s by
-pytest's count) and 22 to 28 s with a warm one (docs/warp.md: Kernel compilation).
+shared 2-core machine the module took 51 s with a cold kernel cache (46 s by pytest's count)
+and 17 s with a warm one (docs/warp.md: Kernel compilation).
 """
 
 import multiprocessing
