@@ -39,6 +39,14 @@ def test_encoding_is_right_plus_four_left():
         assert state == right + 4 * left == table.encode((right, left))
 
 
+def test_a_decoded_state_is_checked_each_time():
+    # decode remembers what it decoded, and (True, 2) is an equal key to (1, 2): still refused
+    assert table.decode(1, 2) == (Pose.UP_BACK, Pose.DOWN_BACK)
+    for bad in (True, 16, -1, 1.0):
+        with pytest.raises(InvalidArgumentError, match="state"):
+            table.decode(bad, 2)
+
+
 def test_pose_codes():
     assert [p.label for p in Pose] == ["down&back", "up&back", "up&forward", "down&forward"]
     assert [table.toggle_up_down(p) for p in Pose] == [1, 0, 3, 2]

@@ -37,7 +37,7 @@ class LearningViewer(viewer.Viewer):
     ):
         super().__init__(walker, None, speed=speed, report=report)
         self.learner = learner
-        self.skip = validate.positive_int(skip, "skip")  # actions the Insert key learns
+        self.skip = validate.integer(skip, "skip", 1, validate.MAX_SIM_STEPS)  # the Insert key's
         self.controls = live.LearnControls(learner, self.speed)
         self._synced = 0.0  # wall time of the last frame drawn at full speed
         self.interruption: KeyboardInterrupt | None = None  # what ended learning, if not the end

@@ -62,10 +62,13 @@ def encode(poses: Sequence[int]) -> int:
     return sum(int(pose) * N_POSES**leg for leg, pose in enumerate(poses))
 
 
-@functools.lru_cache(maxsize=1 << 16)  # a many-legged body's tables decode every state many times
 def decode(state: int, n_legs: int = 2) -> tuple[Pose, ...]:
     """The leg poses of a state, ``(right, left)`` for the biped."""
-    state = validate.state(state, n_states(n_legs))
+    return _decode(validate.state(state, n_states(n_legs)), n_legs)
+
+
+@functools.lru_cache(maxsize=1 << 16)  # a many-legged body's tables decode every state many times
+def _decode(state: int, n_legs: int) -> tuple[Pose, ...]:
     return tuple(Pose(state // N_POSES**leg % N_POSES) for leg in range(n_legs))
 
 
