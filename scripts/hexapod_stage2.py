@@ -29,22 +29,19 @@ from mjwalker.physics.sim import WalkerSim
 
 
 def _batch(args: argparse.Namespace):
-    """The bodies' batch factory for ``--engine warp`` (None: the C engine's WalkerBatch)."""
-    if args.engine == "c":
-        if args.device is not None:
-            _refuse("--device is for the Warp engine: add --engine warp")
-        return None
+    """The bodies' batch factory for ``--engine warp`` (None: the C engine's WalkerBatch),
+    refused in one line as ``mjwalker learn`` refuses it (``arguments.check_engine``)."""
+    from mjwalker.app import arguments
     from mjwalker.core.errors import MjwalkerError
-    from mjwalker.warp import INSTALL, WarpBatch, available
 
-    if not available():
-        _refuse(INSTALL)
     try:
-        from mjwalker.warp import engine
-
-        engine.device_of(args.device)
+        arguments.check_engine(args)
     except MjwalkerError as error:
         _refuse(str(error))
+    if args.engine == "c":
+        return None
+    from mjwalker.warp import WarpBatch
+
     return functools.partial(WarpBatch, device=args.device)
 
 
